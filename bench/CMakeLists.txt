@@ -1,0 +1,1 @@
+# Google Benchmark binaries; `make bench` runs them and prints one table.

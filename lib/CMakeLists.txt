@@ -1,0 +1,5 @@
+add_subdirectory(core)
+add_subdirectory(robot)
+add_subdirectory(control)
+add_subdirectory(sim)
+add_subdirectory(data)

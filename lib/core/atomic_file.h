@@ -1,0 +1,35 @@
+// Atomic outputs: write to a temporary file beside the target, then rename over it, so that a run killed at
+// any moment leaves either the previous file or none at the target path, never a partial one.
+#pragma once
+
+#include <string>
+
+namespace tempo {
+
+// A temporary path in the target's directory (same file system, so that rename is atomic). The destructor
+// removes the temporary file unless Commit() renamed it into place.
+class AtomicOutput {
+ public:
+  explicit AtomicOutput(std::string target_path);
+  ~AtomicOutput();
+  AtomicOutput(const AtomicOutput&) = delete;
+  AtomicOutput& operator=(const AtomicOutput&) = delete;
+
+  const std::string& temp_path() const { return temp_path_; }
+  const std::string& target_path() const { return target_path_; }
+  // fsyncs the temporary file and renames it to the target. Throws IoError.
+  void Commit();
+
+ private:
+  std::string target_path_;
+  std::string temp_path_;
+  bool committed_ = false;
+};
+
+// Writes `text` to `path` atomically. Throws IoError.
+void WriteTextFileAtomically(const std::string& path, const std::string& text);
+
+// Reads a whole text file. Throws InputError with `code` if it is missing, a directory or unreadable.
+std::string ReadTextFile(const std::string& path);
+
+}  // namespace tempo

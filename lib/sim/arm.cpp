@@ -1,0 +1,79 @@
+#include "sim/arm.h"
+
+#include <cmath>
+
+namespace tempo::sim {
+
+Vec3 Quantise(const Vec3& q, double resolution) {
+  if (resolution <= 0.0) return q;
+  return (q / resolution).array().round().matrix() * resolution;
+}
+
+SimulatedArm::SimulatedArm(const robot::RobotModel& truth, const ArmConfig& config, const Rates& rates,
+                           std::optional<PaperParameters> paper, uint64_t noise_seed)
+    : truth_(truth),
+      config_(config),
+      rates_(rates),
+      paper_(paper),
+      controller_(control::Observers(control::MakeNominalModel(truth, config.mismatch, config.nominal_pose_rad),
+                                     config.cutoffs, rates.control_period_s()),
+                  truth.params().torque_limit_Nm),
+      rng_(noise_seed) {
+  Reset(config.nominal_pose_rad);
+}
+
+Vec3 SimulatedArm::MeasureAngle() {
+  Vec3 q = plant_.q;
+  if (config_.encoder_noise_rad > 0.0)
+    for (int i = 0; i < robot::kDof; ++i) q[i] += config_.encoder_noise_rad * noise_(rng_);
+  return Quantise(q, truth_.params().encoder_resolution_rad);
+}
+
+void SimulatedArm::Reset(const Vec3& q0) {
+  plant_ = MakePlantState(truth_, q0);
+  contact_ = PaperContactState{};
+  control_state_ = controller_.AtRest(Quantise(q0, truth_.params().encoder_resolution_rad));
+  sample_ = ArmSample{};
+  sample_.q_true = q0;
+  sample_.tip_m = truth_.TipPosition(q0);
+  sample_.response.q = Quantise(q0, truth_.params().encoder_resolution_rad);
+}
+
+const control::JointResponse& SimulatedArm::Sense() {
+  sample_.response = controller_.Sense(control_state_, MeasureAngle());
+  return sample_.response;
+}
+
+void SimulatedArm::Actuate(const Vec3& tau_ref) {
+  sample_.tau_ref = tau_ref;
+  sample_.tau_motor = controller_.Actuate(control_state_, tau_ref, &sample_.saturated_joints);
+}
+
+void SimulatedArm::Advance(double t_s, StylusForce* external) {
+  const double h = rates_.substep_s();
+  Vec3 contact = Vec3::Zero();
+  for (int k = 0; k < rates_.plant_substeps; ++k) {
+    const robot::ArmTrig trig(plant_.q);
+    Vec3 force = Vec3::Zero();
+    if (paper_ || external) {
+      const Vec3 tip = truth_.TipPosition(trig);
+      const Mat3 J = truth_.TipJacobian(trig);
+      const Vec3 v = J * plant_.dq;
+      if (paper_) {
+        contact = PaperContactForce(*paper_, contact_, tip, v);
+        force += contact;
+      }
+      if (external) force += external->Force(t_s + k * h, tip, v);
+      PlantSubstep(truth_, trig, plant_, sample_.tau_motor, J.transpose() * force, h);
+    } else {
+      PlantSubstep(truth_, trig, plant_, sample_.tau_motor, Vec3::Zero(), h);
+    }
+  }
+  sample_.q_true = plant_.q;
+  sample_.dq_true = plant_.dq;
+  sample_.tip_m = truth_.TipPosition(plant_.q);
+  sample_.contact_force_N = contact;
+  sample_.in_contact = contact_.in_contact;
+}
+
+}  // namespace tempo::sim

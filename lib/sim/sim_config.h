@@ -1,0 +1,33 @@
+// The simulator's config: which robot parameter file (with overrides), rates, control gains and cut-offs,
+// the nominal model's mismatch, sensors and the paper. Loaded strictly; documented by schemas/sim.schema.json.
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "control/bilateral.h"
+#include "core/json_reader.h"
+#include "core/rates.h"
+#include "sim/arm.h"
+#include "sim/paper_contact.h"
+
+namespace tempo::sim {
+
+struct SimConfig {
+  std::string robot_file = "robots/touch.json";  // relative to data/ unless absolute
+  nlohmann::json robot_overrides = nlohmann::json::object();  // JSON merge patch on the parameter file
+  Rates rates;
+  control::BilateralGains gains;
+  ArmConfig arm;
+  PaperParameters paper;
+};
+
+// Strict read of a sim config object (every key optional, defaults as above).
+SimConfig ReadSimConfig(JsonReader reader);
+SimConfig LoadSimConfig(const std::string& file);
+nlohmann::json SimConfigToJson(const SimConfig& c);
+// The plant truth the config names.
+robot::RobotParameters LoadRobotOf(const SimConfig& c);
+
+}  // namespace tempo::sim

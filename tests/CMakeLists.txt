@@ -1,0 +1,20 @@
+include(GoogleTest)
+
+# tempo_test(<name> SOURCES <files...> DEPS <targets...>): one GoogleTest binary, tests discovered by ctest.
+function(tempo_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_compile_options(${name} PRIVATE ${TEMPO_WARNINGS})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE TEMPO_SOURCE_DIR="${TEMPO_SOURCE_DIR}")
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+tempo_test(test_core SOURCES test_json_reader.cpp test_atomic_file.cpp DEPS tempo_core)
+tempo_test(test_hdf5 SOURCES test_hdf5.cpp DEPS tempo_data)
+tempo_test(test_robot SOURCES test_robot_model.cpp test_plant.cpp DEPS tempo_sim)
+tempo_test(test_control SOURCES test_observers.cpp test_bilateral.cpp DEPS tempo_sim)
+
+# MuJoCo (Debian's libmujoco-dev) is a test-only dependency: an independent check of the arm's dynamics.
+find_package(mujoco REQUIRED)
+tempo_test(test_mujoco SOURCES test_mujoco_crosscheck.cpp DEPS tempo_sim mujoco::mujoco)
