@@ -54,6 +54,22 @@ TEST(TouchKinematics, JacobianAgreesWithFiniteDifferences) {
   }
 }
 
+TEST(ArmTrig, AdvancingBySmallAnglesMatchesTheLibraryToRounding) {
+  for (const auto& [q, dq] : Samples(DefaultModel(), 50)) {
+    ArmTrig t(q);
+    Vec3 qk = q;
+    for (int k = 0; k < 4; ++k) {  // a tick's substeps at 3 rad/s
+      const Vec3 delta = dq * 2.5e-4;
+      t.Advance(delta);
+      qk += delta;
+    }
+    const ArmTrig exact(qk);
+    for (double e : {t.s1 - exact.s1, t.c1 - exact.c1, t.s2 - exact.s2, t.c2 - exact.c2, t.s3 - exact.s3,
+                     t.c3 - exact.c3, t.s32 - exact.s32, t.c32 - exact.c32})
+      EXPECT_LT(std::abs(e), 2e-15);
+  }
+}
+
 TEST(TouchDynamics, MassMatrixIsSymmetricPositiveDefiniteAcrossTheWorkspace) {
   const RobotModel m = DefaultModel();
   for (const auto& [q, dq] : Samples(m, 500)) {

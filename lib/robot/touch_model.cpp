@@ -141,6 +141,22 @@ ArmTrig::ArmTrig(const Vec3& q)
   c32 = c3 * c2 + s3 * s2;
 }
 
+void ArmTrig::Advance(const Vec3& d) {
+  const auto rotate = [](double& s, double& c, double x) {
+    const double x2 = x * x;
+    const double sx = x * (1.0 - x2 * (1.0 / 6.0) * (1.0 - x2 * (1.0 / 20.0)));
+    const double cx = 1.0 - x2 * 0.5 * (1.0 - x2 * (1.0 / 12.0) * (1.0 - x2 * (1.0 / 30.0)));
+    const double s_new = s * cx + c * sx;
+    c = c * cx - s * sx;
+    s = s_new;
+  };
+  rotate(s1, c1, d[0]);
+  rotate(s2, c2, d[1]);
+  rotate(s3, c3, d[2]);
+  s32 = s3 * c2 - c3 * s2;
+  c32 = c3 * c2 + s3 * s2;
+}
+
 RobotModel::RobotModel(const RobotParameters& p) : p_(p) {
   const double m1 = p.link1.mass_kg, c1 = p.link1.com_fraction * p.l1_m;
   m2_ = p.link2.mass_kg;

@@ -72,6 +72,10 @@ struct ArmTrig {
   double s1, c1, s2, c2, s3, c3;
   double s32, c32;  // sin(q3 - q2), cos(q3 - q2)
   explicit ArmTrig(const Vec3& q);
+  // The trig of q + delta from that of q by the angle-sum identities, with sin and cos of the small delta
+  // by their Taylor series (exact to rounding for |delta| < 0.01 rad: the next term is below 1e-17).
+  // Cheaper than six library calls in the plant's substeps; resynchronise with ArmTrig(q) every tick.
+  void Advance(const Vec3& delta);
 };
 
 // Immutable model: parameters plus the constant coefficients of M(q) and g(q) derived from them.

@@ -52,8 +52,15 @@ void SimulatedArm::Actuate(const Vec3& tau_ref) {
 void SimulatedArm::Advance(double t_s, StylusForce* external) {
   const double h = rates_.substep_s();
   Vec3 contact = Vec3::Zero();
+  Vec3 q_before = plant_.q;
+  robot::ArmTrig trig(plant_.q);
   for (int k = 0; k < rates_.plant_substeps; ++k) {
-    const robot::ArmTrig trig(plant_.q);
+    if (k > 0) {
+      const Vec3 delta = plant_.q - q_before;
+      if (delta.cwiseAbs().maxCoeff() < 0.01) trig.Advance(delta);
+      else trig = robot::ArmTrig(plant_.q);
+    }
+    q_before = plant_.q;
     Vec3 force = Vec3::Zero();
     if (paper_ || external) {
       const Vec3 tip = truth_.TipPosition(trig);
