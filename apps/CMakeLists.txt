@@ -1,1 +1,9 @@
-# One thin main per executable (added by the issues that build the tools).
+# One thin main per executable: CLI11 parses, the config is loaded and checked, one library call does the
+# work, the exit code says how it went (README, "Exit codes").
+function(tempo_app name source)
+  add_executable(${name} ${source})
+  target_compile_options(${name} PRIVATE ${TEMPO_WARNINGS})
+  target_link_libraries(${name} PRIVATE ${ARGN})
+endfunction()
+
+tempo_app(tempo-bilateral tempo_bilateral.cpp tempo_sim)

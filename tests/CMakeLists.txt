@@ -11,10 +11,21 @@ function(tempo_test name)
 endfunction()
 
 tempo_test(test_core SOURCES test_json_reader.cpp test_atomic_file.cpp DEPS tempo_core)
-tempo_test(test_hdf5 SOURCES test_hdf5.cpp DEPS tempo_data)
+tempo_test(test_configs SOURCES test_configs.cpp DEPS tempo_sim)
+
+# Every shipped config validates against its schema, and the schemas reject the bad configs too.
+set(TEMPO_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's python3 with jsonschema, h5py, matplotlib, torch")
+add_test(NAME SchemasValidateShippedConfigsAndRejectBadOnes COMMAND ${TEMPO_PYTHON} tests/test_schemas.py
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+tempo_test(test_hdf5 SOURCES test_hdf5.cpp test_recording.cpp DEPS tempo_data)
 tempo_test(test_robot SOURCES test_robot_model.cpp test_plant.cpp DEPS tempo_sim)
 tempo_test(test_control SOURCES test_observers.cpp test_bilateral.cpp DEPS tempo_sim)
 
 # MuJoCo (Debian's libmujoco-dev) is a test-only dependency: an independent check of the arm's dynamics.
 find_package(mujoco REQUIRED)
 tempo_test(test_mujoco SOURCES test_mujoco_crosscheck.cpp DEPS tempo_sim mujoco::mujoco)
+
+# End-to-end checks of the tools on tiny inputs.
+add_test(NAME TempoBilateralToolRunsAndRejectsBadInput
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tempo_bilateral.sh $<TARGET_FILE_DIR:tempo-bilateral> ${TEMPO_PYTHON}
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

@@ -1,0 +1,42 @@
+#include "core/tool_main.h"
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "core/error.h"
+#include "core/version.h"
+
+namespace tempo {
+
+int ToolMain(int argc, char** argv, const std::string& name, const std::string& description,
+             const std::function<void(CLI::App&)>& configure, const std::function<int()>& body) {
+  CLI::App app(description, name);
+  app.set_version_flag("--version", ToolVersion());
+  try {
+    configure(app);
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << name << ": " << e.what() << " (see " << name << " --help)\n";
+    return static_cast<int>(ExitCode::kUsage);
+  }
+  try {
+    return body();
+  } catch (const Error& e) {
+    std::cerr << name << ": error: " << e.what() << "\n";
+    return static_cast<int>(e.code());
+  } catch (const std::bad_alloc&) {
+    std::cerr << name << ": error: out of memory\n";
+    return static_cast<int>(ExitCode::kRuntimeFault);
+  } catch (const std::exception& e) {
+    std::cerr << name << ": internal error: " << e.what() << "\n";
+    return static_cast<int>(ExitCode::kRuntimeFault);
+  }
+}
+
+}  // namespace tempo
