@@ -7,3 +7,4 @@ function(tempo_app name source)
 endfunction()
 
 tempo_app(tempo-bilateral tempo_bilateral.cpp tempo_sim)
+tempo_app(tempo-record tempo_record.cpp tempo_record)

@@ -70,6 +70,17 @@ TEST(ArmTrig, AdvancingBySmallAnglesMatchesTheLibraryToRounding) {
   }
 }
 
+TEST(TouchKinematics, InverseKinematicsInvertsForwardKinematicsInsideTheLimits) {
+  const RobotModel m = DefaultModel();
+  for (const auto& [q, dq] : Samples(m, 200)) {
+    Vec3 back;
+    ASSERT_TRUE(m.InverseKinematics(m.TipPosition(q), back));
+    EXPECT_LT((back - q).norm(), 1e-9) << q.transpose();
+  }
+  Vec3 unused;
+  EXPECT_FALSE(m.InverseKinematics(Vec3(0.5, 0.0, 0.0), unused));
+}
+
 TEST(TouchDynamics, MassMatrixIsSymmetricPositiveDefiniteAcrossTheWorkspace) {
   const RobotModel m = DefaultModel();
   for (const auto& [q, dq] : Samples(m, 500)) {

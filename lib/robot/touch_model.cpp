@@ -256,4 +256,17 @@ bool RobotModel::WithinLimits(const Vec3& q) const {
          e >= L.q3_minus_q2_rad[0] && e <= L.q3_minus_q2_rad[1];
 }
 
+bool RobotModel::InverseKinematics(const Vec3& tip, Vec3& q) const {
+  // In the arm's vertical plane (r, z) = l1 (cos a, sin a) + l2 (cos b, sin b) with a = q2, b = q3 - pi/2:
+  // a planar two-link chain in absolute angles; the Touch's elbow has b - a < 0.
+  const double l1 = p_.l1_m, l2 = p_.l2_m;
+  const double r = std::hypot(tip.x(), tip.y()), z = tip.z();
+  const double c = (r * r + z * z - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
+  if (c < -1.0 || c > 1.0) return false;
+  const double bend = -std::acos(c);  // b - a
+  const double a = std::atan2(z, r) - std::atan2(l2 * std::sin(bend), l1 + l2 * std::cos(bend));
+  q = Vec3(std::atan2(tip.y(), tip.x()), a, a + bend + M_PI / 2);
+  return true;
+}
+
 }  // namespace tempo::robot

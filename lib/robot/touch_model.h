@@ -99,6 +99,9 @@ class RobotModel {
   // Torque of the penalty end stops at (q, dq); zero inside the limits.
   Vec3 JointLimitTorque(const Vec3& q, const Vec3& dq) const;
   bool WithinLimits(const Vec3& q) const;
+  // The joint angles that put the tip at `tip` with the elbow bent the Touch's way (q3 - q2 within its
+  // limits); false when the point is out of reach.
+  bool InverseKinematics(const Vec3& tip, Vec3& q) const;
 
   // Convenience overloads taking q.
   Vec3 TipPosition(const Vec3& q) const { return TipPosition(ArmTrig(q)); }

@@ -1,0 +1,59 @@
+// tempo-record: simulated bilateral teleoperation. The operator writes the letters of the config's grid at
+// their commanded completion times; both robots are logged at 1 kHz into one recording (schemas/recording.md).
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "core/progress.h"
+#include "core/sha256.h"
+#include "core/tool_main.h"
+#include "core/version.h"
+#include "record/recorder.h"
+
+int main(int argc, char** argv) {
+  std::string config_file = tempo::DataDir() + "/configs/record.json", out;
+  bool quiet = false;
+  return tempo::ToolMain(
+      argc, argv, "tempo-record",
+      "Records demonstrations by simulated bilateral teleoperation of the Touch pair (default: the paper's 90, "
+      "A at 3/6/9 s, B at 4/7/10 s, C at 2/5/8 s, ten each) into one HDF5 recording. Progress on stderr, a JSON "
+      "summary on stdout.",
+      [&](CLI::App& app) {
+        app.add_option("--config", config_file, "record config (schemas/record.schema.json)")->capture_default_str();
+        app.add_option("--out", out, "output recording (HDF5)")->required();
+        app.add_flag("--quiet", quiet, "no progress on stderr");
+      },
+      [&] {
+        const tempo::record::RecordConfig config = tempo::record::LoadRecordConfig(config_file);
+        const size_t total = tempo::record::ExpandGrid(config).size();
+        tempo::Progress progress("tempo-record", static_cast<long>(total), quiet);
+        tempo::data::Recording rec = tempo::record::RecordGrid(config, [&](size_t i, const tempo::data::Demonstration& d) {
+          progress.Update(static_cast<long>(i + 1), d.task + " " + std::to_string(d.commanded_time_s).substr(0, 4) + " s");
+        });
+        progress.Finish();
+        rec.config_json = nlohmann::json{{"tool", "tempo-record"}, {"config_file", config_file},
+                                         {"config", tempo::record::RecordConfigToJson(config)}}.dump();
+        rec.inputs = {config_file + " " + tempo::Sha256OfFile(config_file)};
+        tempo::data::WriteRecording(out, rec);
+        // Summary: per condition, the measured completion time against the command and the QA counters.
+        std::map<std::pair<std::string, double>, std::vector<const tempo::data::Demonstration*>> by;
+        for (const auto& d : rec.demos) by[{d.task, d.commanded_time_s}].push_back(&d);
+        nlohmann::json conditions = nlohmann::json::array();
+        for (const auto& [key, demos] : by) {
+          double sum = 0, worst = 0;
+          int64_t sat = 0, lost = 0;
+          for (const auto* d : demos) {
+            const double e = (d->measured_time_s - d->commanded_time_s) / d->commanded_time_s;
+            sum += d->measured_time_s;
+            worst = std::max(worst, std::abs(e));
+            sat += d->saturation_ticks;
+            lost += d->contact_lost_ticks;
+          }
+          conditions.push_back({{"task", key.first}, {"commanded_time_s", key.second}, {"demos", demos.size()},
+                                {"measured_time_mean_s", sum / demos.size()}, {"worst_relative_error", worst},
+                                {"saturation_ticks", sat}, {"contact_lost_ticks", lost}});
+        }
+        std::cout << nlohmann::json{{"out", out}, {"demonstrations", rec.demos.size()}, {"conditions", conditions}}.dump(2)
+                  << "\n";
+        return 0;
+      });
+}

@@ -1,0 +1,323 @@
+#include "eval/judge.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "operator/plan.h"
+
+namespace tempo::eval {
+
+using writing::Point2;
+using writing::Polyline;
+
+namespace {
+
+std::string Fmt(double v, int precision = 3) {
+  std::ostringstream s;
+  s.precision(precision);
+  s << v;
+  return s.str();
+}
+
+// The pen-down strokes, in order, resampled as one sequence by their arc length (jumps between strokes
+// count nothing), `count` points.
+Polyline ResampleStrokes(const std::vector<Polyline>& strokes, int count) {
+  std::vector<Point2> pts;
+  std::vector<double> arc;
+  double walked = 0.0;
+  for (const Polyline& s : strokes) {
+    for (size_t i = 0; i < s.size(); ++i) {
+      if (i > 0) walked += (s[i] - s[i - 1]).norm();
+      pts.push_back(s[i]);
+      arc.push_back(walked);
+    }
+  }
+  Polyline out;
+  if (pts.empty()) return out;
+  const double total = walked;
+  size_t j = 0;
+  for (int k = 0; k < count; ++k) {
+    const double target = total * k / std::max(1, count - 1);
+    while (j + 1 < pts.size() && arc[j + 1] < target) ++j;
+    if (j + 1 >= pts.size()) {
+      out.push_back(pts.back());
+      continue;
+    }
+    const double len = arc[j + 1] - arc[j];
+    const double f = len > 0.0 ? std::clamp((target - arc[j]) / len, 0.0, 1.0) : 0.0;
+    out.push_back(pts[j] + f * (pts[j + 1] - pts[j]));
+  }
+  return out;
+}
+
+}  // namespace
+
+JudgeConfig ReadJudgeConfig(JsonReader r) {
+  JudgeConfig c;
+  r.Read("contact_force_N", c.contact_force_N, Need::kOptional, Range::Positive());
+  r.Read("merge_gap_s", c.merge_gap_s, Need::kOptional, Range::Closed(0.0, 1.0));
+  r.Read("min_stroke_s", c.min_stroke_s, Need::kOptional, Range::Closed(0.0, 5.0));
+  r.Read("min_stroke_mm", c.min_stroke_mm, Need::kOptional, Range::Closed(0.0, 50.0));
+  r.Read("onset_displacement_mm", c.onset_displacement_mm, Need::kOptional, Range::Positive());
+  r.Read("resample_points", c.resample_points, Need::kOptional, Range::Closed(8, 10000));
+  r.Read("shape_tolerance", c.shape_tolerance, Need::kOptional, Range::Positive());
+  r.Read("stroke_tolerance", c.stroke_tolerance, Need::kOptional, Range::Positive());
+  r.Read("size_ratio_min", c.size_ratio_min, Need::kOptional, Range::Positive());
+  r.Read("size_ratio_max", c.size_ratio_max, Need::kOptional, Range::Positive());
+  r.Read("last_stroke_min_fraction", c.last_stroke_min_fraction, Need::kOptional, Range::Closed(0.0, 1.0));
+  r.Read("stall_speed_fraction", c.stall_speed_fraction, Need::kOptional, Range::Closed(0.0, 1.0));
+  r.Read("stall_speed_floor_mm_s", c.stall_speed_floor_mm_s, Need::kOptional, Range::NonNegative());
+  r.Read("stall_min_s", c.stall_min_s, Need::kOptional, Range::Positive());
+  r.Read("stall_fraction_of_time", c.stall_fraction_of_time, Need::kOptional, Range::Closed(0.0, 1.0));
+  r.Read("time_limit_factor", c.time_limit_factor, Need::kOptional, Range::Closed(1.0, 100.0));
+  r.Read("time_limit_margin_s", c.time_limit_margin_s, Need::kOptional, Range::NonNegative());
+  r.Read("letters_dir", c.letters_dir, Need::kOptional);
+  if (c.size_ratio_min >= c.size_ratio_max)
+    r.Fail("size_ratio_max", "expected more than size_ratio_min (" + Fmt(c.size_ratio_min) + "), got " + Fmt(c.size_ratio_max));
+  r.Finish();
+  return c;
+}
+
+nlohmann::json JudgeConfigToJson(const JudgeConfig& c) {
+  return {{"contact_force_N", c.contact_force_N},
+          {"merge_gap_s", c.merge_gap_s},
+          {"min_stroke_s", c.min_stroke_s},
+          {"min_stroke_mm", c.min_stroke_mm},
+          {"onset_displacement_mm", c.onset_displacement_mm},
+          {"resample_points", c.resample_points},
+          {"shape_tolerance", c.shape_tolerance},
+          {"stroke_tolerance", c.stroke_tolerance},
+          {"size_ratio_min", c.size_ratio_min},
+          {"size_ratio_max", c.size_ratio_max},
+          {"last_stroke_min_fraction", c.last_stroke_min_fraction},
+          {"stall_speed_fraction", c.stall_speed_fraction},
+          {"stall_speed_floor_mm_s", c.stall_speed_floor_mm_s},
+          {"stall_min_s", c.stall_min_s},
+          {"stall_fraction_of_time", c.stall_fraction_of_time},
+          {"time_limit_factor", c.time_limit_factor},
+          {"time_limit_margin_s", c.time_limit_margin_s},
+          {"letters_dir", c.letters_dir}};
+}
+
+nlohmann::json VerdictToJson(const Verdict& v) {
+  return {{"success", v.success},
+          {"reason", v.reason},
+          {"detail", v.detail},
+          {"completion_time_s", std::isfinite(v.completion_time_s) ? nlohmann::json(v.completion_time_s) : nlohmann::json()},
+          {"strokes", v.strokes},
+          {"nearest_letter", v.nearest_letter},
+          {"shape_distance", v.shape_distance},
+          {"nearest_distance", v.nearest_distance},
+          {"longest_slow_s", v.longest_slow_s},
+          {"size_ratio", v.size_ratio},
+          {"contact_force_mean_N", v.contact_force_mean_N}};
+}
+
+std::vector<Stroke> SegmentStrokes(const PenTrace& tr, const JudgeConfig& c) {
+  std::vector<Stroke> runs;
+  const size_t n = tr.t_s.size();
+  size_t i = 0;
+  while (i < n) {
+    if (tr.normal_force_N[i] <= c.contact_force_N) {
+      ++i;
+      continue;
+    }
+    size_t j = i;
+    while (j < n && tr.normal_force_N[j] > c.contact_force_N) ++j;
+    Stroke s{i, j, tr.t_s[i], tr.t_s[j - 1]};
+    if (!runs.empty() && s.t_begin_s - runs.back().t_end_s <= c.merge_gap_s) {
+      runs.back().end = j;
+      runs.back().t_end_s = s.t_end_s;
+    } else {
+      runs.push_back(s);
+    }
+    i = j;
+  }
+  std::vector<Stroke> strokes;
+  for (const Stroke& s : runs) {
+    double length = 0.0;
+    for (size_t k = s.begin + 1; k < s.end; ++k) length += (tr.tip_m[k] - tr.tip_m[k - 1]).head<2>().norm();
+    if (s.t_end_s - s.t_begin_s >= c.min_stroke_s && length * 1e3 >= c.min_stroke_mm) strokes.push_back(s);
+  }
+  return strokes;
+}
+
+double MeasureCompletionTime(const PenTrace& tr, const std::vector<Stroke>& strokes, const JudgeConfig& c) {
+  if (strokes.empty() || tr.t_s.empty()) return std::numeric_limits<double>::quiet_NaN();
+  double onset = tr.t_s.front();
+  for (size_t i = 0; i < tr.t_s.size(); ++i)
+    if ((tr.tip_m[i] - tr.tip_m[0]).norm() * 1e3 > c.onset_displacement_mm) {
+      onset = tr.t_s[i];
+      break;
+    }
+  return strokes.back().t_end_s - onset;
+}
+
+Judge::Normalised Judge::Normalise(const std::vector<Polyline>& strokes) {
+  Normalised n;
+  Point2 lo = Point2::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const Polyline& s : strokes)
+    for (const Point2& p : s) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+  const Point2 center = 0.5 * (lo + hi);
+  n.size_mm = std::max((hi - lo).maxCoeff(), 1e-9);
+  for (const Polyline& s : strokes) {
+    Polyline q;
+    q.reserve(s.size());
+    for (const Point2& p : s) q.push_back((p - center) / n.size_mm);
+    n.stroke_length_mm.push_back(writing::PolylineLength(s));
+    n.length_mm += n.stroke_length_mm.back();
+    n.strokes.push_back(std::move(q));
+  }
+  return n;
+}
+
+Judge::Judge(const JudgeConfig& config, const std::vector<writing::LetterTemplate>& letters) : config_(config) {
+  for (const auto& t : letters) letters_[t.letter] = Normalise(t.strokes);
+}
+
+Judge::Judge(const JudgeConfig& config)
+    : Judge(config, {writing::LoadLetter(config.letters_dir, "A"), writing::LoadLetter(config.letters_dir, "B"),
+                     writing::LoadLetter(config.letters_dir, "C")}) {}
+
+double Judge::ShapeDistance(const std::vector<Polyline>& a, const std::vector<Polyline>& b) const {
+  const Polyline ra = ResampleStrokes(a, config_.resample_points);
+  const Polyline rb = ResampleStrokes(b, config_.resample_points);
+  double sum = 0.0;
+  for (size_t k = 0; k < ra.size(); ++k) sum += (ra[k] - rb[k]).norm();
+  return sum / static_cast<double>(ra.size());
+}
+
+Verdict Judge::Evaluate(const PenTrace& tr, const std::string& task, double T) const {
+  const JudgeConfig& c = config_;
+  Verdict v;
+  const auto fail = [&](const char* reason, const std::string& detail) {
+    v.success = false;
+    v.reason = reason;
+    v.detail = detail;
+    return v;
+  };
+  const auto it = letters_.find(task);
+  if (it == letters_.end()) return fail("not recognisable", "no template for task " + task);
+  const Normalised& tmpl = it->second;
+
+  const std::vector<Stroke> strokes = SegmentStrokes(tr, c);
+  v.strokes = static_cast<int>(strokes.size());
+  v.completion_time_s = MeasureCompletionTime(tr, strokes, c);
+  if (strokes.empty()) return fail("unfinished", "no pen-down stroke");
+  double force_sum = 0.0;
+  size_t force_n = 0;
+  std::vector<Polyline> paper;
+  for (const Stroke& s : strokes) {
+    Polyline p;
+    for (size_t k = s.begin; k < s.end; ++k) {
+      p.push_back(writing::BaseToPaper(tr.tip_m[k], {0.0, 0.0}));
+      force_sum += tr.normal_force_N[k];
+      ++force_n;
+    }
+    paper.push_back(std::move(p));
+  }
+  v.contact_force_mean_N = force_sum / static_cast<double>(force_n);
+  const double limit = c.time_limit_factor * T + c.time_limit_margin_s;
+  if (v.completion_time_s > limit)
+    return fail("unfinished", "the last stroke ends " + Fmt(v.completion_time_s) + " s after onset, past the limit of " + Fmt(limit) + " s");
+
+  const Normalised trace = Normalise(paper);
+  v.size_ratio = trace.size_mm / tmpl.size_mm;
+  if (v.size_ratio < c.size_ratio_min || v.size_ratio > c.size_ratio_max)
+    return fail("not recognisable", "the letter is " + Fmt(trace.size_mm) + " mm, the template " + Fmt(tmpl.size_mm) +
+                                        " mm (ratio " + Fmt(v.size_ratio) + ")");
+
+  v.nearest_distance = std::numeric_limits<double>::infinity();
+  for (const auto& [letter, t] : letters_) {
+    const double d = ShapeDistance(trace.strokes, t.strokes);
+    if (letter == task) v.shape_distance = d;
+    if (d < v.nearest_distance) {
+      v.nearest_distance = d;
+      v.nearest_letter = letter;
+    }
+  }
+  if (v.nearest_letter != task && v.nearest_distance < c.shape_tolerance)
+    return fail("wrong letter", "the trace is nearest to " + v.nearest_letter + " (" + Fmt(v.nearest_distance) + " vs " +
+                                    Fmt(v.shape_distance) + " to " + task + ")");
+
+  const size_t n = trace.strokes.size(), m = tmpl.strokes.size();
+  if (n == m) {
+    // Each trace stroke must match its own template stroke, forward, better than any other or reversed.
+    bool in_order = true, recognisable_strokes = true;
+    std::string detail;
+    for (size_t i = 0; i < n; ++i) {
+      const double own = ShapeDistance({trace.strokes[i]}, {tmpl.strokes[i]});
+      double best = std::numeric_limits<double>::infinity();
+      std::string best_name;
+      for (size_t j = 0; j < m; ++j)
+        for (int reversed = 0; reversed < 2; ++reversed) {
+          if (j == i && !reversed) continue;
+          Polyline t = tmpl.strokes[j];
+          if (reversed) std::reverse(t.begin(), t.end());
+          const double d = ShapeDistance({trace.strokes[i]}, {t});
+          if (d < best) {
+            best = d;
+            best_name = "template stroke " + std::to_string(j + 1) + (reversed ? " reversed" : "");
+          }
+        }
+      if (best < own) {
+        in_order = false;
+        detail += "stroke " + std::to_string(i + 1) + " matches " + best_name + "; ";
+      }
+      recognisable_strokes = recognisable_strokes && std::min(best, own) < c.stroke_tolerance;
+    }
+    if (!in_order && recognisable_strokes) return fail("wrong order", detail.substr(0, detail.size() - 2));
+  } else if (n > m) {
+    return fail("wrong order", std::to_string(n) + " strokes, the letter has " + std::to_string(m));
+  } else {
+    bool prefix = true;
+    for (size_t i = 0; i < n; ++i)
+      prefix = prefix && ShapeDistance({trace.strokes[i]}, {tmpl.strokes[i]}) < c.stroke_tolerance;
+    if (prefix)
+      return fail("unfinished", std::to_string(n) + " of " + std::to_string(m) + " strokes written");
+    return fail("not recognisable", std::to_string(n) + " strokes that do not match the letter's first strokes");
+  }
+  // The last stroke must be (nearly) complete.
+  const double last_length = writing::PolylineLength(paper.back());
+  const double last_template = tmpl.stroke_length_mm.back() * v.size_ratio;
+  if (last_length < c.last_stroke_min_fraction * last_template)
+    return fail("unfinished", "the last stroke is " + Fmt(last_length) + " mm of " + Fmt(last_template) + " mm");
+
+  // Stall: the tip slower than the threshold for longer than allowed between onset and the last stroke's end.
+  const double planned_speed_mm_s = tmpl.length_mm / T;
+  const double threshold = std::max(c.stall_speed_fraction * planned_speed_mm_s, c.stall_speed_floor_mm_s);
+  const double allowed = std::max(c.stall_min_s, c.stall_fraction_of_time * T);
+  const double onset = strokes.back().t_end_s - v.completion_time_s;
+  const int w = 10;  // 20 ms central difference at 1 kHz against encoder quantisation
+  double slow_since = -1.0;
+  for (size_t k = static_cast<size_t>(w); k + static_cast<size_t>(w) < tr.t_s.size(); ++k) {
+    if (tr.t_s[k] < onset) continue;
+    if (tr.t_s[k] > strokes.back().t_end_s) break;
+    const double speed = (tr.tip_m[k + w] - tr.tip_m[k - w]).norm() * 1e3 / (tr.t_s[k + w] - tr.t_s[k - w]);
+    if (speed < threshold) {
+      if (slow_since < 0.0) slow_since = tr.t_s[k];
+      v.longest_slow_s = std::max(v.longest_slow_s, tr.t_s[k] - slow_since);
+    } else {
+      slow_since = -1.0;
+    }
+  }
+  if (v.longest_slow_s > allowed)
+    return fail("stall", "the tip moved slower than " + Fmt(threshold) + " mm/s for " + Fmt(v.longest_slow_s) +
+                             " s (allowed " + Fmt(allowed) + " s)");
+
+  if (v.shape_distance > c.shape_tolerance)
+    return fail("not recognisable", "mean distance to " + task + " is " + Fmt(v.shape_distance) + " letter sizes (tolerance " +
+                                        Fmt(c.shape_tolerance) + ")");
+  v.success = true;
+  v.reason = "ok";
+  return v;
+}
+
+}  // namespace tempo::eval

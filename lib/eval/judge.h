@@ -1,0 +1,110 @@
+// The letter judge: was the commanded letter written, in the template's stroke order, without stopping,
+// recognisably and in time? Judged from the replica's pen trace alone (tip position and contact force), so
+// the same judge serves demonstrations, imported logs and autonomous rollouts.
+//
+// 1. Pen-down strokes are the runs of contact (normal force above contact_force_N); gaps shorter than
+//    merge_gap_s are bounces within one stroke; runs shorter than min_stroke_s or min_stroke_mm are dabs.
+// 2. Completion time: from motion onset (the tip has moved onset_displacement_mm from where it started) to
+//    the end of the last stroke.
+// 3. Shapes are compared after normalising position and scale (bounding-box centre, larger side = 1): the
+//    pen-down strokes in order, resampled by their arc length (pen-up jumps count nothing), mean distance
+//    to the template resampled the same way, in letter sizes. Order and direction matter.
+// 4. Verdict, first failing check wins: unfinished (no stroke, or past the time limit), not recognisable
+//    (size), wrong letter (another template is nearer and within tolerance), wrong order (the strokes match
+//    the template's strokes in another order or direction, or their number differs), unfinished (strokes
+//    missing at the end, or the last one cut short), stall (the tip slower than a fraction of the planned
+//    speed for too long), not recognisable (too far from the commanded letter).
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json_fwd.hpp>
+
+#include "core/json_reader.h"
+#include "operator/letters.h"
+
+namespace tempo::eval {
+
+struct JudgeConfig {
+  double contact_force_N = 0.05;
+  double merge_gap_s = 0.03;
+  double min_stroke_s = 0.05;
+  double min_stroke_mm = 1.0;
+  double onset_displacement_mm = 0.5;
+  int resample_points = 96;
+  double shape_tolerance = 0.10;    // mean distance to the commanded letter, letter sizes
+  double stroke_tolerance = 0.15;   // per-stroke mean distance for the order check
+  double size_ratio_min = 0.6;      // letter size against the template's
+  double size_ratio_max = 1.6;
+  double last_stroke_min_fraction = 0.75;  // of the template's last stroke length
+  double stall_speed_fraction = 0.15;      // of the planned mean writing speed
+  double stall_speed_floor_mm_s = 1.0;
+  double stall_min_s = 0.4;
+  double stall_fraction_of_time = 0.06;    // allowed slow interval = max(stall_min_s, this x T)
+  double time_limit_factor = 2.0;          // the last stroke must end before factor x T + margin
+  double time_limit_margin_s = 2.0;
+  std::string letters_dir = "letters";
+};
+
+JudgeConfig ReadJudgeConfig(JsonReader reader);
+nlohmann::json JudgeConfigToJson(const JudgeConfig& c);
+
+struct PenTrace {
+  std::vector<double> t_s;
+  std::vector<Eigen::Vector3d> tip_m;
+  std::vector<double> normal_force_N;
+};
+
+struct Stroke {
+  size_t begin = 0, end = 0;  // samples [begin, end)
+  double t_begin_s = 0.0, t_end_s = 0.0;
+};
+
+struct Verdict {
+  bool success = false;
+  std::string reason;  // "ok", "unfinished", "not recognisable", "wrong letter", "wrong order", "stall"
+  std::string detail;
+  double completion_time_s = 0.0;
+  int strokes = 0;
+  std::string nearest_letter;
+  double shape_distance = 0.0;      // to the commanded letter
+  double nearest_distance = 0.0;
+  double longest_slow_s = 0.0;
+  double size_ratio = 0.0;
+  double contact_force_mean_N = 0.0;  // over pen-down samples
+};
+
+nlohmann::json VerdictToJson(const Verdict& v);
+
+std::vector<Stroke> SegmentStrokes(const PenTrace& trace, const JudgeConfig& c);
+// From motion onset to the end of the last stroke; NaN without strokes.
+double MeasureCompletionTime(const PenTrace& trace, const std::vector<Stroke>& strokes, const JudgeConfig& c);
+
+class Judge {
+ public:
+  Judge(const JudgeConfig& config, const std::vector<writing::LetterTemplate>& letters);
+  // Loads the templates of A, B and C from config.letters_dir.
+  explicit Judge(const JudgeConfig& config);
+
+  Verdict Evaluate(const PenTrace& trace, const std::string& task, double commanded_time_s) const;
+  const JudgeConfig& config() const { return config_; }
+  bool Knows(const std::string& letter) const { return letters_.count(letter) > 0; }
+
+ private:
+  struct Normalised {
+    std::vector<writing::Polyline> strokes;  // normalised: bbox centre at 0, larger side 1
+    double size_mm = 0.0;
+    double length_mm = 0.0;
+    std::vector<double> stroke_length_mm;
+  };
+  static Normalised Normalise(const std::vector<writing::Polyline>& strokes_mm);
+  double ShapeDistance(const std::vector<writing::Polyline>& a, const std::vector<writing::Polyline>& b) const;
+
+  JudgeConfig config_;
+  std::map<std::string, Normalised> letters_;
+};
+
+}  // namespace tempo::eval

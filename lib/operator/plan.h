@@ -1,0 +1,82 @@
+// The simulated operator's plan: a letter template placed on the paper, time-scaled so that the whole
+// letter (descent, strokes and pen-up moves) takes the completion-time command T, with seeded human
+// variability. The plan is the moving target of the operator's hand.
+//
+// Timeline: idle_before_s at rest, then (motion onset) the descent onto the first stroke, the strokes and the
+// pen-up moves between them, all within T; then the lift off the paper and a still tail. Each segment
+// follows a minimum-jerk time law along its path, its duration proportional to its length plus a fixed
+// overhead (a short move still takes time), scaled so that the durations add up to T.
+#pragma once
+
+#include <random>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "operator/letters.h"
+
+namespace tempo::writing {
+
+using Vec3 = Eigen::Vector3d;
+
+struct Variability {
+  double completion_time_fraction = 0.03;  // sd of the whole letter's duration, fraction of T
+  double segment_time_fraction = 0.05;     // sd of each segment's share of T
+  double placement_mm = 1.0;               // sd of the letter's position on the paper
+  double scale_fraction = 0.02;            // sd of the letter's size
+  double stroke_offset_mm = 0.5;           // sd of each stroke's offset from its place
+  double press_depth_fraction = 0.15;      // sd of how hard the operator presses
+  double start_pose_rad = 0.01;            // sd of each joint of the start pose
+};
+
+struct OperatorConfig {
+  double hand_stiffness_Npm = 200.0;
+  double hand_damping_Nspm = 4.0;
+  double press_depth_mm = 3.0;   // planned point below the paper during pen-down strokes
+  double lift_height_mm = 4.0;   // planned point above the paper during pen-up moves
+  double segment_overhead_mm = 6.0;
+  double idle_before_s = 0.5;
+  double tail_s = 1.0;
+  std::array<double, 2> letter_center_m{0.215, 0.0};  // base-frame (x, y) of the letter's centre
+  Variability variability;
+};
+
+struct PlanSegment {
+  double t0_s = 0.0, t1_s = 0.0;
+  bool pen_down = false;
+  std::vector<Vec3> path;        // base frame, m
+  std::vector<double> arc_m;     // cumulative arc length along path
+};
+
+class WritingPlan {
+ public:
+  Vec3 Target(double t_s) const;  // the planned stylus point at time t
+  Vec3 operator()(double t_s) const { return Target(t_s); }
+
+  double onset_s() const { return onset_s_; }
+  double end_of_last_stroke_s() const { return end_s_; }
+  double duration_s() const { return duration_s_; }
+  double planned_completion_time_s() const { return end_s_ - onset_s_; }
+  const std::vector<PlanSegment>& segments() const { return segments_; }
+  const Vec3& start_tip() const { return start_tip_; }
+  bool PenDownAt(double t_s) const;
+
+ private:
+  friend WritingPlan PlanLetter(const LetterTemplate&, double, const OperatorConfig&, double, const Vec3&,
+                                std::mt19937_64&);
+  std::vector<PlanSegment> segments_;
+  Vec3 start_tip_ = Vec3::Zero();
+  double onset_s_ = 0.0, end_s_ = 0.0, duration_s_ = 0.0;
+};
+
+// Paper millimetres (u right, v up) to the base frame at height z: v along +x (away from the robot),
+// u along -y, so that the letter reads upright seen from above with x up the page.
+Vec3 PaperToBase(const Point2& uv_mm, const std::array<double, 2>& center_m, double z_m);
+Point2 BaseToPaper(const Vec3& p_m, const std::array<double, 2>& center_m);
+
+// Plans `letter` in completion time T from the stylus at `start_tip` (already at rest above the paper),
+// drawing the human variability from `rng`.
+WritingPlan PlanLetter(const LetterTemplate& letter, double completion_time_s, const OperatorConfig& op,
+                       double paper_height_m, const Vec3& start_tip, std::mt19937_64& rng);
+
+}  // namespace tempo::writing

@@ -1,0 +1,108 @@
+#include "record/record_config.h"
+
+#include "core/version.h"
+
+namespace tempo::record {
+
+writing::OperatorConfig ReadOperatorConfig(JsonReader r) {
+  writing::OperatorConfig o;
+  r.Read("hand_stiffness_Npm", o.hand_stiffness_Npm, Need::kOptional, Range::Positive());
+  r.Read("hand_damping_Nspm", o.hand_damping_Nspm, Need::kOptional, Range::NonNegative());
+  r.Read("press_depth_mm", o.press_depth_mm, Need::kOptional, Range::Closed(0.0, 20.0));
+  r.Read("lift_height_mm", o.lift_height_mm, Need::kOptional, Range::Closed(0.5, 50.0));
+  r.Read("segment_overhead_mm", o.segment_overhead_mm, Need::kOptional, Range::NonNegative());
+  r.Read("idle_before_s", o.idle_before_s, Need::kOptional, Range::Closed(0.0, 10.0));
+  r.Read("tail_s", o.tail_s, Need::kOptional, Range::Closed(0.0, 10.0));
+  r.Read("letter_center_m", o.letter_center_m, Need::kOptional, Range::Closed(-0.5, 0.5));
+  JsonReader v = r.Object("variability", Need::kOptional);
+  auto& var = o.variability;
+  v.Read("completion_time_fraction", var.completion_time_fraction, Need::kOptional, Range::Closed(0.0, 0.3));
+  v.Read("segment_time_fraction", var.segment_time_fraction, Need::kOptional, Range::Closed(0.0, 0.3));
+  v.Read("placement_mm", var.placement_mm, Need::kOptional, Range::Closed(0.0, 10.0));
+  v.Read("scale_fraction", var.scale_fraction, Need::kOptional, Range::Closed(0.0, 0.3));
+  v.Read("stroke_offset_mm", var.stroke_offset_mm, Need::kOptional, Range::Closed(0.0, 5.0));
+  v.Read("press_depth_fraction", var.press_depth_fraction, Need::kOptional, Range::Closed(0.0, 0.5));
+  v.Read("start_pose_rad", var.start_pose_rad, Need::kOptional, Range::Closed(0.0, 0.1));
+  v.Finish();
+  r.Finish();
+  return o;
+}
+
+nlohmann::json OperatorConfigToJson(const writing::OperatorConfig& o) {
+  const auto& v = o.variability;
+  return {{"hand_stiffness_Npm", o.hand_stiffness_Npm},
+          {"hand_damping_Nspm", o.hand_damping_Nspm},
+          {"press_depth_mm", o.press_depth_mm},
+          {"lift_height_mm", o.lift_height_mm},
+          {"segment_overhead_mm", o.segment_overhead_mm},
+          {"idle_before_s", o.idle_before_s},
+          {"tail_s", o.tail_s},
+          {"letter_center_m", o.letter_center_m},
+          {"variability",
+           {{"completion_time_fraction", v.completion_time_fraction},
+            {"segment_time_fraction", v.segment_time_fraction},
+            {"placement_mm", v.placement_mm},
+            {"scale_fraction", v.scale_fraction},
+            {"stroke_offset_mm", v.stroke_offset_mm},
+            {"press_depth_fraction", v.press_depth_fraction},
+            {"start_pose_rad", v.start_pose_rad}}}};
+}
+
+RecordConfig ReadRecordConfig(JsonReader r) {
+  RecordConfig c;
+  if (const nlohmann::json* s = r.Raw("sim", Need::kOptional)) {
+    if (s->is_string()) {
+      c.sim_source = s->get<std::string>();
+      c.sim = sim::LoadSimConfig(ResolveDataPath(c.sim_source));
+    } else if (s->is_object()) {
+      c.sim_source = "inline";
+      c.sim = sim::ReadSimConfig(JsonReader(*s, r.file(), r.PathOf("sim")));
+    } else {
+      r.Fail("sim", "expected a sim config file name or an inline object, got " + Excerpt(*s));
+    }
+  }
+  c.op = ReadOperatorConfig(r.Object("operator", Need::kOptional));
+  c.judge = eval::ReadJudgeConfig(r.Object("judge", Need::kOptional));
+  r.Read("letters_dir", c.letters_dir, Need::kOptional);
+  c.judge.letters_dir = c.letters_dir;
+  if (const nlohmann::json* g = r.Raw("grid", Need::kOptional)) {
+    if (!g->is_array() || g->empty()) r.Fail("grid", "expected a non-empty array of {task, completion_times_s}");
+    c.grid.clear();
+    for (size_t i = 0; i < g->size(); ++i) {
+      JsonReader e((*g)[i], r.file(), r.PathOf("grid") + "/" + std::to_string(i));
+      GridEntry entry;
+      e.ReadChoice("task", entry.task, Need::kRequired, {"A", "B", "C"});
+      e.Read("completion_times_s", entry.completion_times_s, Need::kRequired, Range{0.0, 60.0, true}, 1);
+      e.Finish();
+      c.grid.push_back(std::move(entry));
+    }
+  }
+  r.Read("repetitions", c.repetitions, Need::kOptional, Range::Closed(1, 10000));
+  double seed = static_cast<double>(c.seed);
+  r.Read("seed", seed, Need::kOptional, Range::Closed(0.0, 9.0e15));
+  if (seed != std::floor(seed)) r.Fail("seed", "expected a non-negative integer, got " + std::to_string(seed));
+  c.seed = static_cast<int64_t>(seed);
+  r.Finish();
+  return c;
+}
+
+RecordConfig LoadRecordConfig(const std::string& file) {
+  const nlohmann::json j = JsonReader::ParseFile(file);
+  return ReadRecordConfig(JsonReader(j, file));
+}
+
+nlohmann::json RecordConfigToJson(const RecordConfig& c) {
+  nlohmann::json grid = nlohmann::json::array();
+  for (const auto& g : c.grid) grid.push_back({{"task", g.task}, {"completion_times_s", g.completion_times_s}});
+  nlohmann::json judge = eval::JudgeConfigToJson(c.judge);
+  judge.erase("letters_dir");
+  return {{"sim", sim::SimConfigToJson(c.sim)},
+          {"operator", OperatorConfigToJson(c.op)},
+          {"judge", judge},
+          {"letters_dir", c.letters_dir},
+          {"grid", grid},
+          {"repetitions", c.repetitions},
+          {"seed", c.seed}};
+}
+
+}  // namespace tempo::record

@@ -1,0 +1,39 @@
+// tempo-record's config (schemas/record.schema.json): the simulator, the operator, the judge's stroke
+// segmentation (for the measured completion time) and the grid of demonstrations. Default: the paper's
+// Table I, ten demonstrations each of A at 3, 6, 9 s, B at 4, 7, 10 s and C at 2, 5, 8 s.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "eval/judge.h"
+#include "operator/plan.h"
+#include "sim/sim_config.h"
+
+namespace tempo::record {
+
+struct GridEntry {
+  std::string task;
+  std::vector<double> completion_times_s;
+};
+
+struct RecordConfig {
+  sim::SimConfig sim;
+  std::string sim_source = "default";  // the file "sim" named, or "inline"
+  writing::OperatorConfig op;
+  eval::JudgeConfig judge;
+  std::string letters_dir = "letters";
+  std::vector<GridEntry> grid{{"A", {3.0, 6.0, 9.0}}, {"B", {4.0, 7.0, 10.0}}, {"C", {2.0, 5.0, 8.0}}};
+  int repetitions = 10;
+  int64_t seed = 1;
+};
+
+RecordConfig ReadRecordConfig(JsonReader reader);
+RecordConfig LoadRecordConfig(const std::string& file);
+nlohmann::json RecordConfigToJson(const RecordConfig& c);
+writing::OperatorConfig ReadOperatorConfig(JsonReader reader);
+nlohmann::json OperatorConfigToJson(const writing::OperatorConfig& c);
+
+}  // namespace tempo::record

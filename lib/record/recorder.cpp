@@ -1,0 +1,106 @@
+#include "record/recorder.h"
+
+#include <cmath>
+
+#include "core/error.h"
+#include "sim/pair_log.h"
+
+namespace tempo::record {
+
+using robot::Vec3;
+
+namespace {
+uint64_t SplitMix64(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+}  // namespace
+
+int64_t DemoSeed(int64_t base, const std::string& task, double time_s, int64_t trial) {
+  uint64_t h = SplitMix64(static_cast<uint64_t>(base));
+  for (char ch : task) h = SplitMix64(h ^ static_cast<unsigned char>(ch));
+  h = SplitMix64(h ^ static_cast<uint64_t>(std::llround(time_s * 1000.0)));
+  h = SplitMix64(h ^ static_cast<uint64_t>(trial));
+  return static_cast<int64_t>(h >> 11);  // 53 bits: exact in JSON and HDF5 doubles alike
+}
+
+std::vector<DemoSpec> ExpandGrid(const RecordConfig& c) {
+  std::vector<DemoSpec> out;
+  for (const GridEntry& g : c.grid)
+    for (double t : g.completion_times_s)
+      for (int k = 0; k < c.repetitions; ++k) out.push_back({g.task, t, k, DemoSeed(c.seed, g.task, t, k)});
+  return out;
+}
+
+eval::PenTrace PenTraceOf(const data::Demonstration& d) {
+  eval::PenTrace p;
+  p.t_s = d.t_s;
+  p.tip_m.reserve(d.t_s.size());
+  p.normal_force_N.reserve(d.t_s.size());
+  for (Eigen::Index i = 0; i < d.size(); ++i) {
+    p.tip_m.push_back(d.pen_tip_m.row(i).transpose());
+    p.normal_force_N.push_back(d.contact_force_N(i, 2));
+  }
+  return p;
+}
+
+data::Demonstration RecordDemonstration(const RecordConfig& c, const robot::RobotModel& truth,
+                                        const writing::LetterTemplate& letter, const DemoSpec& spec) {
+  std::mt19937_64 rng(static_cast<uint64_t>(spec.seed));
+  std::normal_distribution<double> normal(0.0, 1.0);
+  // Start at rest with the stylus hovering above the first stroke, the pose varied as a person's would be.
+  const double paper = c.sim.paper.height_m;
+  const writing::Point2 first = letter.strokes.front().front();
+  const Vec3 hover = writing::PaperToBase(first, c.op.letter_center_m, paper + 1e-3 * (c.op.lift_height_mm + 6.0));
+  Vec3 q0;
+  if (!truth.InverseKinematics(hover, q0) || !truth.WithinLimits(q0))
+    throw ConfigError("record config", "/operator/letter_center_m",
+                      "the start point above the letter is out of the robot's reach or joint limits");
+  for (int j = 0; j < 3; ++j) q0[j] += c.op.variability.start_pose_rad * normal(rng);
+
+  sim::BilateralPair pair(truth, c.sim, static_cast<uint64_t>(spec.seed));
+  pair.Reset(q0, q0);
+  const Vec3 start_tip = truth.TipPosition(q0);
+  const writing::WritingPlan plan = writing::PlanLetter(letter, spec.commanded_time_s, c.op, paper, start_tip, rng);
+  sim::ImpedanceHand<const writing::WritingPlan&> hand(plan, c.op.hand_stiffness_Npm, c.op.hand_damping_Nspm);
+
+  const int64_t ticks = c.sim.rates.SecondsToTicks(plan.duration_s());
+  data::Demonstration d;
+  d.task = spec.task;
+  d.commanded_time_s = spec.commanded_time_s;
+  d.trial = spec.trial;
+  d.seed = spec.seed;
+  d.Resize(ticks);
+  for (int64_t k = 0; k < ticks; ++k) {
+    const double t_mid = c.sim.rates.TickToSeconds(k);
+    const sim::PairSample& s = pair.Tick(&hand);
+    sim::LogPairSample(s, k, d);
+    // Contact lost while the plan holds the pen down, past the first 100 ms of a stroke (touch-down).
+    if (plan.PenDownAt(t_mid) && plan.PenDownAt(t_mid - 0.1) && !s.replica.in_contact) ++d.contact_lost_ticks;
+  }
+  const eval::PenTrace trace = PenTraceOf(d);
+  d.measured_time_s = eval::MeasureCompletionTime(trace, eval::SegmentStrokes(trace, c.judge), c.judge);
+  if (!std::isfinite(d.measured_time_s)) d.measured_time_s = -1.0;  // no stroke reached the paper
+  return d;
+}
+
+data::Recording RecordGrid(const RecordConfig& c, const std::function<void(size_t, const data::Demonstration&)>& on_done) {
+  const robot::RobotModel truth(sim::LoadRobotOf(c.sim));
+  std::map<std::string, writing::LetterTemplate> letters;
+  data::Recording rec;
+  rec.rate_hz = c.sim.rates.control_hz;
+  rec.source = "simulation";
+  const std::vector<DemoSpec> specs = ExpandGrid(c);
+  rec.demos.reserve(specs.size());
+  for (size_t i = 0; i < specs.size(); ++i) {
+    const DemoSpec& s = specs[i];
+    if (!letters.count(s.task)) letters[s.task] = writing::LoadLetter(c.letters_dir, s.task);
+    rec.demos.push_back(RecordDemonstration(c, truth, letters[s.task], s));
+    if (on_done) on_done(i, rec.demos.back());
+  }
+  return rec;
+}
+
+}  // namespace tempo::record

@@ -1,0 +1,38 @@
+// Recording demonstrations: the simulated operator writes a letter on the primary while the replica writes
+// it on the paper under four-channel bilateral control; every 1 kHz tick of both robots is logged.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "data/recording.h"
+#include "operator/letters.h"
+#include "record/record_config.h"
+
+namespace tempo::record {
+
+struct DemoSpec {
+  std::string task;
+  double commanded_time_s = 0.0;
+  int64_t trial = 0;
+  int64_t seed = 0;  // drawn from the config's seed, the task, the time and the trial
+};
+
+// The grid in order: tasks, their times, then repetitions.
+std::vector<DemoSpec> ExpandGrid(const RecordConfig& c);
+
+// Seed of one demonstration, reproducible from the config's seed and the condition alone.
+int64_t DemoSeed(int64_t base_seed, const std::string& task, double time_s, int64_t trial);
+
+// Records one demonstration. `truth` must be the model of c.sim.
+data::Demonstration RecordDemonstration(const RecordConfig& c, const robot::RobotModel& truth,
+                                        const writing::LetterTemplate& letter, const DemoSpec& spec);
+
+// Records the whole grid; `on_done(k, demo)` after each (for progress).
+data::Recording RecordGrid(const RecordConfig& c, const std::function<void(size_t, const data::Demonstration&)>& on_done);
+
+// The pen trace of a demonstration, for the judge.
+eval::PenTrace PenTraceOf(const data::Demonstration& d);
+
+}  // namespace tempo::record
