@@ -24,14 +24,19 @@ build: setup $(BUILD)/build.ninja
 test: build
 	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure
 
-# The main job. Today it stops at what exists: the simulated pair under bilateral control on a scripted
-# press-and-stroke motion (tracking and force errors as JSON, the 1 kHz log as HDF5 and a plot). The
-# recorder, training and evaluation stages join it as they land (README, "Status").
+# The main job. Today it stops at what exists: demonstrations recorded by simulated bilateral
+# teleoperation (a small grid: A, B, C at a fast and a slow completion time, two each), judged, with plots
+# of the letters and of the responses, and the pair's bilateral check on a scripted press-and-stroke
+# motion. Training, autonomous operation and evaluation join it as they land (README, "Status").
 demo: build
 	@mkdir -p $(OUT)/demo
-	$(BIN)/tempo-bilateral --config data/configs/sim.json --out $(OUT)/demo/bilateral.h5 | tee $(OUT)/demo/bilateral.json
+	$(BIN)/tempo-record --config data/configs/record-demo.json --out $(OUT)/demo/demos.h5 > $(OUT)/demo/record.json
+	$(PYTHON) scripts/summarise_record.py $(OUT)/demo/record.json
+	$(PYTHON) scripts/plot_letters.py $(OUT)/demo/demos.h5 $(OUT)/demo/letters.png
+	$(PYTHON) scripts/plot_responses.py $(OUT)/demo/demos.h5 $(OUT)/demo/responses_ --demos demo_0 demo_4 demo_8
+	$(BIN)/tempo-bilateral --config data/configs/sim.json --out $(OUT)/demo/bilateral.h5 > $(OUT)/demo/bilateral.json
 	$(PYTHON) scripts/plot_responses.py $(OUT)/demo/bilateral.h5 $(OUT)/demo/bilateral_
-	@echo "demo: results in $(OUT)/demo/"
+	@echo "demo: results in $(OUT)/demo/ (record.json, demos.h5, letters.png, responses_*.png, bilateral.*)"
 
 bench: build
 	@mkdir -p $(OUT)/bench

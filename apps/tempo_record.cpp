@@ -34,14 +34,17 @@ int main(int argc, char** argv) {
                                          {"config", tempo::record::RecordConfigToJson(config)}}.dump();
         rec.inputs = {config_file + " " + tempo::Sha256OfFile(config_file)};
         tempo::data::WriteRecording(out, rec);
-        // Summary: per condition, the measured completion time against the command and the QA counters.
+        // Summary: per condition, the measured completion time against the command, the QA counters and how
+        // many demonstrations the letter judge passes.
+        const tempo::eval::Judge judge(config.judge);
         std::map<std::pair<std::string, double>, std::vector<const tempo::data::Demonstration*>> by;
         for (const auto& d : rec.demos) by[{d.task, d.commanded_time_s}].push_back(&d);
         nlohmann::json conditions = nlohmann::json::array();
         for (const auto& [key, demos] : by) {
           double sum = 0, worst = 0;
-          int64_t sat = 0, lost = 0;
+          int64_t sat = 0, lost = 0, judged_ok = 0;
           for (const auto* d : demos) {
+            judged_ok += judge.Evaluate(tempo::record::PenTraceOf(*d), d->task, d->commanded_time_s).success;
             const double e = (d->measured_time_s - d->commanded_time_s) / d->commanded_time_s;
             sum += d->measured_time_s;
             worst = std::max(worst, std::abs(e));
@@ -50,7 +53,7 @@ int main(int argc, char** argv) {
           }
           conditions.push_back({{"task", key.first}, {"commanded_time_s", key.second}, {"demos", demos.size()},
                                 {"measured_time_mean_s", sum / demos.size()}, {"worst_relative_error", worst},
-                                {"saturation_ticks", sat}, {"contact_lost_ticks", lost}});
+                                {"saturation_ticks", sat}, {"contact_lost_ticks", lost}, {"judged_ok", judged_ok}});
         }
         std::cout << nlohmann::json{{"out", out}, {"demonstrations", rec.demos.size()}, {"conditions", conditions}}.dump(2)
                   << "\n";

@@ -11,7 +11,7 @@ function(tempo_test name)
 endfunction()
 
 tempo_test(test_core SOURCES test_json_reader.cpp test_atomic_file.cpp DEPS tempo_core)
-tempo_test(test_configs SOURCES test_configs.cpp DEPS tempo_sim)
+tempo_test(test_configs SOURCES test_configs.cpp DEPS tempo_record)
 
 # Every shipped config validates against its schema, and the schemas reject the bad configs too.
 set(TEMPO_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's python3 with jsonschema, h5py, matplotlib, torch")
@@ -28,4 +28,8 @@ tempo_test(test_mujoco SOURCES test_mujoco_crosscheck.cpp DEPS tempo_sim mujoco:
 # End-to-end checks of the tools on tiny inputs.
 add_test(NAME TempoBilateralToolRunsAndRejectsBadInput
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tempo_bilateral.sh $<TARGET_FILE_DIR:tempo-bilateral> ${TEMPO_PYTHON}
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+tempo_test(test_judge SOURCES test_judge.cpp DEPS tempo_record)
+add_test(NAME TempoRecordToolRunsReproduciblyAndRejectsBadInput
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tempo_record.sh $<TARGET_FILE_DIR:tempo-record> ${TEMPO_PYTHON}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

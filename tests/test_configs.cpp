@@ -7,6 +7,7 @@
 
 #include "core/atomic_file.h"
 #include "core/version.h"
+#include "record/record_config.h"
 #include "sim/sim_config.h"
 
 namespace tempo {
@@ -24,7 +25,8 @@ std::vector<fs::path> BadConfigs(const std::string& kind) {
 
 TEST(ShippedSimConfig, LoadsAndEqualsTheBuiltInDefaults) {
   const sim::SimConfig loaded = sim::LoadSimConfig(DataDir() + "/configs/sim.json");
-  EXPECT_EQ(sim::SimConfigToJson(loaded), sim::SimConfigToJson(sim::SimConfig{}));
+  const sim::SimConfig defaults;
+  EXPECT_EQ(sim::SimConfigToJson(loaded), sim::SimConfigToJson(defaults));
 }
 
 TEST(ShippedSimConfig, RoundTripsThroughJson) {
@@ -58,6 +60,28 @@ TEST(BadRobotConfigs, AreEachRejectedWithTheFileAndField) {
     doc.merge_patch(patch);
     try {
       robot::RobotParametersFromJson(doc, path.filename().string());
+      ADD_FAILURE() << path << " was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(path.filename().string() + ": /", 0), 0u) << e.what();
+    }
+  }
+}
+
+TEST(ShippedRecordConfig, LoadsAndEqualsTheBuiltInDefaults) {
+  const record::RecordConfig loaded = record::LoadRecordConfig(DataDir() + "/configs/record.json");
+  const record::RecordConfig defaults;
+  EXPECT_EQ(record::RecordConfigToJson(loaded), record::RecordConfigToJson(defaults));
+}
+
+TEST(BadRecordConfigs, AreEachRejectedWithTheFileAndField) {
+  const nlohmann::json base = JsonReader::ParseFile(DataDir() + "/configs/record.json");
+  const auto bad = BadConfigs("record");
+  ASSERT_GE(bad.size(), 5u);
+  for (const auto& path : bad) {
+    nlohmann::json doc = base;
+    doc.merge_patch(JsonReader::ParseFile(path.string()));
+    try {
+      record::ReadRecordConfig(JsonReader(doc, path.filename().string()));
       ADD_FAILURE() << path << " was accepted";
     } catch (const ConfigError& e) {
       EXPECT_EQ(std::string(e.what()).rfind(path.filename().string() + ": /", 0), 0u) << e.what();

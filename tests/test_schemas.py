@@ -13,7 +13,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # Which schema each shipped config follows: robot parameter files by folder, configs by the prefix of
 # their name (data/configs/<kind>[-variant].json).
-DEFAULTS = {"robot": "data/robots/touch.json", "sim": "data/configs/sim.json"}
+DEFAULTS = {"robot": "data/robots/touch.json", "sim": "data/configs/sim.json", "record": "data/configs/record.json"}
 
 
 def schema_for(path):
@@ -44,9 +44,15 @@ def merge_patch(target, patch):
 
 
 def validator(kind):
+    # Schemas refer to each other by file name ($ref "sim.schema.json"), resolved against their $id.
+    store = {}
+    for path in glob.glob(os.path.join(ROOT, "schemas", "*.schema.json")):
+        s = load(path)
+        jsonschema.Draft7Validator.check_schema(s)
+        store[s["$id"]] = s
     schema = load(os.path.join(ROOT, "schemas", kind + ".schema.json"))
-    jsonschema.Draft7Validator.check_schema(schema)
-    return jsonschema.Draft7Validator(schema)
+    resolver = jsonschema.RefResolver.from_schema(schema, store=store)
+    return jsonschema.Draft7Validator(schema, resolver=resolver)
 
 
 def main():

@@ -73,6 +73,7 @@ JudgeConfig ReadJudgeConfig(JsonReader r) {
   r.Read("stall_speed_floor_mm_s", c.stall_speed_floor_mm_s, Need::kOptional, Range::NonNegative());
   r.Read("stall_min_s", c.stall_min_s, Need::kOptional, Range::Positive());
   r.Read("stall_fraction_of_time", c.stall_fraction_of_time, Need::kOptional, Range::Closed(0.0, 1.0));
+  r.Read("stall_edge_fraction", c.stall_edge_fraction, Need::kOptional, Range::Closed(0.0, 0.45));
   r.Read("time_limit_factor", c.time_limit_factor, Need::kOptional, Range::Closed(1.0, 100.0));
   r.Read("time_limit_margin_s", c.time_limit_margin_s, Need::kOptional, Range::NonNegative());
   r.Read("letters_dir", c.letters_dir, Need::kOptional);
@@ -98,6 +99,7 @@ nlohmann::json JudgeConfigToJson(const JudgeConfig& c) {
           {"stall_speed_floor_mm_s", c.stall_speed_floor_mm_s},
           {"stall_min_s", c.stall_min_s},
           {"stall_fraction_of_time", c.stall_fraction_of_time},
+          {"stall_edge_fraction", c.stall_edge_fraction},
           {"time_limit_factor", c.time_limit_factor},
           {"time_limit_margin_s", c.time_limit_margin_s},
           {"letters_dir", c.letters_dir}};
@@ -294,22 +296,31 @@ Verdict Judge::Evaluate(const PenTrace& tr, const std::string& task, double T) c
   const double planned_speed_mm_s = tmpl.length_mm / T;
   const double threshold = std::max(c.stall_speed_fraction * planned_speed_mm_s, c.stall_speed_floor_mm_s);
   const double allowed = std::max(c.stall_min_s, c.stall_fraction_of_time * T);
-  const double onset = strokes.back().t_end_s - v.completion_time_s;
-  const int w = 10;  // 20 ms central difference at 1 kHz against encoder quantisation
-  double slow_since = -1.0;
-  for (size_t k = static_cast<size_t>(w); k + static_cast<size_t>(w) < tr.t_s.size(); ++k) {
-    if (tr.t_s[k] < onset) continue;
-    if (tr.t_s[k] > strokes.back().t_end_s) break;
-    const double speed = (tr.tip_m[k + w] - tr.tip_m[k - w]).norm() * 1e3 / (tr.t_s[k + w] - tr.t_s[k - w]);
-    if (speed < threshold) {
-      if (slow_since < 0.0) slow_since = tr.t_s[k];
-      v.longest_slow_s = std::max(v.longest_slow_s, tr.t_s[k] - slow_since);
-    } else {
-      slow_since = -1.0;
+  const int w = 10;  // 20 ms central difference at 1 kHz
+  for (const Stroke& st : strokes) {
+    if (st.end - st.begin < 2) continue;
+    // Arc length along the stroke, to leave out its first and last stall_edge_fraction.
+    std::vector<double> arc(st.end - st.begin, 0.0);
+    for (size_t k = st.begin + 1; k < st.end; ++k)
+      arc[k - st.begin] = arc[k - 1 - st.begin] + (tr.tip_m[k] - tr.tip_m[k - 1]).head<2>().norm();
+    const double lo = c.stall_edge_fraction * arc.back(), hi = arc.back() - lo;
+    double slow_since = -1.0;
+    for (size_t k = std::max(st.begin, static_cast<size_t>(w)); k < st.end && k + static_cast<size_t>(w) < tr.t_s.size(); ++k) {
+      if (arc[k - st.begin] < lo || arc[k - st.begin] > hi) {
+        slow_since = -1.0;
+        continue;
+      }
+      const double speed = (tr.tip_m[k + w] - tr.tip_m[k - w]).norm() * 1e3 / (tr.t_s[k + w] - tr.t_s[k - w]);
+      if (speed < threshold) {
+        if (slow_since < 0.0) slow_since = tr.t_s[k];
+        v.longest_slow_s = std::max(v.longest_slow_s, tr.t_s[k] - slow_since);
+      } else {
+        slow_since = -1.0;
+      }
     }
   }
   if (v.longest_slow_s > allowed)
-    return fail("stall", "the tip moved slower than " + Fmt(threshold) + " mm/s for " + Fmt(v.longest_slow_s) +
+    return fail("stall", "inside a stroke the tip moved slower than " + Fmt(threshold) + " mm/s for " + Fmt(v.longest_slow_s) +
                              " s (allowed " + Fmt(allowed) + " s)");
 
   if (v.shape_distance > c.shape_tolerance)

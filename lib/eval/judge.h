@@ -12,8 +12,11 @@
 // 4. Verdict, first failing check wins: unfinished (no stroke, or past the time limit), not recognisable
 //    (size), wrong letter (another template is nearer and within tolerance), wrong order (the strokes match
 //    the template's strokes in another order or direction, or their number differs), unfinished (strokes
-//    missing at the end, or the last one cut short), stall (the tip slower than a fraction of the planned
-//    speed for too long), not recognisable (too far from the commanded letter).
+//    missing at the end, or the last one cut short), stall (inside a pen-down stroke the tip slower than a
+//    fraction of the planned speed for too long), not recognisable (too far from the commanded letter).
+//    Stalls are judged inside strokes only, away from their ends (by arc length): a writer slows to a stop
+//    at the end of every stroke and, at touch-down, presses into the paper until friction lets go before
+//    the pen moves; pauses there and between strokes show up as a late completion time instead.
 #pragma once
 
 #include <map>
@@ -43,7 +46,8 @@ struct JudgeConfig {
   double stall_speed_fraction = 0.15;      // of the planned mean writing speed
   double stall_speed_floor_mm_s = 1.0;
   double stall_min_s = 0.4;
-  double stall_fraction_of_time = 0.06;    // allowed slow interval = max(stall_min_s, this x T)
+  double stall_fraction_of_time = 0.08;    // allowed slow interval = max(stall_min_s, this x T)
+  double stall_edge_fraction = 0.10;       // of each stroke's length at both ends, not judged for stalls
   double time_limit_factor = 2.0;          // the last stroke must end before factor x T + margin
   double time_limit_margin_s = 2.0;
   std::string letters_dir = "letters";

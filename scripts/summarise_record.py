@@ -1,0 +1,26 @@
+#!/usr/bin/env python3
+"""Prints tempo-record's JSON summary as a table: per condition, demonstrations, judged ok, measured
+completion time against the command, QA counters.
+
+usage: summarise_record.py RECORD_SUMMARY.json"""
+import json
+import sys
+
+
+def main():
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
+    try:
+        with open(sys.argv[1]) as f:
+            s = json.load(f)
+    except (OSError, ValueError) as e:
+        sys.exit(f"summarise_record.py: {sys.argv[1]}: {e}")
+    print(f"{'task':<5}{'T [s]':>7}{'demos':>7}{'judged ok':>11}{'measured [s]':>14}{'worst err':>11}{'sat':>6}{'lost':>6}")
+    for c in s["conditions"]:
+        print(f"{c['task']:<5}{c['commanded_time_s']:>7.2f}{c['demos']:>7}{c['judged_ok']:>11}"
+              f"{c['measured_time_mean_s']:>14.2f}{100 * c['worst_relative_error']:>10.1f}%"
+              f"{c['saturation_ticks']:>6}{c['contact_lost_ticks']:>6}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,173 @@
+// The judge passes the default demonstrations and fails deliberately broken traces, naming the reason.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+
+#include "core/version.h"
+#include "eval/judge.h"
+#include "record/recorder.h"
+
+namespace tempo::eval {
+namespace {
+
+class JudgeOnDemonstrations : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    config_ = new record::RecordConfig(record::LoadRecordConfig(DataDir() + "/configs/record.json"));
+    recording_ = new data::Recording(record::RecordGrid(*config_, nullptr));
+    judge_ = new eval::Judge(config_->judge);
+  }
+  static void TearDownTestSuite() {
+    delete judge_;
+    delete recording_;
+    delete config_;
+  }
+  static const data::Demonstration& Demo(const std::string& task, double time, int trial = 0) {
+    for (const auto& d : recording_->demos)
+      if (d.task == task && d.commanded_time_s == time && d.trial == trial) return d;
+    throw std::runtime_error("no such demonstration");
+  }
+  static Verdict Check(const PenTrace& trace, const std::string& task, double time) {
+    return judge_->Evaluate(trace, task, time);
+  }
+  static record::RecordConfig* config_;
+  static data::Recording* recording_;
+  static eval::Judge* judge_;
+};
+record::RecordConfig* JudgeOnDemonstrations::config_ = nullptr;
+data::Recording* JudgeOnDemonstrations::recording_ = nullptr;
+eval::Judge* JudgeOnDemonstrations::judge_ = nullptr;
+
+TEST_F(JudgeOnDemonstrations, PassesAtLeastNinetyEightPercentOfTheDefaultDemonstrations) {
+  ASSERT_EQ(recording_->demos.size(), 90u);
+  int passed = 0;
+  for (const auto& d : recording_->demos) {
+    const Verdict v = Check(record::PenTraceOf(d), d.task, d.commanded_time_s);
+    passed += v.success;
+    if (!v.success) std::cout << "judged failed: " << d.task << " " << d.commanded_time_s << " s trial " << d.trial << ": " << v.reason << ": " << v.detail;
+  }
+  RecordProperty("passed", passed);
+  EXPECT_GE(passed, 89);  // 98 % of 90 is 88.2
+}
+
+TEST_F(JudgeOnDemonstrations, MeasuresTheCompletionTimeWithinFifteenPercentOfTheCommand) {
+  for (const auto& d : recording_->demos)
+    EXPECT_NEAR(d.measured_time_s, d.commanded_time_s, 0.15 * d.commanded_time_s) << d.task << " " << d.commanded_time_s;
+}
+
+TEST_F(JudgeOnDemonstrations, FailsATraceWithItsStrokesSwapped) {
+  for (const auto& [task, time] : {std::pair<std::string, double>{"A", 3.0}, {"B", 4.0}}) {
+    const PenTrace t = record::PenTraceOf(Demo(task, time));
+    const auto strokes = SegmentStrokes(t, config_->judge);
+    ASSERT_EQ(strokes.size(), 2u);
+    // Rebuild the trace with stroke 2 written first, then stroke 1.
+    PenTrace swapped;
+    double clock = 0.0;
+    for (const Stroke* s : {&strokes[1], &strokes[0]}) {
+      for (int gap = 0; gap < 200; ++gap) {  // 0.2 s pen-up between them
+        swapped.t_s.push_back(clock += 1e-3);
+        swapped.tip_m.push_back(t.tip_m[s->begin] + Eigen::Vector3d(0, 0, 0.004));
+        swapped.normal_force_N.push_back(0.0);
+      }
+      for (size_t k = s->begin; k < s->end; ++k) {
+        swapped.t_s.push_back(clock += 1e-3);
+        swapped.tip_m.push_back(t.tip_m[k]);
+        swapped.normal_force_N.push_back(t.normal_force_N[k]);
+      }
+    }
+    const Verdict v = Check(swapped, task, time);
+    EXPECT_FALSE(v.success);
+    EXPECT_EQ(v.reason, "wrong order") << task << ": " << v.detail;
+  }
+}
+
+TEST_F(JudgeOnDemonstrations, FailsTheTraceOfAnotherLetterAsTheWrongLetter) {
+  for (const auto& [written, commanded] : {std::pair<std::string, std::string>{"B", "A"}, {"C", "B"}, {"A", "C"}}) {
+    const Verdict v = Check(record::PenTraceOf(Demo(written, written == "A" ? 6.0 : written == "B" ? 7.0 : 5.0)), commanded, 6.0);
+    EXPECT_FALSE(v.success);
+    EXPECT_EQ(v.reason, "wrong letter") << written << " judged as " << commanded << ": " << v.detail;
+    EXPECT_EQ(v.nearest_letter, written);
+  }
+}
+
+TEST_F(JudgeOnDemonstrations, FailsATraceFrozenForASecondInMidStrokeAsAStall) {
+  for (const auto& [task, time] : {std::pair<std::string, double>{"A", 6.0}, {"B", 10.0}, {"C", 8.0}}) {
+    const PenTrace t = record::PenTraceOf(Demo(task, time));
+    const auto strokes = SegmentStrokes(t, config_->judge);
+    const size_t mid = (strokes[0].begin + strokes[0].end) / 2;
+    PenTrace frozen;
+    for (size_t k = 0; k < t.t_s.size(); ++k) {
+      const int copies = k == mid ? 1001 : 1;  // the pen holds still on the paper for 1 s
+      for (int c = 0; c < copies; ++c) {
+        frozen.t_s.push_back(frozen.t_s.empty() ? t.t_s[0] : frozen.t_s.back() + 1e-3);
+        frozen.tip_m.push_back(t.tip_m[k]);
+        frozen.normal_force_N.push_back(t.normal_force_N[k]);
+      }
+    }
+    EXPECT_TRUE(Check(t, task, time).success) << task << " " << time << ": " << Check(t, task, time).detail;
+    const Verdict v = Check(frozen, task, time);
+    EXPECT_EQ(v.reason, "stall") << task << " " << time << ": " << v.detail;
+  }
+}
+
+TEST_F(JudgeOnDemonstrations, FailsATraceWhoseLastStrokeIsCutOffAsUnfinished) {
+  for (const auto& [task, time] : {std::pair<std::string, double>{"A", 3.0}, {"B", 7.0}, {"C", 2.0}}) {
+    PenTrace t = record::PenTraceOf(Demo(task, time));
+    const auto strokes = SegmentStrokes(t, config_->judge);
+    const Stroke& last = strokes.back();
+    // The pen leaves the paper half way through the last stroke and the trace ends there.
+    const size_t cut = (last.begin + last.end) / 2;
+    t.t_s.resize(cut);
+    t.tip_m.resize(cut);
+    t.normal_force_N.resize(cut);
+    const Verdict v = Check(t, task, time);
+    EXPECT_EQ(v.reason, "unfinished") << task << ": " << v.detail;
+  }
+  // A letter with its last stroke missing entirely.
+  PenTrace t = record::PenTraceOf(Demo("A", 6.0));
+  const auto strokes = SegmentStrokes(t, config_->judge);
+  for (size_t k = strokes.back().begin; k < t.t_s.size(); ++k) t.normal_force_N[k] = 0.0;
+  EXPECT_EQ(Check(t, "A", 6.0).reason, "unfinished");
+}
+
+TEST_F(JudgeOnDemonstrations, FailsATraceScaledIntoAScribbleAsNotRecognisable) {
+  for (const auto& [task, time] : {std::pair<std::string, double>{"A", 9.0}, {"B", 4.0}, {"C", 5.0}}) {
+    PenTrace t = record::PenTraceOf(Demo(task, time));
+    const Eigen::Vector3d c = t.tip_m[t.tip_m.size() / 2];
+    for (auto& p : t.tip_m) p.head<2>() = c.head<2>() + 0.2 * (p - c).head<2>();  // a 6 mm scrawl
+    const Verdict v = Check(t, task, time);
+    EXPECT_EQ(v.reason, "not recognisable") << task << ": " << v.detail;
+  }
+  // Full size but with the shape destroyed: each pen-down sample thrown a few millimetres about.
+  PenTrace t = record::PenTraceOf(Demo("C", 5.0));
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0.0, 0.004);
+  for (auto& p : t.tip_m) p += Eigen::Vector3d(n(rng), n(rng), 0.0);
+  EXPECT_EQ(Check(t, "C", 5.0).reason, "not recognisable");
+}
+
+TEST_F(JudgeOnDemonstrations, FailsATraceThatNeverTouchesThePaper) {
+  PenTrace t = record::PenTraceOf(Demo("B", 4.0));
+  std::fill(t.normal_force_N.begin(), t.normal_force_N.end(), 0.0);
+  EXPECT_EQ(Check(t, "B", 4.0).reason, "unfinished");
+}
+
+TEST(Recorder, SameSeedAndConfigGiveTheSameDemonstration) {
+  record::RecordConfig c = record::LoadRecordConfig(DataDir() + "/configs/record.json");
+  const robot::RobotModel truth(sim::LoadRobotOf(c.sim));
+  const auto letter = writing::LoadLetter(c.letters_dir, "B");
+  const auto spec = record::ExpandGrid(c)[35];
+  const data::Demonstration a = record::RecordDemonstration(c, truth, letter, spec);
+  const data::Demonstration b = record::RecordDemonstration(c, truth, letter, spec);
+  EXPECT_EQ(a.replica.q_rad, b.replica.q_rad);
+  EXPECT_EQ(a.primary.tau_res_Nm, b.primary.tau_res_Nm);
+  EXPECT_EQ(a.measured_time_s, b.measured_time_s);
+  record::DemoSpec other = spec;
+  other.seed += 1;
+  const data::Demonstration d = record::RecordDemonstration(c, truth, letter, other);
+  EXPECT_NE(a.replica.q_rad.rows() == d.replica.q_rad.rows() ? (a.replica.q_rad - d.replica.q_rad).norm() : 1.0, 0.0);
+}
+
+}  // namespace
+}  // namespace tempo::eval
