@@ -36,10 +36,10 @@ def plot_demo(group, title, out_path):
     force = group["replica/contact_force_N"][:]
     down = force[:, 2] > 0
     ax = axes[2, 0]
-    ax.plot(tip[:, 1], tip[:, 0], color="0.8", lw=0.8, label="pen up")
-    ax.scatter(tip[down, 1], tip[down, 0], s=1, c="k", label="pen down")
+    ax.plot(-tip[:, 1], tip[:, 0], color="0.8", lw=0.8, label="pen up")
+    ax.scatter(-tip[down, 1], tip[down, 0], s=1, c="k", label="pen down")
     ax.set_aspect("equal", "datalim")
-    ax.set_xlabel("y [mm]")
+    ax.set_xlabel("-y [mm] (the writer's right)")
     ax.set_ylabel("x [mm]")
     ax.set_title("replica pen trace (seen from above)")
     ax = axes[2, 1]
