@@ -7,11 +7,18 @@
 #include "core/sha256.h"
 #include "core/tool_main.h"
 #include "core/version.h"
+#include "record/import_csv.h"
 #include "record/recorder.h"
+#include "sim/sim_config.h"
 
 int main(int argc, char** argv) {
   std::string config_file = tempo::DataDir() + "/configs/record.json", out;
   bool quiet = false;
+  CLI::App* import = nullptr;
+  std::string import_task, robot_file = tempo::DataDir() + "/robots/touch.json";
+  double import_time = 0.0;
+  int import_rate = 1000;
+  std::vector<std::string> csv_files;
   return tempo::ToolMain(
       argc, argv, "tempo-record",
       "Records demonstrations by simulated bilateral teleoperation of the Touch pair (default: the paper's 90, "
@@ -19,10 +26,45 @@ int main(int argc, char** argv) {
       "summary on stdout.",
       [&](CLI::App& app) {
         app.add_option("--config", config_file, "record config (schemas/record.schema.json)")->capture_default_str();
-        app.add_option("--out", out, "output recording (HDF5)")->required();
+        app.add_option("--out", out, "output recording (HDF5); required");
         app.add_flag("--quiet", quiet, "no progress on stderr");
+        import = app.add_subcommand("import",
+                                    "Converts a real device's 1 kHz CSV logs (one file per demonstration, layout in "
+                                    "schemas/recording.md) into a recording; checks time, rate and values.");
+        import->add_option("--task", import_task, "task of every file")->required()->check(CLI::IsMember({"A", "B", "C"}));
+        import->add_option("--time", import_time, "commanded completion time of every file, s")->required()->check(CLI::PositiveNumber);
+        import->add_option("--rate", import_rate, "the logs' sample rate, Hz")->capture_default_str()->check(CLI::Range(100, 100000));
+        import->add_option("--robot", robot_file, "robot parameters, for the pen tip and contact force when the logs lack them")->capture_default_str();
+        import->add_option("--out", out, "output recording (HDF5)")->required();
+        import->add_option("files", csv_files, "CSV files, one per demonstration")->required()->check(CLI::ExistingFile);
       },
       [&] {
+        if (out.empty()) {
+          std::cerr << "tempo-record: --out is required (see tempo-record --help)\n";
+          return static_cast<int>(tempo::ExitCode::kUsage);
+        }
+        if (import->parsed()) {
+          const tempo::robot::RobotModel robot(tempo::robot::LoadRobotParameters(robot_file));
+          tempo::data::Recording rec;
+          rec.rate_hz = import_rate;
+          rec.source = "import";
+          rec.config_json = nlohmann::json{{"tool", "tempo-record import"}, {"task", import_task}, {"time_s", import_time},
+                                           {"rate_hz", import_rate}, {"robot", robot_file}}.dump();
+          for (size_t i = 0; i < csv_files.size(); ++i) {
+            rec.demos.push_back(tempo::record::ImportCsvDemonstration(csv_files[i], import_task, import_time,
+                                                                      static_cast<int64_t>(i), import_rate, robot));
+            rec.inputs.push_back(csv_files[i] + " " + tempo::Sha256OfFile(csv_files[i]));
+          }
+          const tempo::eval::JudgeConfig judge_config;
+          for (auto& d : rec.demos) {
+            const tempo::eval::PenTrace trace = tempo::record::PenTraceOf(d);
+            d.measured_time_s = tempo::eval::MeasureCompletionTime(trace, tempo::eval::SegmentStrokes(trace, judge_config), judge_config);
+            if (!std::isfinite(d.measured_time_s)) d.measured_time_s = -1.0;
+          }
+          tempo::data::WriteRecording(out, rec);
+          std::cout << nlohmann::json{{"out", out}, {"demonstrations", rec.demos.size()}, {"source", "import"}}.dump(2) << "\n";
+          return 0;
+        }
         const tempo::record::RecordConfig config = tempo::record::LoadRecordConfig(config_file);
         const size_t total = tempo::record::ExpandGrid(config).size();
         tempo::Progress progress("tempo-record", static_cast<long>(total), quiet);

@@ -33,3 +33,6 @@ tempo_test(test_judge SOURCES test_judge.cpp DEPS tempo_record)
 add_test(NAME TempoRecordToolRunsReproduciblyAndRejectsBadInput
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tempo_record.sh $<TARGET_FILE_DIR:tempo-record> ${TEMPO_PYTHON}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+add_test(NAME TempoRecordImportKeepsDataAndRejectsBrokenLogs
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tempo_record_import.sh $<TARGET_FILE_DIR:tempo-record> ${TEMPO_PYTHON} ${CMAKE_SOURCE_DIR}
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

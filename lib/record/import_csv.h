@@ -1,0 +1,27 @@
+// Import of a real device's 1 kHz logs: one CSV file per demonstration, converted into the recording
+// layout so that everything downstream accepts it unchanged. The layout (schemas/recording.md, "CSV
+// import"): a header row naming the columns, then one row per sample, comma-separated, in any order of
+// columns:
+//   t_s,
+//   primary_q{1,2,3}_rad, primary_dq{1,2,3}_radps, primary_tau_res{1,2,3}_Nm, primary_tau_ref{1,2,3}_Nm,
+//   replica_q{1,2,3}_rad, replica_dq{1,2,3}_radps, replica_tau_res{1,2,3}_Nm, replica_tau_ref{1,2,3}_Nm,
+// and optionally pen_tip_{x,y,z}_m and contact_force_{x,y,z}_N. Without the pen tip it is computed from
+// the replica's angles by forward kinematics; without the contact force it is estimated from the replica's
+// reaction torque, F = -J^-T tau_res (a real Touch has no force sensor).
+#pragma once
+
+#include <string>
+
+#include "data/recording.h"
+#include "robot/touch_model.h"
+
+namespace tempo::record {
+
+// Reads one CSV file. Checks that every required column is there, every value parses and is finite, time
+// strictly increases, and the sample period matches rate_hz within 1 %. Throws DataError naming the file,
+// the line and column, and what was wrong.
+data::Demonstration ImportCsvDemonstration(const std::string& file, const std::string& task,
+                                           double commanded_time_s, int64_t trial, int64_t rate_hz,
+                                           const robot::RobotModel& robot);
+
+}  // namespace tempo::record

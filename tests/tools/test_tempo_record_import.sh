@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# tempo-record import: a demonstration written as a device CSV log comes back unchanged (and with the pen
+# tip and contact force estimated when the log lacks them); broken logs give exit 4, one clear line and
+# no output.   usage: test_tempo_record_import.sh BIN_DIR PYTHON SOURCE_DIR
+set -u
+bin=$1/tempo-record
+py=$2
+src=$3
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+
+echo '{"grid": [{"task": "B", "completion_times_s": [4.0]}], "repetitions": 1, "seed": 3}' > "$tmp/one.json"
+"$bin" --config "$tmp/one.json" --out "$tmp/rec.h5" --quiet > /dev/null || fail "recording failed"
+"$py" "$src/tests/tools/make_csv.py" "$tmp/rec.h5" demo_0 "$tmp/full.csv" || fail "make_csv failed"
+"$py" "$src/tests/tools/make_csv.py" "$tmp/rec.h5" demo_0 "$tmp/nopen.csv" --no-pen || fail "make_csv failed"
+"$bin" import --task B --time 4 --out "$tmp/imp.h5" "$tmp/full.csv" "$tmp/nopen.csv" > /dev/null || fail "import failed"
+"$py" - "$tmp/rec.h5" "$tmp/imp.h5" <<'PY' || fail "imported data differ"
+import sys, h5py, numpy as np
+with h5py.File(sys.argv[1]) as a, h5py.File(sys.argv[2]) as b:
+    assert b.attrs["source"] == "import"
+    o, full, nopen = a["data/demo_0"], b["data/demo_0"], b["data/demo_1"]
+    for ds in ("t_s", "primary/q_rad", "replica/tau_res_Nm", "replica/pen_tip_m", "replica/contact_force_N"):
+        assert np.array_equal(o[ds][:], full[ds][:]), ds
+    assert abs(full.attrs["measured_time_s"] - o.attrs["measured_time_s"]) < 1e-9
+    # Estimated from the encoder angles and the reaction torque: close, not equal.
+    assert np.abs(o["replica/pen_tip_m"][:] - nopen["replica/pen_tip_m"][:]).max() < 5e-4
+    assert abs(nopen.attrs["measured_time_s"] - o.attrs["measured_time_s"]) < 0.1
+PY
+
+check_bad() {  # kind, expected text
+  "$py" "$src/tests/tools/make_csv.py" "$tmp/rec.h5" demo_0 "$tmp/$1.csv" --break "$1" || fail "make_csv $1 failed"
+  "$bin" import --task B --time 4 --out "$tmp/bad.h5" "$tmp/$1.csv" 2> "$tmp/err"; rc=$?
+  [ $rc -eq 4 ] || fail "$1: exited $rc, expected 4: $(cat "$tmp/err")"
+  grep -q "$2" "$tmp/err" || fail "$1: unclear error: $(cat "$tmp/err")"
+  [ "$(wc -l < "$tmp/err")" -eq 1 ] || fail "$1: error is not one line"
+  [ ! -e "$tmp/bad.h5" ] || fail "$1: output written"
+}
+check_bad nan "nan.csv: line 102, column primary_dq2_radps: expected a finite number, got 'nan'"
+check_bad backwards "time does not increase at row 200"
+check_bad rate "does not match rate_hz = 1000"
+check_bad short-row "line 302: expected 31 values, got 30"
+check_bad missing-column "missing column 'primary_tau_res1_Nm'"
+: > "$tmp/empty.csv"
+"$bin" import --task B --time 4 --out "$tmp/bad.h5" "$tmp/empty.csv" 2> "$tmp/err"; rc=$?
+[ $rc -eq 4 ] || fail "empty file exited $rc"
+"$bin" import --task D --time 4 --out "$tmp/bad.h5" "$tmp/full.csv" 2> /dev/null; rc=$?
+[ $rc -eq 2 ] || fail "unknown task exited $rc, expected 2"
+echo ok
