@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 
 #include "core/atomic_file.h"
 #include "core/version.h"
@@ -23,6 +24,25 @@ std::vector<fs::path> BadConfigs(const std::string& kind) {
   return out;
 }
 
+// Every bad config of `kind`, applied as a merge patch on the shipped default `base_file`, must be rejected
+// by `read` with a message that starts with its file name and a JSON path.
+void ExpectEachBadConfigRejected(const std::string& kind, const std::string& base_file,
+                                 const std::function<void(const nlohmann::json&, const std::string&)>& read) {
+  const nlohmann::json base = JsonReader::ParseFile(base_file);
+  const auto bad = BadConfigs(kind);
+  ASSERT_GE(bad.size(), 5u);
+  for (const auto& path : bad) {
+    nlohmann::json doc = base;
+    doc.merge_patch(JsonReader::ParseFile(path.string()));
+    try {
+      read(doc, path.filename().string());
+      ADD_FAILURE() << path << " was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(path.filename().string() + ": /", 0), 0u) << e.what();
+    }
+  }
+}
+
 TEST(ShippedSimConfig, LoadsAndEqualsTheBuiltInDefaults) {
   const sim::SimConfig loaded = sim::LoadSimConfig(DataDir() + "/configs/sim.json");
   const sim::SimConfig defaults;
@@ -36,35 +56,15 @@ TEST(ShippedSimConfig, RoundTripsThroughJson) {
 }
 
 TEST(BadSimConfigs, AreEachRejectedWithTheFileAndField) {
-  const nlohmann::json base = JsonReader::ParseFile(DataDir() + "/configs/sim.json");
-  const auto bad = BadConfigs("sim");
-  ASSERT_GE(bad.size(), 5u);
-  for (const auto& path : bad) {
-    nlohmann::json doc = base;
-    doc.merge_patch(JsonReader::ParseFile(path.string()));
-    try {
-      sim::ReadSimConfig(JsonReader(doc, path.filename().string()));
-      ADD_FAILURE() << path << " was accepted";
-    } catch (const ConfigError& e) {
-      EXPECT_EQ(std::string(e.what()).rfind(path.filename().string() + ": /", 0), 0u) << e.what();
-    }
-  }
+  ExpectEachBadConfigRejected("sim", DataDir() + "/configs/sim.json", [](const nlohmann::json& doc, const std::string& file) {
+    sim::ReadSimConfig(JsonReader(doc, file));
+  });
 }
 
 TEST(BadRobotConfigs, AreEachRejectedWithTheFileAndField) {
-  const auto bad = BadConfigs("robot");
-  ASSERT_GE(bad.size(), 5u);
-  for (const auto& path : bad) {
-    const nlohmann::json patch = JsonReader::ParseFile(path.string());
-    nlohmann::json doc = JsonReader::ParseFile(DataDir() + "/robots/touch.json");
-    doc.merge_patch(patch);
-    try {
-      robot::RobotParametersFromJson(doc, path.filename().string());
-      ADD_FAILURE() << path << " was accepted";
-    } catch (const ConfigError& e) {
-      EXPECT_EQ(std::string(e.what()).rfind(path.filename().string() + ": /", 0), 0u) << e.what();
-    }
-  }
+  ExpectEachBadConfigRejected("robot", DataDir() + "/robots/touch.json", [](const nlohmann::json& doc, const std::string& file) {
+    robot::RobotParametersFromJson(doc, file);
+  });
 }
 
 TEST(ShippedRecordConfig, LoadsAndEqualsTheBuiltInDefaults) {
@@ -74,19 +74,9 @@ TEST(ShippedRecordConfig, LoadsAndEqualsTheBuiltInDefaults) {
 }
 
 TEST(BadRecordConfigs, AreEachRejectedWithTheFileAndField) {
-  const nlohmann::json base = JsonReader::ParseFile(DataDir() + "/configs/record.json");
-  const auto bad = BadConfigs("record");
-  ASSERT_GE(bad.size(), 5u);
-  for (const auto& path : bad) {
-    nlohmann::json doc = base;
-    doc.merge_patch(JsonReader::ParseFile(path.string()));
-    try {
-      record::ReadRecordConfig(JsonReader(doc, path.filename().string()));
-      ADD_FAILURE() << path << " was accepted";
-    } catch (const ConfigError& e) {
-      EXPECT_EQ(std::string(e.what()).rfind(path.filename().string() + ": /", 0), 0u) << e.what();
-    }
-  }
+  ExpectEachBadConfigRejected("record", DataDir() + "/configs/record.json", [](const nlohmann::json& doc, const std::string& file) {
+    record::ReadRecordConfig(JsonReader(doc, file));
+  });
 }
 
 TEST(SimConfig, NamesTheFileOfAMissingOrMalformedConfig) {
