@@ -7,14 +7,16 @@ Run with Debian's /usr/bin/python3 (h5py, matplotlib)."""
 import argparse
 import json
 import os
-import sys
 from collections import defaultdict
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+from tempo_h5 import demo_names, open_recording  # noqa: E402
+
+TOOL = "plot_letters.py"
 
 
 def main():
@@ -30,15 +32,9 @@ def main():
         with open(a.verdicts) as f:
             for v in json.load(f):
                 verdicts[v["demo"]] = v
-    try:
-        f = h5py.File(a.recording, "r")
-    except OSError as e:
-        sys.exit(f"plot_letters.py: {a.recording}: cannot open: {e}")
-    with f:
-        if f.attrs.get("tempo_kind") != "recording":
-            sys.exit(f"plot_letters.py: {a.recording}: /tempo_kind: expected a tempo recording")
+    with open_recording(a.recording, TOOL) as f:
         rows = defaultdict(list)
-        for name in sorted(f["data"].keys(), key=lambda s: int(s.split("_")[-1])):
+        for name in demo_names(f, TOOL):
             g = f["data"][name]
             rows[(g.attrs["task"], float(g.attrs["commanded_time_s"]))].append(name)
         keys = sorted(rows)

@@ -6,13 +6,15 @@ usage: plot_responses.py RECORDING.h5 OUT_PREFIX [--demos demo_0 demo_5 ...]
 Run with Debian's /usr/bin/python3 (h5py, matplotlib)."""
 import argparse
 import os
-import sys
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+from tempo_h5 import demo_names, open_recording  # noqa: E402
+
+TOOL = "plot_responses.py"
 
 
 def plot_demo(group, title, out_path):
@@ -68,15 +70,8 @@ def main():
     p.add_argument("out_prefix")
     p.add_argument("--demos", nargs="*", help="demonstration groups (default: all)")
     a = p.parse_args()
-    try:
-        f = h5py.File(a.recording, "r")
-    except OSError as e:
-        sys.exit(f"plot_responses.py: {a.recording}: cannot open: {e}")
-    with f:
-        if f.attrs.get("tempo_kind") != "recording":
-            sys.exit(f"plot_responses.py: {a.recording}: /tempo_kind: expected a tempo recording")
-        names = a.demos or sorted(f["data"].keys(), key=lambda s: int(s.split("_")[-1]))
-        for name in names:
+    with open_recording(a.recording, TOOL) as f:
+        for name in demo_names(f, TOOL, a.demos):
             g = f["data"][name]
             title = (f"{os.path.basename(a.recording)} {name}: task {g.attrs['task']}, "
                      f"commanded {g.attrs['commanded_time_s']:.2f} s, measured {g.attrs['measured_time_s']:.2f} s")

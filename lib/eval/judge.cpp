@@ -292,7 +292,7 @@ Verdict Judge::Evaluate(const PenTrace& tr, const std::string& task, double T) c
   if (last_length < c.last_stroke_min_fraction * last_template)
     return fail("unfinished", "the last stroke is " + Fmt(last_length) + " mm of " + Fmt(last_template) + " mm");
 
-  // Stall: the tip slower than the threshold for longer than allowed between onset and the last stroke's end.
+  // Stall: inside a stroke, away from its ends, the tip slower than the threshold for longer than allowed.
   const double planned_speed_mm_s = tmpl.length_mm / T;
   const double threshold = std::max(c.stall_speed_fraction * planned_speed_mm_s, c.stall_speed_floor_mm_s);
   const double allowed = std::max(c.stall_min_s, c.stall_fraction_of_time * T);
