@@ -25,6 +25,8 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(Threads REQUIRED)
+# libtorch (Debian's libtorch-dev); only lib/train and the tests of it compile against its headers.
+find_package(Torch REQUIRED)
 
 # The tempo version and the source directory are compiled in so that outputs record what made them.
 set(TEMPO_SOURCE_DIR "${CMAKE_SOURCE_DIR}")

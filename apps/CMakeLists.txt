@@ -8,3 +8,6 @@ endfunction()
 
 tempo_app(tempo-bilateral tempo_bilateral.cpp tempo_sim)
 tempo_app(tempo-record tempo_record.cpp tempo_record)
+tempo_app(tempo-prepare tempo_prepare.cpp tempo_prepare)
+tempo_app(tempo-train tempo_train.cpp tempo_train)
+tempo_app(tempo-evaluate tempo_evaluate.cpp tempo_eval)

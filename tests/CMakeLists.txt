@@ -36,3 +36,8 @@ add_test(NAME TempoRecordToolRunsReproduciblyAndRejectsBadInput
 add_test(NAME TempoRecordImportKeepsDataAndRejectsBrokenLogs
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tempo_record_import.sh $<TARGET_FILE_DIR:tempo-record> ${TEMPO_PYTHON} ${CMAKE_SOURCE_DIR}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+
+# Datasets, models and training (the torch-dependent tests link tempo_train).
+tempo_test(test_prepare SOURCES test_prepare.cpp DEPS tempo_prepare)
+tempo_test(test_model SOURCES test_model.cpp DEPS tempo_train)
+tempo_test(test_train SOURCES test_train.cpp DEPS tempo_train tempo_prepare)

@@ -19,6 +19,7 @@ enum class ExitCode : int {
   kBadConfig = 3,     // a JSON config is missing, malformed or out of range
   kBadData = 4,       // an input data file (HDF5, CSV) is missing, of the wrong kind or inconsistent
   kIo = 5,            // an output could not be written
+  kInterrupted = 130, // stopped by SIGINT or SIGTERM after saving what it needs to resume
 };
 
 class Error : public std::runtime_error {

@@ -1,0 +1,158 @@
+#include "model/artifact.h"
+
+#include <cassert>
+#include <cmath>
+
+#include "core/error.h"
+#include "data/hdf5.h"
+
+namespace tempo::model {
+
+namespace {
+
+std::string PathOf(const std::string& name) {
+  const size_t dot = name.find('.');
+  return "/weights/" + name.substr(0, dot) + "/" + name.substr(dot + 1);
+}
+
+std::string Join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return "[" + s + "]";
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, std::vector<int64_t>>> ExpectedWeights(const ModelSpec& s) {
+  std::vector<std::pair<std::string, std::vector<int64_t>>> w;
+  const int64_t gates = 4 * static_cast<int64_t>(s.hidden);
+  auto stack = [&](const std::string& name, int first_layer, int count) {
+    for (int l = 0; l < count; ++l) {
+      const std::string k = std::to_string(l);
+      w.push_back({name + ".weight_ih_l" + k, {gates, s.layer_input_size(first_layer + l)}});
+      w.push_back({name + ".weight_hh_l" + k, {gates, s.hidden}});
+      w.push_back({name + ".bias_ih_l" + k, {gates}});
+      w.push_back({name + ".bias_hh_l" + k, {gates}});
+    }
+  };
+  stack("lstm", 0, s.lower_layers());
+  if (s.split()) stack("lstm_last", s.layers - 1, 1);
+  w.push_back({"fc.weight", {s.output_features, s.hidden}});
+  w.push_back({"fc.bias", {s.output_features}});
+  return w;
+}
+
+void WriteModel(const std::string& path, const ModelArtifact& m) {
+  h5::Writer w = h5::Writer::Create(path);
+  h5::WriteHeader(w, kModelKind, kModelSchemaVersion);
+  w.SetAttr("/", "variant", VariantName(m.spec.variant));
+  w.SetAttr("/", "layers", m.spec.layers);
+  w.SetAttr("/", "hidden", m.spec.hidden);
+  w.SetAttr("/", "response_features", m.spec.response_features);
+  w.SetAttr("/", "output_features", m.spec.output_features);
+  w.SetAttr("/", "input_names", m.input_names);
+  w.SetAttr("/", "target_names", m.target_names);
+  w.SetAttr("/", "tasks", m.tasks);
+  w.SetAttr("/", "control_hz", m.rates.control_hz);
+  w.SetAttr("/", "model_hz", m.rates.model_hz);
+  w.SetAttr("/", "lookahead_steps", m.rates.lookahead_steps);
+  w.SetAttr("/", "dataset", m.dataset);
+  w.SetAttr("/", "dataset_sha256", m.dataset_sha256);
+  w.SetAttr("/", "config", m.config_json);
+  w.SetAttr("/", "training", m.training_json);
+  for (const auto& [name, shape] : ExpectedWeights(m.spec)) {
+    const auto it = m.weights.find(name);
+    assert(it != m.weights.end() && it->second.shape == shape);
+    const std::vector<double> values(it->second.data.begin(), it->second.data.end());
+    if (shape.size() == 2) {
+      w.WriteMatrix(PathOf(name), values.data(), shape[0], shape[1]);
+    } else {
+      w.WriteVector(PathOf(name), values);
+    }
+  }
+  data::WriteNormalisation(w, "/normalisation", m.normalisation);
+  w.Commit();
+}
+
+ModelArtifact ReadModel(const std::string& path) {
+  const h5::Reader r = h5::Reader::Open(path);
+  h5::CheckHeader(r, kModelKind, kModelSchemaVersion);
+  ModelArtifact m;
+  const std::string variant = r.AttrString("/", "variant");
+  const auto v = ParseVariant(variant);
+  if (!v) throw DataError(path, "/variant", "unknown variant '" + variant + "' (expected SI-TI, SL-TL, SI-TL or SL-TI)");
+  m.spec.variant = *v;
+  m.spec.layers = static_cast<int>(r.AttrInt("/", "layers"));
+  m.spec.hidden = static_cast<int>(r.AttrInt("/", "hidden"));
+  m.spec.response_features = static_cast<int>(r.AttrInt("/", "response_features"));
+  m.spec.output_features = static_cast<int>(r.AttrInt("/", "output_features"));
+  m.input_names = r.AttrStrings("/", "input_names");
+  m.target_names = r.AttrStrings("/", "target_names");
+  m.tasks = r.AttrStrings("/", "tasks");
+  m.spec.tasks = static_cast<int>(m.tasks.size());
+  if (const std::string problem = m.spec.Problem(); !problem.empty()) throw DataError(path, "/layers", problem);
+  if (static_cast<int>(m.input_names.size()) != m.spec.response_features)
+    throw DataError(path, "/input_names", "expected " + std::to_string(m.spec.response_features) + " names, got " +
+                                              std::to_string(m.input_names.size()));
+  if (static_cast<int>(m.target_names.size()) != m.spec.output_features)
+    throw DataError(path, "/target_names", "expected " + std::to_string(m.spec.output_features) + " names, got " +
+                                               std::to_string(m.target_names.size()));
+  m.rates.control_hz = static_cast<int>(r.AttrInt("/", "control_hz"));
+  m.rates.model_hz = static_cast<int>(r.AttrInt("/", "model_hz"));
+  m.rates.lookahead_steps = static_cast<int>(r.AttrInt("/", "lookahead_steps"));
+  if (m.rates.ticks_per_step() <= 0 || m.rates.lookahead_steps < 1)
+    throw DataError(path, "/model_hz", "control_hz " + std::to_string(m.rates.control_hz) + " and model_hz " +
+                                           std::to_string(m.rates.model_hz) + " do not fit together");
+  m.dataset = r.AttrString("/", "dataset");
+  m.dataset_sha256 = r.AttrString("/", "dataset_sha256");
+  m.config_json = r.AttrString("/", "config");
+  m.training_json = r.AttrString("/", "training");
+  for (const auto& [name, shape] : ExpectedWeights(m.spec)) {
+    const std::string p = PathOf(name);
+    if (!r.Exists(p))
+      throw DataError(path, p, "missing weight for variant " + variant + " with " + std::to_string(m.spec.layers) + " layers");
+    const std::vector<int64_t> found = r.Shape(p);
+    if (found != shape) {
+      auto text = [](const std::vector<int64_t>& dims) {
+        std::string t;
+        for (auto x : dims) t += (t.empty() ? "" : ", ") + std::to_string(x);
+        return "[" + t + "]";
+      };
+      throw DataError(path, p, "expected shape " + text(shape) + ", got " + text(found));
+    }
+    Tensor t;
+    t.shape = shape;
+    if (shape.size() == 2) {
+      const h5::Matrix mat = r.ReadMatrix(p, shape[1]);
+      t.data.assign(mat.data.begin(), mat.data.end());
+    } else {
+      const std::vector<double> vec = r.ReadVector(p, shape[0]);
+      t.data.assign(vec.begin(), vec.end());
+    }
+    for (size_t i = 0; i < t.data.size(); ++i)
+      if (!std::isfinite(t.data[i])) throw DataError(path, p, "non-finite weight at element " + std::to_string(i));
+    m.weights[name] = std::move(t);
+  }
+  m.normalisation = data::ReadNormalisation(r, "/normalisation", m.input_names.size(), m.target_names.size());
+  return m;
+}
+
+void CheckModelFitsDataset(const ModelArtifact& m, const std::string& model_file, const data::Dataset& d,
+                           const std::string& dataset_file) {
+  const std::string where = " (dataset " + dataset_file + ")";
+  if (m.input_names != d.input_names)
+    throw DataError(model_file, "/input_names", "feature order " + Join(m.input_names) + " does not match the dataset's " +
+                                                    Join(d.input_names) + where);
+  if (m.target_names != d.target_names)
+    throw DataError(model_file, "/target_names", "target order " + Join(m.target_names) + " does not match the dataset's " +
+                                                     Join(d.target_names) + where);
+  if (m.tasks != d.tasks)
+    throw DataError(model_file, "/tasks", "tasks " + Join(m.tasks) + " do not match the dataset's " + Join(d.tasks) + where);
+  if (m.rates.model_hz != d.rates.model_hz || m.rates.lookahead_steps != d.rates.lookahead_steps)
+    throw DataError(model_file, "/model_hz", "model at " + std::to_string(m.rates.model_hz) + " Hz with look-ahead " +
+                                                 std::to_string(m.rates.lookahead_steps) + ", dataset at " +
+                                                 std::to_string(d.rates.model_hz) + " Hz with " +
+                                                 std::to_string(d.rates.lookahead_steps) + where);
+}
+
+}  // namespace tempo::model

@@ -1,0 +1,64 @@
+// The model artifact, model.h5 (schemas/model.md): everything tempo-run needs to run a trained model.
+//
+//   /                  tempo_kind = "model", tempo_schema_version, tempo_version, variant, layers, hidden,
+//                      response_features, output_features, input_names, target_names, tasks, control_hz,
+//                      model_hz, lookahead_steps, dataset, dataset_sha256, config (train config, JSON text),
+//                      training (JSON text: iterations, losses)
+//   /weights/lstm/     weight_ih_l0 [4H, in], weight_hh_l0 [4H, H], bias_ih_l0 [4H], bias_hh_l0 [4H], ... l(n-1)
+//   /weights/lstm_last/  the same for the last layer (l0), in variants with late commands
+//   /weights/fc/       weight [outputs, H], bias [outputs]
+//   /normalisation/    as in datasets (data/dataset.h)
+//
+// Weight names and layouts are PyTorch's (torch.nn.LSTM, gates in the order i, f, g, o; torch.nn.Linear), so
+// `lstm.weight_ih_l0` loads into a torch.nn.LSTM's state_dict as it is.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/rates.h"
+#include "data/dataset.h"
+#include "model/model_spec.h"
+
+namespace tempo::model {
+
+constexpr const char* kModelKind = "model";
+constexpr int64_t kModelSchemaVersion = 1;
+
+// A row-major float32 array (a weight matrix or a bias vector).
+struct Tensor {
+  std::vector<int64_t> shape;
+  std::vector<float> data;
+
+  int64_t rows() const { return shape.empty() ? 0 : shape[0]; }
+  int64_t cols() const { return shape.size() < 2 ? 1 : shape[1]; }
+};
+
+struct ModelArtifact {
+  ModelSpec spec;
+  ModelRates rates;
+  data::Normalisation normalisation;
+  std::vector<std::string> input_names, target_names, tasks;
+  std::map<std::string, Tensor> weights;  // "lstm.weight_ih_l0", ..., "fc.bias"
+  std::string dataset, dataset_sha256;
+  std::string config_json = "{}";
+  std::string training_json = "{}";
+};
+
+// The names and shapes of every weight a spec has, in PyTorch's state_dict order.
+std::vector<std::pair<std::string, std::vector<int64_t>>> ExpectedWeights(const ModelSpec& spec);
+
+// Writes atomically. Throws IoError.
+void WriteModel(const std::string& path, const ModelArtifact& model);
+// Reads and checks: kind and version, a known variant, every weight present with its expected shape and
+// finite, names and normalisation of the right sizes. Throws DataError naming the file and the field.
+ModelArtifact ReadModel(const std::string& path);
+
+// Throws DataError (naming `model_file`) unless the model fits the dataset: the same feature names and order,
+// tasks and model rate and look-ahead.
+void CheckModelFitsDataset(const ModelArtifact& model, const std::string& model_file, const data::Dataset& dataset,
+                           const std::string& dataset_file);
+
+}  // namespace tempo::model

@@ -1,0 +1,1 @@
+tempo_library(tempo_prepare SOURCES prepare.cpp DEPS tempo_data)

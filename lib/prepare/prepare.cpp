@@ -1,0 +1,205 @@
+#include "prepare/prepare.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace tempo::prepare {
+
+namespace {
+
+// Portable seeded shuffle (std::shuffle's result differs between standard libraries).
+uint64_t SplitMix(uint64_t& state) {
+  uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+template <typename T>
+void Shuffle(std::vector<T>& v, uint64_t& state) {
+  for (size_t i = v.size(); i > 1; --i) std::swap(v[i - 1], v[SplitMix(state) % i]);
+}
+
+bool Moved(const data::Demonstration& d, Eigen::Index i, Eigen::Index ref, double threshold) {
+  for (int j = 0; j < 3; ++j)
+    if (std::abs(d.replica.q_rad(i, j) - d.replica.q_rad(ref, j)) > threshold ||
+        std::abs(d.primary.q_rad(i, j) - d.primary.q_rad(ref, j)) > threshold)
+      return true;
+  return false;
+}
+
+void ResponseRow(const data::RobotTrace& r, Eigen::Index i, double* out) {
+  for (int j = 0; j < 3; ++j) {
+    out[j] = r.q_rad(i, j);
+    out[3 + j] = r.dq_radps(i, j);
+    out[6 + j] = r.tau_res_Nm(i, j);
+  }
+}
+
+std::string ConditionName(const std::string& task, double time_s) {
+  std::ostringstream s;
+  s << task << " at " << time_s << " s";
+  return s.str();
+}
+
+}  // namespace
+
+PrepareConfig ReadPrepareConfig(JsonReader r) {
+  PrepareConfig c;
+  r.Read("model_hz", c.model_hz, Need::kOptional, Range::Closed(1, 1000));
+  r.Read("lookahead_steps", c.lookahead_steps, Need::kOptional, Range::Closed(1, 100));
+  r.Read("phase_offsets", c.phase_offsets, Need::kOptional, Range::Closed(1, 1000));
+  r.Read("motion_threshold_rad", c.motion_threshold_rad, Need::kOptional, Range{0.0, 0.5, true});
+  r.Read("lead_s", c.lead_s, Need::kOptional, Range::Closed(0.0, 10.0));
+  r.Read("tail_s", c.tail_s, Need::kOptional, Range::Closed(0.0, 30.0));
+  r.Read("validation_fraction", c.validation_fraction, Need::kOptional, Range{0.0, 0.5, true});
+  int seed = static_cast<int>(c.seed);
+  r.Read("seed", seed, Need::kOptional, Range::Closed(0, 2147483647));
+  c.seed = seed;
+  r.Read("normalised_range", c.normalised_range, Need::kOptional, Range::Closed(-10.0, 10.0), 2);
+  if (c.normalised_range.size() != 2 || !(c.normalised_range[1] > c.normalised_range[0]))
+    r.Fail("normalised_range", "expected [lo, hi] with lo < hi");
+  if (const nlohmann::json* t = r.Raw("tasks", Need::kOptional)) {
+    if (!t->is_array() || t->empty()) r.Fail("tasks", "expected a non-empty array of task names, got " + Excerpt(*t));
+    c.tasks.clear();
+    for (const auto& e : *t) {
+      if (!e.is_string() || e.get<std::string>().empty()) r.Fail("tasks", "expected task names, got " + Excerpt(e));
+      if (std::find(c.tasks.begin(), c.tasks.end(), e.get<std::string>()) != c.tasks.end())
+        r.Fail("tasks", "task " + e.get<std::string>() + " appears twice");
+      c.tasks.push_back(e.get<std::string>());
+    }
+  }
+  r.Finish();
+  return c;
+}
+
+PrepareConfig LoadPrepareConfig(const std::string& file) {
+  const nlohmann::json j = JsonReader::ParseFile(file);
+  return ReadPrepareConfig(JsonReader(j, file));
+}
+
+nlohmann::json PrepareConfigToJson(const PrepareConfig& c) {
+  return {{"model_hz", c.model_hz},
+          {"lookahead_steps", c.lookahead_steps},
+          {"phase_offsets", c.phase_offsets},
+          {"motion_threshold_rad", c.motion_threshold_rad},
+          {"lead_s", c.lead_s},
+          {"tail_s", c.tail_s},
+          {"validation_fraction", c.validation_fraction},
+          {"seed", c.seed},
+          {"normalised_range", c.normalised_range},
+          {"tasks", c.tasks}};
+}
+
+data::Dataset Prepare(const data::Recording& rec, const PrepareConfig& c, const std::string& file) {
+  data::Dataset out;
+  out.rates.control_hz = static_cast<int>(rec.rate_hz);
+  out.rates.model_hz = c.model_hz;
+  out.rates.lookahead_steps = c.lookahead_steps;
+  const int factor = out.rates.ticks_per_step();
+  if (factor <= 0) {
+    throw DataError(file, "/rate_hz", "recorded at " + std::to_string(rec.rate_hz) + " Hz, which is not a multiple of model_hz " +
+                                          std::to_string(c.model_hz) + " Hz; resample the logs to a multiple first");
+  }
+  if (c.phase_offsets > factor) {
+    throw DataError(file, "/rate_hz", std::to_string(c.phase_offsets) + " phase offsets need a recording of at least " +
+                                          std::to_string(c.phase_offsets * c.model_hz) + " Hz for a " + std::to_string(c.model_hz) +
+                                          " Hz model, got " + std::to_string(rec.rate_hz) + " Hz; lower phase_offsets to " +
+                                          std::to_string(factor) + " or less");
+  }
+  out.input_names = data::ResponseFeatureNames("replica");
+  out.target_names = data::ResponseFeatureNames("primary");
+  out.tasks = c.tasks;
+  const int lookahead = out.rates.lookahead_ticks();
+  const auto lead = static_cast<Eigen::Index>(std::llround(c.lead_s * static_cast<double>(rec.rate_hz)));
+  const auto tail = static_cast<Eigen::Index>(std::llround(c.tail_s * static_cast<double>(rec.rate_hz)));
+
+  // Split by demonstration, per condition.
+  std::map<std::pair<std::string, double>, std::vector<size_t>> conditions;
+  for (size_t i = 0; i < rec.demos.size(); ++i) {
+    const auto& d = rec.demos[i];
+    if (std::find(c.tasks.begin(), c.tasks.end(), d.task) == c.tasks.end())
+      throw DataError(file, "/data/demo_" + std::to_string(i) + "/task",
+                      "task '" + d.task + "' is not one of the config's tasks");
+    conditions[{d.task, d.commanded_time_s}].push_back(i);
+  }
+  std::vector<bool> validation(rec.demos.size(), false);
+  uint64_t rng = static_cast<uint64_t>(c.seed) * 0x2545F4914F6CDD1DULL + 1;
+  for (auto& [key, demos] : conditions) {
+    if (demos.size() < 2)
+      throw DataError(file, "/data", "condition " + ConditionName(key.first, key.second) + " has " +
+                                         std::to_string(demos.size()) +
+                                         " demonstration; each needs at least 2 to appear in both training and validation");
+    Shuffle(demos, rng);
+    const auto n = static_cast<double>(demos.size());
+    const size_t n_val = std::clamp<size_t>(static_cast<size_t>(std::lround(c.validation_fraction * n)), 1, demos.size() - 1);
+    for (size_t k = 0; k < n_val; ++k) validation[demos[k]] = true;
+  }
+
+  for (size_t i = 0; i < rec.demos.size(); ++i) {
+    const data::Demonstration& d = rec.demos[i];
+    const std::string group = "/data/demo_" + std::to_string(i);
+    const Eigen::Index n = d.size();
+    Eigen::Index onset = 0, end = n - 1;
+    while (onset < n && !Moved(d, onset, 0, c.motion_threshold_rad)) ++onset;
+    while (end > 0 && !Moved(d, end, n - 1, c.motion_threshold_rad)) --end;
+    if (onset >= n || end <= onset) throw DataError(file, group, "no motion (joint angles stay within motion_threshold_rad)");
+    const Eigen::Index first = std::max<Eigen::Index>(0, onset - lead);
+    const Eigen::Index last = std::min<Eigen::Index>(n - 1 - lookahead, end + tail);  // last input sample
+    for (int p = 0; p < c.phase_offsets; ++p) {
+      const Eigen::Index phase = p * factor / c.phase_offsets;
+      const Eigen::Index start = first + phase;
+      if (start > last) continue;
+      const Eigen::Index steps = (last - start) / factor + 1;
+      if (steps < 2) continue;
+      data::Sequence s;
+      s.demo = "demo_" + std::to_string(i);
+      s.demo_index = static_cast<int64_t>(i);
+      s.task_index = static_cast<int>(std::find(c.tasks.begin(), c.tasks.end(), d.task) - c.tasks.begin());
+      s.time_command_s = d.commanded_time_s;
+      s.phase_ticks = phase;
+      s.start_tick = start;
+      s.validation = validation[i];
+      s.inputs.resize(steps, data::kResponseFeatures);
+      s.targets.resize(steps, data::kResponseFeatures);
+      for (Eigen::Index k = 0; k < steps; ++k) {
+        const Eigen::Index t = start + k * factor;
+        ResponseRow(d.replica, t, s.inputs.row(k).data());
+        ResponseRow(d.primary, t + lookahead, s.targets.row(k).data());
+      }
+      out.sequences.push_back(std::move(s));
+    }
+    if (out.sequences.empty() || out.sequences.back().demo_index != static_cast<int64_t>(i))
+      throw DataError(file, group, "too short for one model step after trimming (" + std::to_string(n) + " samples)");
+  }
+
+  // Min-max statistics of the training split.
+  data::Normalisation& norm = out.normalisation;
+  norm.lo = c.normalised_range[0];
+  norm.hi = c.normalised_range[1];
+  const double inf = std::numeric_limits<double>::infinity();
+  norm.input_min.assign(data::kResponseFeatures, inf);
+  norm.input_max.assign(data::kResponseFeatures, -inf);
+  norm.target_min = norm.input_min;
+  norm.target_max = norm.input_max;
+  norm.time_min_s = inf;
+  norm.time_max_s = -inf;
+  for (const data::Sequence& s : out.sequences) {
+    if (s.validation) continue;
+    for (int f = 0; f < data::kResponseFeatures; ++f) {
+      norm.input_min[f] = std::min(norm.input_min[f], s.inputs.col(f).minCoeff());
+      norm.input_max[f] = std::max(norm.input_max[f], s.inputs.col(f).maxCoeff());
+      norm.target_min[f] = std::min(norm.target_min[f], s.targets.col(f).minCoeff());
+      norm.target_max[f] = std::max(norm.target_max[f], s.targets.col(f).maxCoeff());
+    }
+    norm.time_min_s = std::min(norm.time_min_s, s.time_command_s);
+    norm.time_max_s = std::max(norm.time_max_s, s.time_command_s);
+  }
+  return out;
+}
+
+}  // namespace tempo::prepare

@@ -1,0 +1,55 @@
+#include "train/train_config.h"
+
+namespace tempo::train {
+
+TrainConfig ReadTrainConfig(JsonReader r) {
+  TrainConfig c;
+  std::string variant = model::VariantName(c.variant);
+  r.ReadChoice("variant", variant, Need::kOptional, model::VariantNames());
+  c.variant = *model::ParseVariant(variant);
+  r.Read("layers", c.layers, Need::kOptional, Range::Closed(1, 64));
+  r.Read("hidden", c.hidden, Need::kOptional, Range::Closed(1, 4096));
+  r.Read("iterations", c.iterations, Need::kOptional, Range::Closed(1, 10000000));
+  r.Read("batch_size", c.batch_size, Need::kOptional, Range::Closed(1, 100000));
+  r.Read("learning_rate", c.learning_rate, Need::kOptional, Range{0.0, 1.0, true});
+  r.Read("window_steps", c.window_steps, Need::kOptional, Range::Closed(0, 1000000));
+  r.ReadChoice("window_start", c.window_start, Need::kOptional, {"beginning", "random"});
+  r.ReadChoice("pad", c.pad, Need::kOptional, {"hold", "mask"});
+  r.Read("validation_every", c.validation_every, Need::kOptional, Range::Closed(1, 10000000));
+  r.Read("checkpoint_every", c.checkpoint_every, Need::kOptional, Range::Closed(1, 10000000));
+  int seed = static_cast<int>(c.seed);
+  r.Read("seed", seed, Need::kOptional, Range::Closed(0, 2147483647));
+  c.seed = seed;
+  r.Read("threads", c.threads, Need::kOptional, Range::Closed(0, 256));
+  model::ModelSpec spec;
+  spec.variant = c.variant;
+  spec.layers = c.layers;
+  if (const std::string problem = spec.Problem(); !problem.empty()) r.Fail("layers", problem);
+  if (c.window_start == "random" && c.window_steps == 0)
+    r.Fail("window_start", "random windows need window_steps > 0 (0 means whole sequences)");
+  r.Finish();
+  return c;
+}
+
+TrainConfig LoadTrainConfig(const std::string& file) {
+  const nlohmann::json j = JsonReader::ParseFile(file);
+  return ReadTrainConfig(JsonReader(j, file));
+}
+
+nlohmann::json TrainConfigToJson(const TrainConfig& c) {
+  return {{"variant", model::VariantName(c.variant)},
+          {"layers", c.layers},
+          {"hidden", c.hidden},
+          {"iterations", c.iterations},
+          {"batch_size", c.batch_size},
+          {"learning_rate", c.learning_rate},
+          {"window_steps", c.window_steps},
+          {"window_start", c.window_start},
+          {"pad", c.pad},
+          {"validation_every", c.validation_every},
+          {"checkpoint_every", c.checkpoint_every},
+          {"seed", c.seed},
+          {"threads", c.threads}};
+}
+
+}  // namespace tempo::train

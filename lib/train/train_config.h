@@ -1,0 +1,46 @@
+// tempo-train's config (schemas/train.schema.json). Defaults are the paper's (section III-B): eight LSTM
+// layers of 50 units, MSE loss, mini-batches of 100 random sequences, Adam, 12,000 iterations.
+//
+// What a training window is decides what the model learns about time (DESIGN.md, "What a quick prototype
+// showed"). In autonomous operation the model runs in closed loop from a letter's start, from a zero state,
+// for up to about 15 s. The default matches that: whole sequences from their first step (window_steps = 0,
+// window_start = "beginning"), a zero initial state, and the sequences of a batch padded to the longest by
+// holding their last sample (pad = "hold": the replica at rest and the writer holding still, which teaches
+// the model to stay still after the letter). The alternatives are there to measure them:
+//   window_steps > 0      windows of that many model steps
+//   window_start "random" windows anywhere in their sequence, still from a zero state (the prototype's
+//                          random 2 s windows)
+//   pad "mask"            past a sequence's end nothing is learnt (excluded from the loss)
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "core/json_reader.h"
+#include "model/model_spec.h"
+
+namespace tempo::train {
+
+struct TrainConfig {
+  model::Variant variant = model::Variant::kSITL;
+  int layers = 8;
+  int hidden = 50;
+  int iterations = 12000;
+  int batch_size = 100;
+  double learning_rate = 1e-3;
+  int window_steps = 0;
+  std::string window_start = "beginning";  // or "random"
+  std::string pad = "hold";                // or "mask"
+  int validation_every = 200;
+  int checkpoint_every = 500;
+  int64_t seed = 1;
+  int threads = 0;  // torch intra-op threads; 0 = torch's default
+};
+
+TrainConfig ReadTrainConfig(JsonReader reader);
+TrainConfig LoadTrainConfig(const std::string& file);
+nlohmann::json TrainConfigToJson(const TrainConfig& c);
+
+}  // namespace tempo::train

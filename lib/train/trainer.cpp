@@ -1,0 +1,470 @@
+#include "train/trainer.h"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstring>
+#include <dlfcn.h>
+#include <malloc.h>
+#include <filesystem>
+#include <sstream>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/progress.h"
+#include "data/hdf5.h"
+#include "train/lstm_module.h"
+
+namespace tempo::train {
+
+namespace {
+
+constexpr const char* kCheckpointKind = "checkpoint";
+constexpr int64_t kCheckpointVersion = 1;
+constexpr double kBeta1 = 0.9, kBeta2 = 0.999, kEpsilon = 1e-8;  // PyTorch's Adam defaults
+
+std::atomic<bool> g_stop_requested{false};
+extern "C" void OnStopSignal(int) { g_stop_requested = true; }
+
+uint64_t SplitMix(uint64_t& state) {
+  uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+// A sequence in normalised float32, ready for batching.
+struct Normalised {
+  std::vector<float> x, y;  // [length, F] row-major
+  float time = 0.0f;
+  int task = 0;
+  int64_t length = 0;
+};
+
+std::vector<Normalised> NormaliseSplit(const data::Dataset& d, bool validation) {
+  std::vector<Normalised> out;
+  const data::Normalisation& n = d.normalisation;
+  for (const data::Sequence& s : d.sequences) {
+    if (s.validation != validation) continue;
+    Normalised z;
+    z.length = s.length();
+    z.time = static_cast<float>(n.Time(s.time_command_s));
+    z.task = s.task_index;
+    const auto F = static_cast<int>(s.inputs.cols()), O = static_cast<int>(s.targets.cols());
+    z.x.resize(static_cast<size_t>(z.length * F));
+    z.y.resize(static_cast<size_t>(z.length * O));
+    for (int64_t k = 0; k < z.length; ++k) {
+      for (int f = 0; f < F; ++f) z.x[static_cast<size_t>(k * F + f)] = static_cast<float>(n.Input(f, s.inputs(k, f)));
+      for (int f = 0; f < O; ++f) z.y[static_cast<size_t>(k * O + f)] = static_cast<float>(n.Target(f, s.targets(k, f)));
+    }
+    out.push_back(std::move(z));
+  }
+  return out;
+}
+
+struct Batch {
+  torch::Tensor x, time, task, y, mask;
+};
+
+// Windows of the chosen sequences from the chosen starts, `steps` long; past a sequence's end the last sample
+// is held (pad "hold", learnt) or masked out (pad "mask").
+Batch MakeBatch(const std::vector<Normalised>& seqs, const std::vector<size_t>& which, const std::vector<int64_t>& starts,
+                int64_t steps, bool hold, const model::ModelSpec& spec) {
+  const auto B = static_cast<int64_t>(which.size());
+  const int64_t F = spec.response_features, O = spec.output_features, K = spec.tasks;
+  std::vector<float> x(static_cast<size_t>(B * steps * F)), y(static_cast<size_t>(B * steps * O)),
+      mask(static_cast<size_t>(B * steps)), time(static_cast<size_t>(B)), task(static_cast<size_t>(B * K), 0.0f);
+  for (int64_t b = 0; b < B; ++b) {
+    const Normalised& s = seqs[which[static_cast<size_t>(b)]];
+    const int64_t start = starts[static_cast<size_t>(b)];
+    for (int64_t t = 0; t < steps; ++t) {
+      const int64_t k = std::min(start + t, s.length - 1);
+      const bool real = start + t < s.length;
+      std::memcpy(&x[static_cast<size_t>((b * steps + t) * F)], &s.x[static_cast<size_t>(k * F)], sizeof(float) * F);
+      std::memcpy(&y[static_cast<size_t>((b * steps + t) * O)], &s.y[static_cast<size_t>(k * O)], sizeof(float) * O);
+      mask[static_cast<size_t>(b * steps + t)] = (real || hold) ? 1.0f : 0.0f;
+    }
+    time[static_cast<size_t>(b)] = s.time;
+    task[static_cast<size_t>(b * K + s.task)] = 1.0f;
+  }
+  Batch batch;
+  batch.x = torch::from_blob(x.data(), {B, steps, F}, torch::kFloat32).clone();
+  batch.y = torch::from_blob(y.data(), {B, steps, O}, torch::kFloat32).clone();
+  batch.mask = torch::from_blob(mask.data(), {B, steps, 1}, torch::kFloat32).clone();
+  batch.time = torch::from_blob(time.data(), {B, 1}, torch::kFloat32).clone();
+  batch.task = torch::from_blob(task.data(), {B, K}, torch::kFloat32).clone();
+  return batch;
+}
+
+// Masked mean of the squared error over real steps and output features.
+torch::Tensor MaskedMse(const torch::Tensor& out, const torch::Tensor& y, const torch::Tensor& mask) {
+  return ((out - y).pow(2) * mask).sum() / (mask.sum() * out.size(2));
+}
+
+double EvaluateLoss(VariantLstm& module, const std::vector<Normalised>& seqs, int batch_size) {
+  torch::NoGradGuard no_grad;
+  double sum = 0.0, count = 0.0;
+  for (size_t first = 0; first < seqs.size(); first += static_cast<size_t>(batch_size)) {
+    std::vector<size_t> which;
+    int64_t steps = 0;
+    for (size_t i = first; i < std::min(seqs.size(), first + static_cast<size_t>(batch_size)); ++i) {
+      which.push_back(i);
+      steps = std::max(steps, seqs[i].length);
+    }
+    const Batch b = MakeBatch(seqs, which, std::vector<int64_t>(which.size(), 0), steps, false, module->spec());
+    const torch::Tensor out = module->forward(b.x, b.time, b.task);
+    sum += ((out - b.y).pow(2) * b.mask).sum().item<double>();
+    count += b.mask.sum().item<double>() * static_cast<double>(out.size(2));
+  }
+  return sum / count;
+}
+
+model::ModelSpec SpecOf(const TrainConfig& c, const data::Dataset& d) {
+  model::ModelSpec s;
+  s.variant = c.variant;
+  s.layers = c.layers;
+  s.hidden = c.hidden;
+  s.response_features = static_cast<int>(d.input_names.size());
+  s.output_features = static_cast<int>(d.target_names.size());
+  s.tasks = static_cast<int>(d.tasks.size());
+  return s;
+}
+
+// The settings a resumed run must share with the run it continues (iterations and intervals may change).
+nlohmann::json Identity(const TrainConfig& c) {
+  nlohmann::json j = TrainConfigToJson(c);
+  for (const char* k : {"iterations", "validation_every", "checkpoint_every", "threads"}) j.erase(k);
+  return j;
+}
+
+struct LogRow {
+  int64_t iteration;
+  double train_loss, validation_loss, elapsed_s;
+};
+
+struct State {
+  int64_t step = 0;
+  uint64_t rng = 0;
+  double best_validation = std::numeric_limits<double>::infinity();
+  int64_t best_iteration = 0;
+  double elapsed_s = 0.0;  // training time before this process
+  std::vector<LogRow> log;
+};
+
+std::string WeightPath(const std::string& group, const std::string& name) {
+  const size_t dot = name.find('.');
+  return group + "/" + name.substr(0, dot) + "/" + name.substr(dot + 1);
+}
+
+void WriteTensor(h5::Writer& w, const std::string& path, const torch::Tensor& t) {
+  const torch::Tensor d = t.detach().to(torch::kFloat64).contiguous();
+  if (d.dim() == 2) {
+    w.WriteMatrix(path, d.data_ptr<double>(), d.size(0), d.size(1));
+  } else {
+    w.WriteVector(path, std::vector<double>(d.data_ptr<double>(), d.data_ptr<double>() + d.numel()));
+  }
+}
+
+void ReadTensor(const h5::Reader& r, const std::string& path, torch::Tensor& into) {
+  std::vector<double> v;
+  if (into.dim() == 2) {
+    v = r.ReadMatrix(path, into.size(1)).data;
+  } else {
+    v = r.ReadVector(path, into.numel());
+  }
+  if (static_cast<int64_t>(v.size()) != into.numel())
+    throw DataError(r.path(), path, "expected " + std::to_string(into.numel()) + " values, got " + std::to_string(v.size()));
+  torch::NoGradGuard no_grad;
+  into.copy_(torch::from_blob(v.data(), into.sizes(), torch::kFloat64).to(torch::kFloat32));
+}
+
+// Process settings that make libtorch's LSTM about twice as fast on this kind of machine (measured in the
+// README, "Training speed"): glibc's malloc keeps large blocks instead of mapping and unmapping the big
+// activation tensors of every iteration (page faults were a third of the run time), and OpenBLAS runs
+// single-threaded under torch's own threads (two thread pools on two cores were 2.5x slower).
+void TuneForTraining() {
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  using SetThreads = void (*)(int);
+  if (auto* set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set(1);
+}
+
+class Trainer {
+ public:
+  Trainer(const TrainConfig& c, const data::Dataset& d, const TrainOptions& o)
+      : config_(c), dataset_(d), options_(o), spec_(SpecOf(c, d)), module_(nullptr) {
+    TuneForTraining();
+    if (c.threads > 0) torch::set_num_threads(c.threads);
+    torch::manual_seed(static_cast<uint64_t>(c.seed));
+    module_ = VariantLstm(spec_);
+    for (const auto& p : module_->named_parameters()) {
+      names_.push_back(p.key());
+      params_.push_back(p.value());
+      m_.push_back(torch::zeros_like(p.value()));
+      v_.push_back(torch::zeros_like(p.value()));
+    }
+    train_ = NormaliseSplit(d, false);
+    validation_ = NormaliseSplit(d, true);
+    if (train_.empty()) throw DataError(o.dataset_file, "/sequences/validation", "no training sequence in the dataset");
+    if (validation_.empty()) throw DataError(o.dataset_file, "/sequences/validation", "no validation sequence in the dataset");
+    state_.rng = static_cast<uint64_t>(c.seed) * 0x9E3779B97F4A7C15ULL + 0x1234567ULL;
+  }
+
+  TrainResult Run() {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    fs::create_directories(options_.out_dir, ec);
+    if (!fs::is_directory(options_.out_dir)) throw IoError(options_.out_dir + ": cannot create the output directory");
+    if (options_.resume) Resume(Path("checkpoint_last.h5"));
+
+    g_stop_requested = false;
+    auto old_int = std::signal(SIGINT, OnStopSignal);
+    auto old_term = std::signal(SIGTERM, OnStopSignal);
+    TrainResult result;
+    try {
+      result = Loop();
+    } catch (...) {
+      std::signal(SIGINT, old_int);
+      std::signal(SIGTERM, old_term);
+      throw;
+    }
+    std::signal(SIGINT, old_int);
+    std::signal(SIGTERM, old_term);
+    return result;
+  }
+
+ private:
+  std::string Path(const char* name) const { return (std::filesystem::path(options_.out_dir) / name).string(); }
+
+  TrainResult Loop() {
+    const auto t0 = std::chrono::steady_clock::now();
+    const int64_t first_step = state_.step;
+    Progress progress("tempo-train " + model::VariantName(config_.variant), config_.iterations, options_.quiet);
+    double interval_sum = 0.0;
+    int64_t interval_count = 0;
+    TrainResult r;
+    double last_validation = state_.log.empty() ? std::nan("") : state_.log.back().validation_loss;
+    auto elapsed = [&] { return state_.elapsed_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+    while (state_.step < config_.iterations) {
+      const double loss = Iteration();
+      ++state_.step;
+      interval_sum += loss;
+      ++interval_count;
+      const bool last = state_.step == config_.iterations;
+      if (state_.step % config_.validation_every == 0 || last) {
+        last_validation = EvaluateLoss(module_, validation_, config_.batch_size);
+        state_.log.push_back({state_.step, interval_sum / static_cast<double>(interval_count), last_validation, elapsed()});
+        interval_sum = 0.0;
+        interval_count = 0;
+        WriteLog();
+        if (last_validation < state_.best_validation) {
+          state_.best_validation = last_validation;
+          state_.best_iteration = state_.step;
+          WriteCheckpoint(Path("checkpoint_best.h5"), elapsed());
+        }
+      }
+      std::ostringstream note;
+      note.precision(3);
+      note << "loss " << loss << ", validation " << last_validation;
+      progress.Update(static_cast<long>(state_.step), note.str());
+      const bool stop = g_stop_requested || (options_.stop_after > 0 && state_.step >= options_.stop_after);
+      if (state_.step % config_.checkpoint_every == 0 || last || stop) WriteCheckpoint(Path("checkpoint_last.h5"), elapsed());
+      if (stop && !last) {
+        r.interrupted = g_stop_requested;
+        break;
+      }
+    }
+    progress.Finish();
+    r.iteration = state_.step;
+    r.finished = state_.step == config_.iterations;
+    if (!state_.log.empty()) {
+      r.train_loss = state_.log.back().train_loss;
+      r.validation_loss = state_.log.back().validation_loss;
+    }
+    r.best_validation_loss = state_.best_validation;
+    r.best_iteration = state_.best_iteration;
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.seconds_per_iteration = state_.step > first_step ? seconds / static_cast<double>(state_.step - first_step) : 0.0;
+    if (r.finished) {
+      r.model_file = Path("model.h5");
+      model::WriteModel(r.model_file, Artifact(r));
+      // The best weights, from their checkpoint.
+      VariantLstm best(spec_);
+      LoadWeightsFrom(Path("checkpoint_best.h5"), best);
+      model::ModelArtifact a = Artifact(r);
+      a.weights = ExportWeights(best);
+      nlohmann::json training = nlohmann::json::parse(a.training_json);
+      training["weights"] = "best";
+      training["weights_iteration"] = r.best_iteration;
+      a.training_json = training.dump();
+      model::WriteModel(Path("model_best.h5"), a);
+    }
+    return r;
+  }
+
+  double Iteration() {
+    const auto B = static_cast<size_t>(config_.batch_size);
+    std::vector<size_t> which(B);
+    std::vector<int64_t> starts(B, 0);
+    int64_t steps = config_.window_steps;
+    for (size_t b = 0; b < B; ++b) {
+      which[b] = static_cast<size_t>(SplitMix(state_.rng) % train_.size());
+      const Normalised& s = train_[which[b]];
+      if (config_.window_start == "random") {
+        const int64_t span = std::max<int64_t>(1, s.length - config_.window_steps + 1);
+        starts[b] = static_cast<int64_t>(SplitMix(state_.rng) % static_cast<uint64_t>(span));
+      }
+      if (config_.window_steps == 0) steps = std::max(steps, s.length);
+    }
+    const Batch batch = MakeBatch(train_, which, starts, steps, config_.pad == "hold", spec_);
+    const torch::Tensor out = module_->forward(batch.x, batch.time, batch.task);
+    const torch::Tensor loss = MaskedMse(out, batch.y, batch.mask);
+    for (auto& p : params_) p.mutable_grad() = torch::Tensor();
+    loss.backward();
+    AdamStep();
+    return loss.item<double>();
+  }
+
+  // PyTorch's Adam (torch.optim.Adam, no weight decay, not amsgrad), written out so that its state is ours
+  // to checkpoint.
+  void AdamStep() {
+    torch::NoGradGuard no_grad;
+    const double t = static_cast<double>(state_.step + 1);
+    const double bias1 = 1.0 - std::pow(kBeta1, t), bias2 = 1.0 - std::pow(kBeta2, t);
+    const double step_size = config_.learning_rate / bias1;
+    for (size_t i = 0; i < params_.size(); ++i) {
+      const torch::Tensor& g = params_[i].grad();
+      if (!g.defined()) continue;
+      m_[i].mul_(kBeta1).add_(g, 1.0 - kBeta1);
+      v_[i].mul_(kBeta2).addcmul_(g, g, 1.0 - kBeta2);
+      const torch::Tensor denom = (v_[i].sqrt() / std::sqrt(bias2)).add_(kEpsilon);
+      params_[i].addcdiv_(m_[i], denom, -step_size);
+    }
+  }
+
+  void WriteCheckpoint(const std::string& path, double elapsed_s) {
+    h5::Writer w = h5::Writer::Create(path);
+    h5::WriteHeader(w, kCheckpointKind, kCheckpointVersion);
+    w.SetAttr("/", "step", state_.step);
+    int64_t rng = 0;
+    std::memcpy(&rng, &state_.rng, sizeof rng);
+    w.SetAttr("/", "sampler_state", rng);
+    w.SetAttr("/", "best_validation_loss", state_.best_validation);
+    w.SetAttr("/", "best_iteration", state_.best_iteration);
+    w.SetAttr("/", "elapsed_s", elapsed_s);
+    w.SetAttr("/", "identity", Identity(config_).dump());
+    w.SetAttr("/", "dataset_sha256", options_.dataset_sha256);
+    for (size_t i = 0; i < params_.size(); ++i) {
+      WriteTensor(w, WeightPath("/weights", names_[i]), params_[i]);
+      WriteTensor(w, WeightPath("/adam_m", names_[i]), m_[i]);
+      WriteTensor(w, WeightPath("/adam_v", names_[i]), v_[i]);
+    }
+    std::vector<double> log;
+    for (const LogRow& row : state_.log) log.insert(log.end(), {static_cast<double>(row.iteration), row.train_loss, row.validation_loss, row.elapsed_s});
+    w.WriteMatrix("/log", log.data(), static_cast<int64_t>(state_.log.size()), 4);
+    w.Commit();
+  }
+
+  static h5::Reader OpenCheckpoint(const std::string& path) {
+    h5::Reader r = h5::Reader::Open(path);
+    h5::CheckHeader(r, kCheckpointKind, kCheckpointVersion);
+    return r;
+  }
+
+  void LoadWeightsFrom(const std::string& path, VariantLstm& module) const {
+    const h5::Reader r = OpenCheckpoint(path);
+    for (auto& p : module->named_parameters()) ReadTensor(r, WeightPath("/weights", p.key()), p.value());
+  }
+
+  void Resume(const std::string& path) {
+    if (!std::filesystem::exists(path))
+      throw DataError(path, "", "no checkpoint to resume from (run without --resume to start)");
+    const h5::Reader r = OpenCheckpoint(path);
+    const std::string identity = r.AttrString("/", "identity");
+    if (identity != Identity(config_).dump())
+      throw ConfigError(path, "/identity", "the checkpoint was made with another config: " + identity + ", this config is " +
+                                               Identity(config_).dump() + " (only iterations, intervals and threads may change)");
+    const std::string sha = r.AttrString("/", "dataset_sha256");
+    if (sha != options_.dataset_sha256)
+      throw DataError(path, "/dataset_sha256", "the checkpoint was trained on another dataset (sha256 " + sha + ", " +
+                                                   options_.dataset_file + " has " + options_.dataset_sha256 + ")");
+    state_.step = r.AttrInt("/", "step");
+    if (state_.step > config_.iterations)
+      throw ConfigError(path, "/step", "the checkpoint is at iteration " + std::to_string(state_.step) +
+                                           ", past the config's iterations " + std::to_string(config_.iterations));
+    const int64_t rng = r.AttrInt("/", "sampler_state");
+    std::memcpy(&state_.rng, &rng, sizeof rng);
+    state_.best_validation = r.AttrDouble("/", "best_validation_loss");
+    state_.best_iteration = r.AttrInt("/", "best_iteration");
+    state_.elapsed_s = r.AttrDouble("/", "elapsed_s");
+    for (size_t i = 0; i < params_.size(); ++i) {
+      ReadTensor(r, WeightPath("/weights", names_[i]), params_[i]);
+      ReadTensor(r, WeightPath("/adam_m", names_[i]), m_[i]);
+      ReadTensor(r, WeightPath("/adam_v", names_[i]), v_[i]);
+    }
+    const h5::Matrix log = r.ReadMatrix("/log", 4);
+    state_.log.clear();
+    for (int64_t i = 0; i < log.rows; ++i)
+      state_.log.push_back({static_cast<int64_t>(log.at(i, 0)), log.at(i, 1), log.at(i, 2), log.at(i, 3)});
+  }
+
+  void WriteLog() const {
+    std::ostringstream s;
+    s.precision(9);
+    s << "iteration,train_loss,validation_loss,elapsed_s\n";
+    for (const LogRow& row : state_.log) s << row.iteration << "," << row.train_loss << "," << row.validation_loss << "," << row.elapsed_s << "\n";
+    WriteTextFileAtomically(Path("log.csv"), s.str());
+  }
+
+  model::ModelArtifact Artifact(const TrainResult& r) {
+    model::ModelArtifact a;
+    a.spec = spec_;
+    a.rates = dataset_.rates;
+    a.normalisation = dataset_.normalisation;
+    a.input_names = dataset_.input_names;
+    a.target_names = dataset_.target_names;
+    a.tasks = dataset_.tasks;
+    a.weights = ExportWeights(module_);
+    a.dataset = options_.dataset_file;
+    a.dataset_sha256 = options_.dataset_sha256;
+    a.config_json = options_.config_json;
+    a.training_json = nlohmann::json{{"iterations", r.iteration},
+                                     {"weights", "last"},
+                                     {"weights_iteration", r.iteration},
+                                     {"train_loss", r.train_loss},
+                                     {"validation_loss", r.validation_loss},
+                                     {"best_validation_loss", r.best_validation_loss},
+                                     {"best_iteration", r.best_iteration},
+                                     {"training_sequences", train_.size()},
+                                     {"validation_sequences", validation_.size()}}
+                          .dump();
+    return a;
+  }
+
+  const TrainConfig& config_;
+  const data::Dataset& dataset_;
+  const TrainOptions& options_;
+  model::ModelSpec spec_;
+  VariantLstm module_;
+  std::vector<std::string> names_;
+  std::vector<torch::Tensor> params_, m_, v_;
+  std::vector<Normalised> train_, validation_;
+  State state_;
+};
+
+}  // namespace
+
+TrainResult Train(const TrainConfig& config, const data::Dataset& dataset, const TrainOptions& options) {
+  return Trainer(config, dataset, options).Run();
+}
+
+double ValidationLoss(const model::ModelArtifact& model, const data::Dataset& dataset) {
+  VariantLstm module(model.spec);
+  ImportWeights(module, model.weights, model.dataset);
+  data::Dataset d = dataset;
+  d.normalisation = model.normalisation;
+  return EvaluateLoss(module, NormaliseSplit(d, true), 100);
+}
+
+}  // namespace tempo::train

@@ -1,0 +1,143 @@
+// The four variants: the commands enter where DESIGN.md's table says, the real-time engine computes what
+// libtorch computes, and the artifact keeps the weights exactly under PyTorch's names.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "core/error.h"
+#include "model/artifact.h"
+#include "model/engine.h"
+#include "train/lstm_module.h"
+
+namespace tempo {
+namespace {
+
+model::ModelSpec Spec(model::Variant v, int layers = 8, int hidden = 50) {
+  model::ModelSpec s;
+  s.variant = v;
+  s.layers = layers;
+  s.hidden = hidden;
+  return s;
+}
+
+model::ModelArtifact ArtifactOf(train::VariantLstm& module) {
+  model::ModelArtifact a;
+  a.spec = module->spec();
+  a.weights = train::ExportWeights(module);
+  a.input_names.assign(9, "x");
+  a.target_names.assign(9, "y");
+  a.tasks = {"A", "B", "C"};
+  a.normalisation.input_min.assign(9, 0.0);
+  a.normalisation.input_max.assign(9, 1.0);
+  a.normalisation.target_min.assign(9, 0.0);
+  a.normalisation.target_max.assign(9, 1.0);
+  return a;
+}
+
+torch::Tensor Task(int k) {
+  torch::Tensor t = torch::zeros({1, 3});
+  t[0][k] = 1.0;
+  return t;
+}
+
+class EveryVariant : public testing::TestWithParam<model::Variant> {};
+
+TEST_P(EveryVariant, CommandsEnterWhereTheTableSays) {
+  torch::manual_seed(3);
+  const model::ModelSpec spec = Spec(GetParam(), 4, 16);
+  train::VariantLstm m(spec);
+  torch::NoGradGuard no_grad;
+  const torch::Tensor x = torch::rand({1, 30, 9});
+  const torch::Tensor slow = torch::full({1, 1}, 0.9), fast = torch::full({1, 1}, 0.1);
+  const torch::Tensor base = m->Lower(x, slow, Task(0));
+  const double lower_by_time = (m->Lower(x, fast, Task(0)) - base).abs().max().item<double>();
+  const double lower_by_task = (m->Lower(x, slow, Task(1)) - base).abs().max().item<double>();
+  const double out_by_time = (m->forward(x, fast, Task(0)) - m->forward(x, slow, Task(0))).abs().max().item<double>();
+  const double out_by_task = (m->forward(x, slow, Task(1)) - m->forward(x, slow, Task(0))).abs().max().item<double>();
+  // Before the last LSTM layer a command changes something exactly when it enters at the first layer.
+  if (spec.time_first()) EXPECT_GT(lower_by_time, 1e-4); else EXPECT_EQ(lower_by_time, 0.0);
+  if (spec.task_first()) EXPECT_GT(lower_by_task, 1e-4); else EXPECT_EQ(lower_by_task, 0.0);
+  // Both commands change the output in every variant.
+  EXPECT_GT(out_by_time, 1e-4);
+  EXPECT_GT(out_by_task, 1e-4);
+  EXPECT_EQ(spec.lower_layers(), spec.split() ? 3 : 4);
+}
+
+TEST_P(EveryVariant, TheEngineComputesWhatLibtorchComputesAtThePapersSize) {
+  torch::manual_seed(11);
+  train::VariantLstm m(Spec(GetParam()));
+  const model::ModelArtifact a = ArtifactOf(m);
+  model::LstmEngine engine(a);
+  torch::NoGradGuard no_grad;
+  const int steps = 120;
+  const torch::Tensor x = torch::rand({1, steps, 9});
+  const torch::Tensor time = torch::full({1, 1}, 0.37);
+  const torch::Tensor expected = m->forward(x, time, Task(2)).contiguous();
+  const float task[3] = {0.0f, 0.0f, 1.0f};
+  double worst = 0.0;
+  for (int run = 0; run < 2; ++run) {  // Reset() restores the zero state
+    engine.Reset();
+    for (int k = 0; k < steps; ++k) {
+      const float* y = engine.StepNormalised(x[0][k].contiguous().data_ptr<float>(), 0.37f, task);
+      for (int f = 0; f < 9; ++f) worst = std::max(worst, std::abs(static_cast<double>(y[f]) - expected[0][k][f].item<double>()));
+    }
+  }
+  EXPECT_LT(worst, 1e-5);
+}
+
+INSTANTIATE_TEST_SUITE_P(Variants, EveryVariant,
+                         testing::Values(model::Variant::kSITI, model::Variant::kSLTL, model::Variant::kSITL, model::Variant::kSLTI),
+                         [](const testing::TestParamInfo<model::Variant>& p) {
+                           std::string n = model::VariantName(p.param);
+                           n.erase(std::remove(n.begin(), n.end(), '-'), n.end());
+                           return n;
+                         });
+
+TEST(ModelArtifact, KeepsWeightsExactlyUnderPyTorchNames) {
+  torch::manual_seed(5);
+  train::VariantLstm m(Spec(model::Variant::kSLTI, 3, 8));
+  model::ModelArtifact a = ArtifactOf(m);
+  a.dataset = "d.h5";
+  a.rates.model_hz = 50;
+  const std::string path = testing::TempDir() + "/tempo_model_roundtrip.h5";
+  model::WriteModel(path, a);
+  const model::ModelArtifact r = model::ReadModel(path);
+  EXPECT_EQ(r.spec.variant, model::Variant::kSLTI);
+  EXPECT_EQ(r.spec.layers, 3);
+  ASSERT_EQ(r.weights.size(), a.weights.size());
+  for (const auto& [name, t] : a.weights) EXPECT_EQ(r.weights.at(name).data, t.data) << name;
+  EXPECT_TRUE(r.weights.count("lstm.weight_ih_l1"));
+  EXPECT_TRUE(r.weights.count("lstm_last.weight_ih_l0"));
+  EXPECT_EQ(r.weights.at("lstm_last.weight_ih_l0").shape, (std::vector<int64_t>{32, 8 + 1}));  // + the time command
+  EXPECT_EQ(r.weights.at("lstm.weight_ih_l0").shape, (std::vector<int64_t>{32, 9 + 3}));       // + the task one-hot
+  // Loaded back into a module, it computes the same.
+  train::VariantLstm back(r.spec);
+  train::ImportWeights(back, r.weights, path);
+  torch::NoGradGuard no_grad;
+  const torch::Tensor x = torch::rand({2, 10, 9});
+  const torch::Tensor t = torch::rand({2, 1}), k = torch::ones({2, 3});
+  EXPECT_TRUE(torch::equal(m->forward(x, t, k), back->forward(x, t, k)));
+  std::filesystem::remove(path);
+}
+
+TEST(ModelArtifact, RefusesAModelThatDoesNotFitTheDataset) {
+  torch::manual_seed(5);
+  train::VariantLstm m(Spec(model::Variant::kSITL, 2, 4));
+  const model::ModelArtifact a = ArtifactOf(m);
+  data::Dataset d;
+  d.input_names = a.input_names;
+  d.target_names = a.target_names;
+  d.tasks = a.tasks;
+  model::CheckModelFitsDataset(a, "m.h5", d, "d.h5");  // fits
+  std::swap(d.input_names[0], d.input_names[1]);
+  d.input_names[0] = "replica/dq_radps/1";
+  try {
+    model::CheckModelFitsDataset(a, "m.h5", d, "d.h5");
+    FAIL() << "another feature order was accepted";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("m.h5: /input_names: feature order"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace tempo

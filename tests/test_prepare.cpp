@@ -1,0 +1,182 @@
+// tempo-prepare's library: trimming, downsampling at phase offsets, the 20 ms pairing, the split by
+// demonstration and the normalisation, on synthetic recordings whose values say where they came from.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "core/error.h"
+#include "data/dataset.h"
+#include "data/hdf5.h"
+#include "prepare/prepare.h"
+#include "synthetic_recording.h"
+
+namespace tempo {
+namespace {
+
+using testing_data::SyntheticDemo;
+using testing_data::SyntheticRecording;
+
+TEST(Prepare, TrimsToTheMotionWithItsLeadAndTail) {
+  prepare::PrepareConfig c;
+  c.phase_offsets = 1;
+  const data::Dataset d = prepare::Prepare(SyntheticRecording(2), c, "synthetic.h5");
+  ASSERT_EQ(d.sequences.size(), 6u);
+  for (const data::Sequence& s : d.sequences) {
+    // The minimum-jerk move of 0.2 rad over [0.5, 2.5] s leaves its start by 3 mrad (1.5 %, 10 tau^3 = 0.015)
+    // at 0.5 + 2 x 0.1145 = 0.729 s and comes within 3 mrad of its end at 2.271 s; the sequence starts
+    // lead_s = 0.2 s before and ends tail_s = 1.0 s after, to within one 20 ms model step.
+    const double start_s = static_cast<double>(s.start_tick) / 1000.0;
+    EXPECT_NEAR(start_s, 0.729 - 0.2, 0.02);
+    const double end_s = start_s + static_cast<double>(s.length() - 1) * 0.02;
+    EXPECT_NEAR(end_s, 2.271 + 1.0, 0.03);
+  }
+}
+
+TEST(Prepare, TargetsAreThePrimaryOneLookaheadLaterAtEveryPhase) {
+  prepare::PrepareConfig c;  // 50 Hz, 20 phases, 1 step look-ahead = 20 ms = 20 ticks
+  const data::Dataset d = prepare::Prepare(SyntheticRecording(2), c, "synthetic.h5");
+  std::set<int64_t> phases;
+  for (const data::Sequence& s : d.sequences) {
+    phases.insert(s.phase_ticks);
+    for (Eigen::Index k = 0; k < s.length(); ++k) {
+      const double input_tick = static_cast<double>(s.start_tick + 20 * k);
+      // The primary's dq2 is its sample index: the target comes 20 ticks after the input.
+      ASSERT_EQ(s.targets(k, 4), input_tick + 20.0) << s.demo << " step " << k;
+      ASSERT_DOUBLE_EQ(s.inputs(k, 1), 0.1);
+    }
+  }
+  EXPECT_EQ(phases.size(), 20u);
+  EXPECT_EQ(*phases.rbegin(), 19);
+  EXPECT_EQ(d.rates.lookahead_ticks(), 20);
+  EXPECT_EQ(d.input_names.front(), "replica/q_rad/1");
+  EXPECT_EQ(d.target_names.back(), "primary/tau_res_Nm/3");
+}
+
+TEST(Prepare, RecordingsAtAnotherMultipleRateAreDownsampledToTheSameModelRate) {
+  prepare::PrepareConfig c;
+  c.phase_offsets = 10;
+  const data::Dataset d = prepare::Prepare(SyntheticRecording(2, 500), c, "synthetic500.h5");
+  EXPECT_EQ(d.rates.ticks_per_step(), 10);
+  const data::Sequence& s = d.sequences.front();
+  EXPECT_EQ(s.targets(1, 4) - s.targets(0, 4), 10.0);  // 10 samples of 2 ms = 20 ms per model step
+  EXPECT_EQ(s.targets(0, 4) - static_cast<double>(s.start_tick), 10.0);
+}
+
+TEST(Prepare, RefusesRatesThatDoNotFit) {
+  prepare::PrepareConfig c;
+  try {
+    prepare::Prepare(SyntheticRecording(2, 500), c, "slow.h5");
+    FAIL() << "20 phase offsets from a 500 Hz recording were accepted";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("slow.h5: /rate_hz: 20 phase offsets need a recording of at least 1000 Hz"),
+              std::string::npos)
+        << e.what();
+  }
+  c.phase_offsets = 1;
+  try {
+    prepare::Prepare(SyntheticRecording(2, 1030), c, "odd.h5");
+    FAIL() << "a 1030 Hz recording was accepted for a 50 Hz model";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a multiple of model_hz 50"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Prepare, SplitsByDemonstrationWithEveryConditionInBothSplits) {
+  prepare::PrepareConfig c;
+  c.phase_offsets = 4;
+  const data::Dataset d = prepare::Prepare(SyntheticRecording(10), c, "synthetic.h5");
+  std::map<int64_t, bool> split_of_demo;
+  std::map<std::pair<int, bool>, int> demos_per_task_and_split;
+  for (const data::Sequence& s : d.sequences) {
+    const auto [it, inserted] = split_of_demo.emplace(s.demo_index, s.validation);
+    EXPECT_EQ(it->second, s.validation) << "phases of " << s.demo << " fell into both splits";
+    if (inserted) ++demos_per_task_and_split[{s.task_index, s.validation}];
+  }
+  for (int task = 0; task < 3; ++task) {
+    EXPECT_EQ((demos_per_task_and_split[{task, true}]), 2);  // 20 % of 10
+    EXPECT_EQ((demos_per_task_and_split[{task, false}]), 8);
+  }
+  // Another seed, another split; the same seed, the same one.
+  c.seed = 2;
+  const data::Dataset other = prepare::Prepare(SyntheticRecording(10), c, "synthetic.h5");
+  c.seed = 1;
+  const data::Dataset same = prepare::Prepare(SyntheticRecording(10), c, "synthetic.h5");
+  bool differs = false;
+  for (size_t i = 0; i < d.sequences.size(); ++i) {
+    differs |= other.sequences[i].validation != d.sequences[i].validation;
+    EXPECT_EQ(same.sequences[i].validation, d.sequences[i].validation);
+  }
+  EXPECT_TRUE(differs);
+}
+
+TEST(Prepare, NormalisationComesFromTheTrainingSplitOnly) {
+  prepare::PrepareConfig c;
+  c.phase_offsets = 1;
+  data::Recording rec = SyntheticRecording(2);
+  const data::Dataset first = prepare::Prepare(rec, c, "synthetic.h5");
+  // Make the validation demonstrations move much further: the statistics must not change.
+  for (const data::Sequence& s : first.sequences)
+    if (s.validation) rec.demos[static_cast<size_t>(s.demo_index)] = SyntheticDemo(rec.demos[static_cast<size_t>(s.demo_index)].task,
+                                                                                     rec.demos[static_cast<size_t>(s.demo_index)].commanded_time_s, 1000, 0.9);
+  const data::Dataset second = prepare::Prepare(rec, c, "synthetic.h5");
+  EXPECT_EQ(first.normalisation.input_max, second.normalisation.input_max);
+  EXPECT_EQ(first.normalisation.target_min, second.normalisation.target_min);
+  EXPECT_NEAR(second.normalisation.input_max[0], 0.2 + 0.01, 1e-3);
+  EXPECT_EQ(second.normalisation.time_min_s, 2.0);
+  EXPECT_EQ(second.normalisation.time_max_s, 4.0);
+  // Min-max maps the training range onto [0, 1]; constant features map to the middle.
+  EXPECT_DOUBLE_EQ(second.normalisation.Input(0, second.normalisation.input_max[0]), 1.0);
+  EXPECT_DOUBLE_EQ(second.normalisation.Input(1, 0.1), 0.5);
+  EXPECT_DOUBLE_EQ(second.normalisation.Time(3.0), 0.5);
+  EXPECT_DOUBLE_EQ(second.normalisation.TargetUnits(0, second.normalisation.Target(0, 0.05)), 0.05);
+}
+
+TEST(Prepare, RefusesAConditionWithOneDemonstrationAndUnknownTasks) {
+  prepare::PrepareConfig c;
+  c.phase_offsets = 1;
+  EXPECT_THROW(prepare::Prepare(SyntheticRecording(1), c, "one.h5"), DataError);
+  c.tasks = {"A", "B"};
+  try {
+    prepare::Prepare(SyntheticRecording(2), c, "abc.h5");
+    FAIL();
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("abc.h5: /data/demo_4/task: task 'C' is not one of the config's tasks"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Dataset, RoundTripsThroughHdf5AndRefusesARecording) {
+  prepare::PrepareConfig c;
+  c.phase_offsets = 2;
+  const data::Dataset d = prepare::Prepare(SyntheticRecording(2), c, "synthetic.h5");
+  const std::string dir = testing::TempDir();
+  const std::string path = dir + "/tempo_dataset_roundtrip.h5";
+  data::WriteDataset(path, d);
+  const data::Dataset r = data::ReadDataset(path);
+  ASSERT_EQ(r.sequences.size(), d.sequences.size());
+  EXPECT_EQ(r.input_names, d.input_names);
+  EXPECT_EQ(r.tasks, d.tasks);
+  EXPECT_EQ(r.rates.model_hz, 50);
+  EXPECT_EQ(r.normalisation.input_min, d.normalisation.input_min);
+  for (size_t i = 0; i < d.sequences.size(); ++i) {
+    EXPECT_EQ(r.sequences[i].inputs, d.sequences[i].inputs);
+    EXPECT_EQ(r.sequences[i].targets, d.sequences[i].targets);
+    EXPECT_EQ(r.sequences[i].validation, d.sequences[i].validation);
+    EXPECT_EQ(r.sequences[i].demo, d.sequences[i].demo);
+  }
+  const std::string rec_path = dir + "/tempo_dataset_recording.h5";
+  data::WriteRecording(rec_path, SyntheticRecording(2));
+  try {
+    data::ReadDataset(rec_path);
+    FAIL() << "a recording was read as a dataset";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("expected a tempo dataset file, got 'recording'"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
+  std::filesystem::remove(rec_path);
+}
+
+}  // namespace
+}  // namespace tempo

@@ -1,0 +1,131 @@
+// The training loop: a short training lowers the validation loss, a stopped and resumed run ends at the same
+// weights as an uninterrupted one, and a resume with another config is refused.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.h"
+#include "prepare/prepare.h"
+#include "synthetic_recording.h"
+#include "train/trainer.h"
+
+namespace tempo {
+namespace {
+
+data::Dataset TinyDataset() {
+  prepare::PrepareConfig c;
+  c.phase_offsets = 2;
+  return prepare::Prepare(testing_data::SyntheticRecording(4), c, "synthetic.h5");
+}
+
+train::TrainConfig TinyConfig() {
+  train::TrainConfig c;
+  c.layers = 2;
+  c.hidden = 12;
+  c.iterations = 120;
+  c.batch_size = 8;
+  c.learning_rate = 1e-2;
+  c.validation_every = 20;
+  c.checkpoint_every = 50;
+  c.threads = 1;
+  return c;
+}
+
+std::string FreshDir(const std::string& name) {
+  const std::string dir = testing::TempDir() + "/tempo_train_" + name;
+  std::filesystem::remove_all(dir);
+  return dir;
+}
+
+train::TrainOptions Options(const std::string& dir) {
+  train::TrainOptions o;
+  o.out_dir = dir;
+  o.dataset_file = "synthetic.h5";
+  o.dataset_sha256 = "0123";
+  o.quiet = true;
+  return o;
+}
+
+std::vector<std::string> CsvRows(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(in, line);) rows.push_back(line);
+  return rows;
+}
+
+TEST(Train, AShortTrainingLowersTheValidationLossFivefold) {
+  const data::Dataset d = TinyDataset();
+  const std::string dir = FreshDir("short");
+  const train::TrainResult r = train::Train(TinyConfig(), d, Options(dir));
+  ASSERT_TRUE(r.finished);
+  const std::vector<std::string> rows = CsvRows(dir + "/log.csv");
+  ASSERT_EQ(rows.size(), 1u + 6u);  // header and one row every 20 of 120 iterations
+  const double first = std::stod(rows[1].substr(rows[1].find(',', rows[1].find(',') + 1) + 1));
+  EXPECT_LT(r.validation_loss, first / 5.0) << "validation loss " << first << " after 20 iterations, " << r.validation_loss
+                                            << " after 120";
+  // The artifact reproduces the loss the loop measured.
+  const model::ModelArtifact m = model::ReadModel(r.model_file);
+  EXPECT_NEAR(train::ValidationLoss(m, d), r.validation_loss, 1e-6);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/model_best.h5"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/checkpoint_best.h5"));
+}
+
+TEST(Train, AResumedRunEndsAtTheSameWeightsAsAnUninterruptedOne) {
+  const data::Dataset d = TinyDataset();
+  train::TrainConfig c = TinyConfig();
+  c.iterations = 60;
+  const std::string whole = FreshDir("whole"), parts = FreshDir("parts");
+  train::Train(c, d, Options(whole));
+  train::TrainOptions first = Options(parts);
+  first.stop_after = 25;  // between checkpoints: the checkpoint at the stop is what resumes
+  const train::TrainResult stopped = train::Train(c, d, first);
+  EXPECT_FALSE(stopped.finished);
+  EXPECT_EQ(stopped.iteration, 25);
+  EXPECT_FALSE(std::filesystem::exists(parts + "/model.h5"));
+  train::TrainOptions second = Options(parts);
+  second.resume = true;
+  const train::TrainResult resumed = train::Train(c, d, second);
+  EXPECT_TRUE(resumed.finished);
+  const model::ModelArtifact a = model::ReadModel(whole + "/model.h5"), b = model::ReadModel(parts + "/model.h5");
+  for (const auto& [name, t] : a.weights) EXPECT_EQ(b.weights.at(name).data, t.data) << name << " differs";
+  EXPECT_EQ(CsvRows(whole + "/log.csv").size(), CsvRows(parts + "/log.csv").size());
+}
+
+TEST(Train, RefusesToResumeWithAnotherConfigOrDataset) {
+  const data::Dataset d = TinyDataset();
+  train::TrainConfig c = TinyConfig();
+  c.iterations = 10;
+  const std::string dir = FreshDir("mismatch");
+  train::Train(c, d, Options(dir));
+  train::TrainOptions o = Options(dir);
+  o.resume = true;
+  train::TrainConfig other = c;
+  other.hidden = 13;
+  EXPECT_THROW(train::Train(other, d, o), ConfigError);
+  o.dataset_sha256 = "4567";
+  try {
+    train::Train(c, d, o);
+    FAIL();
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("trained on another dataset"), std::string::npos) << e.what();
+  }
+  train::TrainOptions fresh = Options(FreshDir("nothing"));
+  fresh.resume = true;
+  EXPECT_THROW(train::Train(c, d, fresh), DataError);
+}
+
+TEST(Train, WindowsAndPaddingAreConfigChoices) {
+  const data::Dataset d = TinyDataset();
+  train::TrainConfig c = TinyConfig();
+  c.iterations = 30;
+  c.window_steps = 20;
+  c.window_start = "random";
+  c.pad = "mask";
+  const train::TrainResult r = train::Train(c, d, Options(FreshDir("windows")));
+  EXPECT_TRUE(r.finished);
+  EXPECT_TRUE(std::isfinite(r.validation_loss));
+}
+
+}  // namespace
+}  // namespace tempo
