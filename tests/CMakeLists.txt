@@ -11,7 +11,7 @@ function(tempo_test name)
 endfunction()
 
 tempo_test(test_core SOURCES test_json_reader.cpp test_atomic_file.cpp DEPS tempo_core)
-tempo_test(test_configs SOURCES test_configs.cpp DEPS tempo_record)
+tempo_test(test_configs SOURCES test_configs.cpp DEPS tempo_record tempo_prepare tempo_train)
 
 # Every shipped config validates against its schema, and the schemas reject the bad configs too.
 set(TEMPO_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's python3 with jsonschema, h5py, matplotlib, torch")
@@ -41,3 +41,6 @@ add_test(NAME TempoRecordImportKeepsDataAndRejectsBrokenLogs
 tempo_test(test_prepare SOURCES test_prepare.cpp DEPS tempo_prepare)
 tempo_test(test_model SOURCES test_model.cpp DEPS tempo_train)
 tempo_test(test_train SOURCES test_train.cpp DEPS tempo_train tempo_prepare)
+add_test(NAME TempoTrainPipelineRunsInteroperatesWithPyTorchAndRejectsBadInput
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tempo_train.sh $<TARGET_FILE_DIR:tempo-train> ${TEMPO_PYTHON} ${CMAKE_SOURCE_DIR}
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

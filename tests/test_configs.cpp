@@ -8,8 +8,10 @@
 
 #include "core/atomic_file.h"
 #include "core/version.h"
+#include "prepare/prepare.h"
 #include "record/record_config.h"
 #include "sim/sim_config.h"
+#include "train/train_config.h"
 
 namespace tempo {
 namespace {
@@ -76,6 +78,30 @@ TEST(ShippedRecordConfig, LoadsAndEqualsTheBuiltInDefaults) {
 TEST(BadRecordConfigs, AreEachRejectedWithTheFileAndField) {
   ExpectEachBadConfigRejected("record", DataDir() + "/configs/record.json", [](const nlohmann::json& doc, const std::string& file) {
     record::ReadRecordConfig(JsonReader(doc, file));
+  });
+}
+
+TEST(ShippedPrepareConfig, LoadsAndEqualsTheBuiltInDefaults) {
+  const prepare::PrepareConfig loaded = prepare::LoadPrepareConfig(DataDir() + "/configs/prepare.json");
+  const prepare::PrepareConfig defaults;
+  EXPECT_EQ(prepare::PrepareConfigToJson(loaded), prepare::PrepareConfigToJson(defaults));
+}
+
+TEST(BadPrepareConfigs, AreEachRejectedWithTheFileAndField) {
+  ExpectEachBadConfigRejected("prepare", DataDir() + "/configs/prepare.json", [](const nlohmann::json& doc, const std::string& file) {
+    prepare::ReadPrepareConfig(JsonReader(doc, file));
+  });
+}
+
+TEST(ShippedTrainConfig, LoadsAndEqualsTheBuiltInDefaults) {
+  const train::TrainConfig loaded = train::LoadTrainConfig(DataDir() + "/configs/train.json");
+  const train::TrainConfig defaults;
+  EXPECT_EQ(train::TrainConfigToJson(loaded), train::TrainConfigToJson(defaults));
+}
+
+TEST(BadTrainConfigs, AreEachRejectedWithTheFileAndField) {
+  ExpectEachBadConfigRejected("train", DataDir() + "/configs/train.json", [](const nlohmann::json& doc, const std::string& file) {
+    train::ReadTrainConfig(JsonReader(doc, file));
   });
 }
 

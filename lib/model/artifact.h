@@ -9,7 +9,8 @@
 //   /weights/fc/       weight [outputs, H], bias [outputs]
 //   /normalisation/    as in datasets (data/dataset.h)
 //
-// Weight names and layouts are PyTorch's (torch.nn.LSTM, gates in the order i, f, g, o; torch.nn.Linear), so
+// Weights are float32 (as trained and as the engine runs them), stored as float64 datasets, which hold them
+// exactly. Weight names and layouts are PyTorch's (torch.nn.LSTM, gates in the order i, f, g, o; torch.nn.Linear), so
 // `lstm.weight_ih_l0` loads into a torch.nn.LSTM's state_dict as it is.
 #pragma once
 

@@ -61,8 +61,11 @@ PrepareConfig ReadPrepareConfig(JsonReader r) {
   r.Read("seed", seed, Need::kOptional, Range::Closed(0, 2147483647));
   c.seed = seed;
   r.Read("normalised_range", c.normalised_range, Need::kOptional, Range::Closed(-10.0, 10.0), 2);
-  if (c.normalised_range.size() != 2 || !(c.normalised_range[1] > c.normalised_range[0]))
-    r.Fail("normalised_range", "expected [lo, hi] with lo < hi");
+  if (c.normalised_range.size() != 2)
+    r.Fail("normalised_range", "expected [lo, hi], got " + std::to_string(c.normalised_range.size()) + " values");
+  if (!(c.normalised_range[1] > c.normalised_range[0]))
+    r.Fail("normalised_range", "expected lo < hi, got [" + std::to_string(c.normalised_range[0]) + ", " +
+                                   std::to_string(c.normalised_range[1]) + "]");
   if (const nlohmann::json* t = r.Raw("tasks", Need::kOptional)) {
     if (!t->is_array() || t->empty()) r.Fail("tasks", "expected a non-empty array of task names, got " + Excerpt(*t));
     c.tasks.clear();

@@ -213,10 +213,10 @@ class Trainer {
 
   TrainResult Run() {
     namespace fs = std::filesystem;
+    if (options_.resume) Resume(Path("checkpoint_last.h5"));
     std::error_code ec;
     fs::create_directories(options_.out_dir, ec);
     if (!fs::is_directory(options_.out_dir)) throw IoError(options_.out_dir + ": cannot create the output directory");
-    if (options_.resume) Resume(Path("checkpoint_last.h5"));
 
     g_stop_requested = false;
     auto old_int = std::signal(SIGINT, OnStopSignal);
@@ -246,8 +246,11 @@ class Trainer {
     TrainResult r;
     double last_validation = state_.log.empty() ? std::nan("") : state_.log.back().validation_loss;
     auto elapsed = [&] { return state_.elapsed_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+    double iteration_seconds = 0.0;
     while (state_.step < config_.iterations) {
+      const auto i0 = std::chrono::steady_clock::now();
       const double loss = Iteration();
+      iteration_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - i0).count();
       ++state_.step;
       interval_sum += loss;
       ++interval_count;
@@ -284,8 +287,7 @@ class Trainer {
     }
     r.best_validation_loss = state_.best_validation;
     r.best_iteration = state_.best_iteration;
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    r.seconds_per_iteration = state_.step > first_step ? seconds / static_cast<double>(state_.step - first_step) : 0.0;
+    r.seconds_per_iteration = state_.step > first_step ? iteration_seconds / static_cast<double>(state_.step - first_step) : 0.0;
     if (r.finished) {
       r.model_file = Path("model.h5");
       model::WriteModel(r.model_file, Artifact(r));

@@ -39,7 +39,7 @@ struct TrainResult {
   double validation_loss = 0.0;
   double best_validation_loss = 0.0;
   int64_t best_iteration = 0;
-  double seconds_per_iteration = 0.0;  // of this process's iterations
+  double seconds_per_iteration = 0.0;  // batch, forward, backward and update, without validation and files
   std::string model_file;
 };
 
