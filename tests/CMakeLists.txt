@@ -44,3 +44,4 @@ tempo_test(test_train SOURCES test_train.cpp DEPS tempo_train tempo_prepare)
 add_test(NAME TempoTrainPipelineRunsInteroperatesWithPyTorchAndRejectsBadInput
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tempo_train.sh $<TARGET_FILE_DIR:tempo-train> ${TEMPO_PYTHON} ${CMAKE_SOURCE_DIR}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+tempo_test(test_rollout SOURCES test_rollout.cpp DEPS tempo_run)

@@ -46,18 +46,24 @@ eval::PenTrace PenTraceOf(const data::Demonstration& d) {
   return p;
 }
 
+Vec3 StartPose(const RecordConfig& c, const robot::RobotModel& truth, const writing::LetterTemplate& letter) {
+  const writing::Point2 first = letter.strokes.front().front();
+  const Vec3 hover =
+      writing::PaperToBase(first, c.op.letter_center_m, c.sim.paper.height_m + 1e-3 * (c.op.lift_height_mm + 6.0));
+  Vec3 q0;
+  if (!truth.InverseKinematics(hover, q0) || !truth.WithinLimits(q0))
+    throw ConfigError("record config", "/operator/letter_center_m",
+                      "the start point above the letter is out of the robot's reach or joint limits");
+  return q0;
+}
+
 data::Demonstration RecordDemonstration(const RecordConfig& c, const robot::RobotModel& truth,
                                         const writing::LetterTemplate& letter, const DemoSpec& spec) {
   std::mt19937_64 rng(static_cast<uint64_t>(spec.seed));
   std::normal_distribution<double> normal(0.0, 1.0);
   // Start at rest with the stylus hovering above the first stroke, the pose varied as a person's would be.
   const double paper = c.sim.paper.height_m;
-  const writing::Point2 first = letter.strokes.front().front();
-  const Vec3 hover = writing::PaperToBase(first, c.op.letter_center_m, paper + 1e-3 * (c.op.lift_height_mm + 6.0));
-  Vec3 q0;
-  if (!truth.InverseKinematics(hover, q0) || !truth.WithinLimits(q0))
-    throw ConfigError("record config", "/operator/letter_center_m",
-                      "the start point above the letter is out of the robot's reach or joint limits");
+  Vec3 q0 = StartPose(c, truth, letter);
   for (int j = 0; j < 3; ++j) q0[j] += c.op.variability.start_pose_rad * normal(rng);
 
   sim::BilateralPair pair(truth, c.sim, static_cast<uint64_t>(spec.seed));

@@ -25,6 +25,10 @@ std::vector<DemoSpec> ExpandGrid(const RecordConfig& c);
 // Seed of one demonstration, reproducible from the config's seed and the condition alone.
 int64_t DemoSeed(int64_t base_seed, const std::string& task, double time_s, int64_t trial);
 
+// The pose a letter starts from, at rest: the stylus hovering (lift height + 6 mm) above the first point of
+// the letter's first stroke, placed as the operator config says. Throws ConfigError when it is out of reach.
+Eigen::Vector3d StartPose(const RecordConfig& c, const robot::RobotModel& truth, const writing::LetterTemplate& letter);
+
 // Records one demonstration. `truth` must be the model of c.sim.
 data::Demonstration RecordDemonstration(const RecordConfig& c, const robot::RobotModel& truth,
                                         const writing::LetterTemplate& letter, const DemoSpec& spec);

@@ -1,0 +1,211 @@
+#include "run/rollout.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <random>
+#include <thread>
+
+#include "core/error.h"
+#include "core/version.h"
+#include "model/engine.h"
+#include "record/recorder.h"
+#include "sim/arm.h"
+#include "sim/sim_config.h"
+
+namespace tempo::run {
+
+using Vec3 = Eigen::Vector3d;
+
+RunConfig ReadRunConfig(JsonReader r) {
+  RunConfig c;
+  if (const nlohmann::json* rec = r.Raw("record", Need::kOptional)) {
+    if (rec->is_string()) {
+      c.record_source = rec->get<std::string>();
+      c.record = record::LoadRecordConfig(ResolveDataPath(c.record_source));
+    } else if (rec->is_object()) {
+      c.record_source = "inline";
+      c.record = record::ReadRecordConfig(JsonReader(*rec, r.file(), r.PathOf("record")));
+    } else {
+      r.Fail("record", "expected a record config file name or an inline object, got " + Excerpt(*rec));
+    }
+  } else {
+    c.record = record::LoadRecordConfig(ResolveDataPath(c.record_source));
+  }
+  JsonReader s = r.Object("safety", Need::kOptional);
+  s.Read("output_margin", c.safety.output_margin, Need::kOptional, Range::Closed(0.0, 100.0));
+  s.Read("below_paper_m", c.safety.below_paper_m, Need::kOptional, Range::Closed(0.0, 0.2));
+  s.Read("saturation_hold_s", c.safety.saturation_hold_s, Need::kOptional, Range{0.0, 60.0, true});
+  s.Read("deadline_overrun_periods", c.safety.deadline_overrun_periods, Need::kOptional, Range{0.0, 1000.0, true});
+  s.Finish();
+  r.Read("duration_margin_s", c.duration_margin_s, Need::kOptional, Range::Closed(0.0, 60.0));
+  r.Finish();
+  return c;
+}
+
+RunConfig LoadRunConfig(const std::string& file) {
+  const nlohmann::json j = JsonReader::ParseFile(file);
+  return ReadRunConfig(JsonReader(j, file));
+}
+
+nlohmann::json RunConfigToJson(const RunConfig& c) {
+  return {{"record", c.record_source == "inline" ? record::RecordConfigToJson(c.record) : nlohmann::json(c.record_source)},
+          {"safety",
+           {{"output_margin", c.safety.output_margin},
+            {"below_paper_m", c.safety.below_paper_m},
+            {"saturation_hold_s", c.safety.saturation_hold_s},
+            {"deadline_overrun_periods", c.safety.deadline_overrun_periods}}},
+          {"duration_margin_s", c.duration_margin_s}};
+}
+
+RolloutResult Rollout(const model::ModelArtifact& m, const std::string& model_file, const RunConfig& c,
+                      const std::string& task, double T, const RolloutOptions& o) {
+  const auto task_it = std::find(m.tasks.begin(), m.tasks.end(), task);
+  if (task_it == m.tasks.end()) throw DataError(model_file, "/tasks", "the model was not trained for task '" + task + "'");
+  const int task_index = static_cast<int>(task_it - m.tasks.begin());
+  if (m.spec.response_features != 9 || m.spec.output_features != 9)
+    throw DataError(model_file, "/response_features", "expected 9 response features (angle, velocity, torque of 3 joints)");
+  sim::SimConfig sim = c.record.sim;
+  if (sim.rates.control_hz % m.rates.model_hz != 0)
+    throw DataError(model_file, "/model_hz", "a " + std::to_string(m.rates.model_hz) + " Hz model cannot run in a " +
+                                                 std::to_string(sim.rates.control_hz) + " Hz control loop");
+  const int ticks_per_step = sim.rates.control_hz / m.rates.model_hz;
+  const Perturbation& p = o.perturbation;
+  if (p.encoder_noise_rad >= 0.0) sim.arm.encoder_noise_rad = p.encoder_noise_rad;
+  robot::RobotParameters params = sim::LoadRobotOf(sim);
+  params.friction.coulomb_Nm *= p.friction_scale;
+  params.friction.viscous_Nms_per_rad *= p.friction_scale;
+  const robot::RobotModel truth(params);
+  const writing::LetterTemplate letter = writing::LoadLetter(c.record.letters_dir, task);
+  Vec3 q0 = record::StartPose(c.record, truth, letter);
+  std::mt19937_64 rng(p.seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (int j = 0; j < 3; ++j) q0[j] += p.start_pose_rad * normal(rng);
+
+  sim::SimulatedArm replica(truth, sim.arm, sim.rates, sim.paper, p.seed * 2 + 1);
+  replica.Reset(q0);
+  model::LstmEngine engine(m);
+  const Vec3& inertia = replica.controller().nominal().inertia_kgm2;
+  const eval::JudgeConfig& judge_config = c.record.judge;
+  const double duration = judge_config.time_limit_factor * T + judge_config.time_limit_margin_s + c.duration_margin_s;
+  const int64_t ticks = sim.rates.SecondsToTicks(duration);
+  const double lo = m.normalisation.lo, hi = m.normalisation.hi;
+  const double out_lo = lo - c.safety.output_margin * (hi - lo), out_hi = hi + c.safety.output_margin * (hi - lo);
+  const auto saturation_limit = static_cast<int64_t>(std::ceil(c.safety.saturation_hold_s * sim.rates.control_hz));
+  const double period_s = sim.rates.control_period_s();
+
+  RolloutResult r;
+  r.duration_s = duration;
+  data::Demonstration& d = r.log;
+  d.task = task;
+  d.commanded_time_s = T;
+  d.seed = static_cast<int64_t>(p.seed);
+  d.Resize(ticks);
+  control::JointResponse command;
+  command.q = q0;
+  double response[9], prediction[9];
+  int64_t saturated_run = 0;
+  auto hold = [&](const std::string& reason, double t_s, const Vec3& q) {
+    if (r.held) return;
+    r.held = true;
+    r.hold_reason = reason;
+    r.hold_at_s = t_s;
+    command.q = q;
+    command.dq.setZero();
+    command.tau.setZero();
+  };
+  std::vector<double> latencies_us;
+  if (o.realtime) latencies_us.reserve(static_cast<size_t>(ticks));
+  const auto wall0 = std::chrono::steady_clock::now();
+  for (int64_t k = 0; k < ticks; ++k) {
+    const double t_s = sim.rates.TickToSeconds(k);
+    const auto deadline = wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(t_s));
+    if (o.realtime) std::this_thread::sleep_until(deadline);
+    const control::JointResponse& now = replica.Sense();
+    if (k % ticks_per_step == 0 && !r.held) {
+      for (int j = 0; j < 3; ++j) {
+        response[j] = now.q[j];
+        response[3 + j] = now.dq[j];
+        response[6 + j] = now.tau[j];
+      }
+      engine.Step(response, T, task_index, prediction);
+      ++r.model_steps;
+      if (o.inject_at_s >= 0.0 && t_s >= o.inject_at_s)
+        for (double& v : prediction) v += o.inject_value;
+      bool finite = true, in_range = true;
+      for (int f = 0; f < 9; ++f) {
+        finite &= std::isfinite(prediction[f]);
+        const double n = m.normalisation.Target(f, prediction[f]);
+        in_range &= n >= out_lo && n <= out_hi;
+      }
+      const Vec3 q_cmd(prediction[0], prediction[1], prediction[2]);
+      if (!finite) {
+        hold("non-finite prediction", t_s, now.q);
+      } else if (!in_range) {
+        hold("prediction out of range", t_s, now.q);
+      } else if (!truth.WithinLimits(q_cmd) || truth.TipPosition(q_cmd).z() < sim.paper.height_m - c.safety.below_paper_m) {
+        hold("command outside the workspace", t_s, now.q);
+      } else {
+        command.q = q_cmd;
+        command.dq = Vec3(prediction[3], prediction[4], prediction[5]);
+        command.tau = Vec3(prediction[6], prediction[7], prediction[8]);
+      }
+    }
+    const Vec3 tau_ref = control::ReplicaTorqueReference(inertia, sim.gains, command, now);
+    replica.Actuate(tau_ref);
+    replica.Advance(t_s, nullptr);
+    const sim::ArmSample& s = replica.sample();
+    saturated_run = s.saturated_joints > 0 ? saturated_run + 1 : 0;
+    if (saturated_run >= saturation_limit) hold("torque limit", t_s, s.response.q);
+    // Log: the replica as measured, the model's command in the primary's place.
+    d.t_s[static_cast<size_t>(k)] = t_s + period_s;
+    d.replica.q_rad.row(k) = s.response.q.transpose();
+    d.replica.dq_radps.row(k) = s.response.dq.transpose();
+    d.replica.tau_res_Nm.row(k) = s.response.tau.transpose();
+    d.replica.tau_ref_Nm.row(k) = s.tau_ref.transpose();
+    d.primary.q_rad.row(k) = command.q.transpose();
+    d.primary.dq_radps.row(k) = command.dq.transpose();
+    d.primary.tau_res_Nm.row(k) = command.tau.transpose();
+    d.primary.tau_ref_Nm.row(k).setZero();
+    d.pen_tip_m.row(k) = s.tip_m.transpose();
+    d.contact_force_N.row(k) = s.contact_force_N.transpose();
+    d.saturation_ticks += s.saturated_joints > 0;
+    if (o.realtime) {
+      const double late_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - deadline).count();
+      latencies_us.push_back(late_us);
+      if (late_us > period_s * 1e6) ++r.realtime.missed_deadlines;
+      if (late_us > c.safety.deadline_overrun_periods * period_s * 1e6) hold("deadline overrun", t_s, s.response.q);
+    }
+  }
+  if (o.realtime && !latencies_us.empty()) {
+    r.realtime.enabled = true;
+    std::sort(latencies_us.begin(), latencies_us.end());
+    r.realtime.max_latency_us = latencies_us.back();
+    r.realtime.p99_latency_us = latencies_us[static_cast<size_t>(0.99 * static_cast<double>(latencies_us.size() - 1))];
+  }
+  const eval::Judge judge(judge_config);
+  const eval::PenTrace trace = record::PenTraceOf(d);
+  r.verdict = judge.Evaluate(trace, task, T);
+  d.measured_time_s = std::isfinite(r.verdict.completion_time_s) ? r.verdict.completion_time_s : -1.0;
+  return r;
+}
+
+nlohmann::json RolloutSummary(const RolloutResult& r) {
+  nlohmann::json j{{"task", r.log.task},
+                   {"commanded_time_s", r.log.commanded_time_s},
+                   {"verdict", eval::VerdictToJson(r.verdict)},
+                   {"success", r.verdict.success},
+                   {"reason", r.verdict.reason},
+                   {"completion_time_s", std::isfinite(r.verdict.completion_time_s) ? nlohmann::json(r.verdict.completion_time_s) : nlohmann::json()},
+                   {"duration_s", r.duration_s},
+                   {"model_steps", r.model_steps},
+                   {"saturation_ticks", r.log.saturation_ticks},
+                   {"safe_hold", r.held ? nlohmann::json{{"reason", r.hold_reason}, {"at_s", r.hold_at_s}} : nlohmann::json()}};
+  if (r.realtime.enabled)
+    j["realtime"] = {{"max_latency_us", r.realtime.max_latency_us},
+                     {"p99_latency_us", r.realtime.p99_latency_us},
+                     {"missed_deadlines", r.realtime.missed_deadlines}};
+  return j;
+}
+
+}  // namespace tempo::run

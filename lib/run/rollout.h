@@ -1,0 +1,89 @@
+// Autonomous operation (paper, section III-A-3): the replica writes by itself with a trained model in the
+// loop. The replica runs under its four-channel controller at the control rate, with the same plant, paper
+// contact and sensors as the demonstrations (the run config names the record config they were recorded
+// with). Every ticks_per_step ticks the model is stepped with the replica's measured response and the
+// commands, its hidden state kept from the start; its prediction of the primary's response (angle,
+// velocity, torque) is held as the replica's command until the next step, in place of the primary.
+//
+// The loop owns safety (STYLE.md, habit 3). It holds the replica where it is (command: the angle at the
+// fault, zero velocity, zero torque) for the rest of the rollout, and logs why, when
+//  - a prediction is not finite ("non-finite prediction"),
+//  - a prediction lies beyond the training range by more than output_margin of it ("prediction out of range"),
+//  - the commanded angle leaves the joint limits or puts the pen deeper than below_paper_m under the paper
+//    ("command outside the workspace"),
+//  - a motor torque stays at its limit for saturation_hold_s ("torque limit"),
+//  - in real-time mode, a tick misses its deadline by more than a period ("deadline overrun").
+// The rollout is written in the recording layout whatever happens.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "data/recording.h"
+#include "eval/judge.h"
+#include "model/artifact.h"
+#include "record/record_config.h"
+
+namespace tempo::run {
+
+struct SafetyConfig {
+  double output_margin = 0.5;       // of the normalised range, beyond it on either side
+  double below_paper_m = 0.02;      // commanded pen depth under the paper
+  double saturation_hold_s = 0.2;   // continuous torque saturation
+  double deadline_overrun_periods = 1.0;
+};
+
+struct RunConfig {
+  record::RecordConfig record;  // the simulator, the start pose (operator), the judge and the letters
+  std::string record_source = "configs/record.json";
+  SafetyConfig safety;
+  double duration_margin_s = 0.5;  // a rollout lasts the judge's time limit (factor x T + margin) plus this
+};
+
+RunConfig ReadRunConfig(JsonReader reader);
+RunConfig LoadRunConfig(const std::string& file);
+nlohmann::json RunConfigToJson(const RunConfig& c);
+
+// Seeded differences between trials (tempo-evaluate); zero by default.
+struct Perturbation {
+  uint64_t seed = 0;
+  double start_pose_rad = 0.0;    // standard deviation per joint
+  double friction_scale = 1.0;    // on the plant's Coulomb and viscous friction
+  double encoder_noise_rad = -1;  // standard deviation; < 0 keeps the sim config's
+};
+
+struct RolloutOptions {
+  bool realtime = false;  // pace by the wall clock
+  Perturbation perturbation;
+  // Test hooks: added to every prediction in units (e.g. NaN), from `inject_at_s` on.
+  double inject_at_s = -1.0;
+  double inject_value = 0.0;
+};
+
+struct RealtimeStats {
+  bool enabled = false;
+  double max_latency_us = 0.0, p99_latency_us = 0.0;  // from the tick's deadline to the end of its work
+  int64_t missed_deadlines = 0;
+};
+
+struct RolloutResult {
+  data::Demonstration log;  // primary = the model's command
+  eval::Verdict verdict;
+  bool held = false;
+  std::string hold_reason;
+  double hold_at_s = -1.0;
+  int64_t model_steps = 0;
+  double duration_s = 0.0;
+  RealtimeStats realtime;
+};
+
+// Throws ConfigError/DataError when the model cannot run here: a task it was not trained for, a model rate
+// that does not divide the control rate, a response size other than the robot's.
+RolloutResult Rollout(const model::ModelArtifact& model, const std::string& model_file, const RunConfig& config,
+                      const std::string& task, double commanded_time_s, const RolloutOptions& options);
+
+nlohmann::json RolloutSummary(const RolloutResult& r);
+
+}  // namespace tempo::run

@@ -1,0 +1,127 @@
+// The autonomous loop owns safety: a model that outputs NaN, values far outside the training range, a command
+// outside the workspace, a torque held at its limit or a missed deadline each end in a safe hold with the
+// reason logged, and the rollout is still complete. The models here have zero LSTM weights, so their output
+// is the fully connected layer's bias: a constant command chosen by the test.
+#include <gtest/gtest.h>
+
+#include "core/version.h"
+#include "record/recorder.h"
+#include "run/rollout.h"
+#include "sim/sim_config.h"
+
+namespace tempo {
+namespace {
+
+run::RunConfig Config() { return run::LoadRunConfig(DataDir() + "/configs/run.json"); }
+
+Eigen::Vector3d StartOf(const run::RunConfig& c, const std::string& task) {
+  const robot::RobotModel truth(sim::LoadRobotOf(c.record.sim));
+  return record::StartPose(c.record, truth, writing::LoadLetter(c.record.letters_dir, task));
+}
+
+// A model whose prediction is always `command` (q, dq, tau of the primary), in units.
+model::ModelArtifact ConstantModel(const std::array<double, 9>& command) {
+  model::ModelArtifact m;
+  m.spec.variant = model::Variant::kSITI;
+  m.spec.layers = 1;
+  m.spec.hidden = 2;
+  for (const auto& [name, shape] : model::ExpectedWeights(m.spec)) {
+    model::Tensor t;
+    t.shape = shape;
+    t.data.assign(static_cast<size_t>(t.rows() * t.cols()), 0.0f);
+    m.weights[name] = t;
+  }
+  m.weights["fc.bias"].data.assign(9, 0.5f);  // the middle of [0, 1]
+  m.input_names = data::ResponseFeatureNames("replica");
+  m.target_names = data::ResponseFeatureNames("primary");
+  m.tasks = {"A", "B", "C"};
+  m.normalisation.input_min.assign(9, -1.0);
+  m.normalisation.input_max.assign(9, 1.0);
+  for (double v : command) {
+    m.normalisation.target_min.push_back(v - 1.0);
+    m.normalisation.target_max.push_back(v + 1.0);
+  }
+  m.normalisation.time_min_s = 2.0;
+  m.normalisation.time_max_s = 10.0;
+  return m;
+}
+
+std::array<double, 9> Hold(const Eigen::Vector3d& q) { return {q[0], q[1], q[2], 0, 0, 0, 0, 0, 0}; }
+
+TEST(Rollout, AModelCommandingTheStartPoseHoldsStillWithoutSafetyHold) {
+  const run::RunConfig c = Config();
+  const Eigen::Vector3d q0 = StartOf(c, "A");
+  const run::RolloutResult r = run::Rollout(ConstantModel(Hold(q0)), "constant.h5", c, "A", 1.0, {});
+  EXPECT_FALSE(r.held) << r.hold_reason;
+  EXPECT_EQ(r.log.size(), 4500);  // 2 x 1 s + 2 s + 0.5 s at 1 kHz
+  EXPECT_EQ(r.model_steps, 225);  // every 20 ticks
+  EXPECT_LT((r.log.replica.q_rad.bottomRows(1).transpose() - q0).norm(), 2e-3);
+  EXPECT_FALSE(r.verdict.success);
+  EXPECT_EQ(r.verdict.reason, "unfinished");  // it never writes
+}
+
+TEST(Rollout, ANonFinitePredictionEndsInASafeHold) {
+  const run::RunConfig c = Config();
+  run::RolloutOptions o;
+  o.inject_at_s = 0.5;
+  o.inject_value = std::nan("");
+  const run::RolloutResult r = run::Rollout(ConstantModel(Hold(StartOf(c, "B"))), "nan.h5", c, "B", 1.0, o);
+  EXPECT_TRUE(r.held);
+  EXPECT_EQ(r.hold_reason, "non-finite prediction");
+  EXPECT_NEAR(r.hold_at_s, 0.5, 0.021);
+  EXPECT_EQ(r.log.size(), 4500);  // the rollout runs to its end, holding
+  EXPECT_TRUE(r.log.primary.q_rad.allFinite());
+  EXPECT_TRUE(r.log.replica.q_rad.allFinite());
+}
+
+TEST(Rollout, APredictionFarOutsideTheTrainingRangeEndsInASafeHold) {
+  const run::RunConfig c = Config();
+  run::RolloutOptions o;
+  o.inject_at_s = 0.2;
+  o.inject_value = 50.0;  // units; the range is 2 wide, the margin 0.5 of it
+  const run::RolloutResult r = run::Rollout(ConstantModel(Hold(StartOf(c, "C"))), "far.h5", c, "C", 1.0, o);
+  EXPECT_EQ(r.hold_reason, "prediction out of range");
+  // Held where it was: the replica does not follow the wild command.
+  EXPECT_LT((r.log.replica.q_rad.row(r.log.size() - 1) - r.log.replica.q_rad.row(150)).norm(), 5e-3);
+}
+
+TEST(Rollout, ACommandOutsideTheJointLimitsEndsInASafeHold) {
+  const run::RunConfig c = Config();
+  Eigen::Vector3d q = StartOf(c, "A");
+  q[0] = 1.5;  // q1 limit is 0.98 rad
+  const run::RolloutResult r = run::Rollout(ConstantModel(Hold(q)), "limits.h5", c, "A", 1.0, {});
+  EXPECT_EQ(r.hold_reason, "command outside the workspace");
+  EXPECT_NEAR(r.hold_at_s, 0.0, 1e-9);
+  EXPECT_LT(std::abs(r.log.replica.q_rad(r.log.size() - 1, 0) - StartOf(c, "A")[0]), 5e-3);
+}
+
+TEST(Rollout, ATorqueHeldAtItsLimitEndsInASafeHold) {
+  const run::RunConfig c = Config();
+  std::array<double, 9> command = Hold(StartOf(c, "A"));
+  command[6] = 2.0;  // the primary "feels" 2 N m on joint 1: the force channel drives the replica to its limit
+  const run::RolloutResult r = run::Rollout(ConstantModel(command), "torque.h5", c, "A", 1.0, {});
+  EXPECT_EQ(r.hold_reason, "torque limit");
+  EXPECT_NEAR(r.hold_at_s, c.safety.saturation_hold_s, 0.01);
+  EXPECT_GT(r.log.saturation_ticks, 150);
+}
+
+TEST(Rollout, AMissedDeadlineInRealTimeModeEndsInASafeHold) {
+  run::RunConfig c = Config();
+  c.safety.deadline_overrun_periods = 1e-6;  // any lateness at all counts as an overrun
+  run::RolloutOptions o;
+  o.realtime = true;
+  const run::RolloutResult r = run::Rollout(ConstantModel(Hold(StartOf(c, "A"))), "rt.h5", c, "A", 0.1, o);
+  EXPECT_EQ(r.hold_reason, "deadline overrun");
+  EXPECT_TRUE(r.realtime.enabled);
+  EXPECT_GT(r.realtime.max_latency_us, 0.0);
+}
+
+TEST(Rollout, RefusesATaskTheModelWasNotTrainedFor) {
+  const run::RunConfig c = Config();
+  model::ModelArtifact m = ConstantModel(Hold(StartOf(c, "A")));
+  m.tasks = {"A", "B", "D"};
+  EXPECT_THROW(run::Rollout(m, "abd.h5", c, "C", 3.0, {}), DataError);
+}
+
+}  // namespace
+}  // namespace tempo
