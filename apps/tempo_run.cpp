@@ -30,20 +30,20 @@ int main(int argc, char** argv) {
         const tempo::run::RunConfig config = tempo::run::LoadRunConfig(config_file);
         const tempo::model::ModelArtifact model = tempo::model::ReadModel(model_file);
         tempo::run::RolloutResult r = tempo::run::Rollout(model, model_file, config, task, time_s, options);
+        nlohmann::json summary = tempo::run::RolloutSummary(r);
+        summary["out"] = out;
+        summary["model"] = model_file;
         tempo::data::Recording rec;
         rec.rate_hz = config.record.sim.rates.control_hz;
         rec.source = "rollout";
         rec.config_json = nlohmann::json{{"tool", "tempo-run"}, {"config_file", config_file},
-                                         {"config", tempo::run::RunConfigToJson(config)}, {"task", task},
-                                         {"time_s", time_s}, {"realtime", options.realtime},
-                                         {"summary", tempo::run::RolloutSummary(r)}}.dump();
+                                         {"config", tempo::run::RunConfigToJson(config)},
+                                         {"record_config", tempo::record::RecordConfigToJson(config.record)},
+                                         {"task", task}, {"time_s", time_s}, {"realtime", options.realtime},
+                                         {"summary", summary}}.dump();
         rec.inputs = {model_file + " " + tempo::Sha256OfFile(model_file), config_file + " " + tempo::Sha256OfFile(config_file)};
         rec.demos.push_back(std::move(r.log));
         tempo::data::WriteRecording(out, rec);
-        r.log = rec.demos.front();
-        nlohmann::json summary = tempo::run::RolloutSummary(r);
-        summary["out"] = out;
-        summary["model"] = model_file;
         std::cout << summary.dump(2) << "\n";
         return 0;
       });

@@ -10,6 +10,7 @@
 #include "core/version.h"
 #include "prepare/prepare.h"
 #include "record/record_config.h"
+#include "run/rollout.h"
 #include "sim/sim_config.h"
 #include "train/train_config.h"
 
@@ -102,6 +103,18 @@ TEST(ShippedTrainConfig, LoadsAndEqualsTheBuiltInDefaults) {
 TEST(BadTrainConfigs, AreEachRejectedWithTheFileAndField) {
   ExpectEachBadConfigRejected("train", DataDir() + "/configs/train.json", [](const nlohmann::json& doc, const std::string& file) {
     train::ReadTrainConfig(JsonReader(doc, file));
+  });
+}
+
+TEST(ShippedRunConfig, LoadsAndEqualsTheBuiltInDefaults) {
+  const run::RunConfig loaded = run::LoadRunConfig(DataDir() + "/configs/run.json");
+  const run::RunConfig defaults;
+  EXPECT_EQ(run::RunConfigToJson(loaded), run::RunConfigToJson(defaults));
+}
+
+TEST(BadRunConfigs, AreEachRejectedWithTheFileAndField) {
+  ExpectEachBadConfigRejected("run", DataDir() + "/configs/run.json", [](const nlohmann::json& doc, const std::string& file) {
+    run::ReadRunConfig(JsonReader(doc, file));
   });
 }
 

@@ -121,6 +121,10 @@ TEST(Rollout, RefusesATaskTheModelWasNotTrainedFor) {
   model::ModelArtifact m = ConstantModel(Hold(StartOf(c, "A")));
   m.tasks = {"A", "B", "D"};
   EXPECT_THROW(run::Rollout(m, "abd.h5", c, "C", 3.0, {}), DataError);
+  m.tasks = {"A", "B", "C"};
+  m.trained_times = {{"A", {3.0}}, {"C", {2.0}}};  // one-hot of three tasks, data for two
+  EXPECT_THROW(run::Rollout(m, "ac.h5", c, "B", 3.0, {}), DataError);
+  EXPECT_NO_THROW(run::Rollout(m, "ac.h5", c, "C", 0.5, {}));
 }
 
 }  // namespace

@@ -14,7 +14,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # Which schema each shipped config follows: robot parameter files by folder, configs by the prefix of
 # their name (data/configs/<kind>[-variant].json).
 DEFAULTS = {"robot": "data/robots/touch.json", "sim": "data/configs/sim.json", "record": "data/configs/record.json",
-            "prepare": "data/configs/prepare.json", "train": "data/configs/train.json"}
+            "prepare": "data/configs/prepare.json", "train": "data/configs/train.json",
+            "run": "data/configs/run.json"}
 
 
 def schema_for(path):

@@ -3,6 +3,8 @@
 #include <cassert>
 #include <cmath>
 
+#include <nlohmann/json.hpp>
+
 #include "core/error.h"
 #include "data/hdf5.h"
 
@@ -60,6 +62,7 @@ void WriteModel(const std::string& path, const ModelArtifact& m) {
   w.SetAttr("/", "dataset_sha256", m.dataset_sha256);
   w.SetAttr("/", "config", m.config_json);
   w.SetAttr("/", "training", m.training_json);
+  w.SetAttr("/", "trained_times", nlohmann::json(m.trained_times).dump());
   for (const auto& [name, shape] : ExpectedWeights(m.spec)) {
     const auto it = m.weights.find(name);
     assert(it != m.weights.end() && it->second.shape == shape);
@@ -107,6 +110,13 @@ ModelArtifact ReadModel(const std::string& path) {
   m.dataset_sha256 = r.AttrString("/", "dataset_sha256");
   m.config_json = r.AttrString("/", "config");
   m.training_json = r.AttrString("/", "training");
+  if (r.HasAttr("/", "trained_times")) {
+    try {
+      m.trained_times = nlohmann::json::parse(r.AttrString("/", "trained_times")).get<std::map<std::string, std::vector<double>>>();
+    } catch (const nlohmann::json::exception& e) {
+      throw DataError(path, "/trained_times", std::string("expected {task: [times]} as JSON text: ") + e.what());
+    }
+  }
   for (const auto& [name, shape] : ExpectedWeights(m.spec)) {
     const std::string p = PathOf(name);
     if (!r.Exists(p))

@@ -3,7 +3,8 @@
 //   /                  tempo_kind = "model", tempo_schema_version, tempo_version, variant, layers, hidden,
 //                      response_features, output_features, input_names, target_names, tasks, control_hz,
 //                      model_hz, lookahead_steps, dataset, dataset_sha256, config (train config, JSON text),
-//                      training (JSON text: iterations, losses)
+//                      training (JSON text: iterations, losses), trained_times (JSON text: the completion
+//                      times of the training split per task, {"A": [3, 6, 9], ...})
 //   /weights/lstm/     weight_ih_l0 [4H, in], weight_hh_l0 [4H, H], bias_ih_l0 [4H], bias_hh_l0 [4H], ... l(n-1)
 //   /weights/lstm_last/  the same for the last layer (l0), in variants with late commands
 //   /weights/fc/       weight [outputs, H], bias [outputs]
@@ -43,6 +44,7 @@ struct ModelArtifact {
   data::Normalisation normalisation;
   std::vector<std::string> input_names, target_names, tasks;
   std::map<std::string, Tensor> weights;  // "lstm.weight_ih_l0", ..., "fc.bias"
+  std::map<std::string, std::vector<double>> trained_times;  // per task, the commands trained on
   std::string dataset, dataset_sha256;
   std::string config_json = "{}";
   std::string training_json = "{}";

@@ -63,6 +63,8 @@ RolloutResult Rollout(const model::ModelArtifact& m, const std::string& model_fi
   const auto task_it = std::find(m.tasks.begin(), m.tasks.end(), task);
   if (task_it == m.tasks.end()) throw DataError(model_file, "/tasks", "the model was not trained for task '" + task + "'");
   const int task_index = static_cast<int>(task_it - m.tasks.begin());
+  if (!m.trained_times.empty() && !m.trained_times.count(task))
+    throw DataError(model_file, "/trained_times", "the model was not trained for task '" + task + "' (no training data for it)");
   if (m.spec.response_features != 9 || m.spec.output_features != 9)
     throw DataError(model_file, "/response_features", "expected 9 response features (angle, velocity, torque of 3 joints)");
   sim::SimConfig sim = c.record.sim;

@@ -12,7 +12,8 @@
 //  - the commanded angle leaves the joint limits or puts the pen deeper than below_paper_m under the paper
 //    ("command outside the workspace"),
 //  - a motor torque stays at its limit for saturation_hold_s ("torque limit"),
-//  - in real-time mode, a tick misses its deadline by more than a period ("deadline overrun").
+//  - in real-time mode, a tick's work ends more than deadline_overrun_periods periods after the tick's start
+//    ("deadline overrun"; at the default 1 that is a tick that ran into the next one).
 // The rollout is written in the recording layout whatever happens.
 #pragma once
 
@@ -79,7 +80,8 @@ struct RolloutResult {
   RealtimeStats realtime;
 };
 
-// Throws ConfigError/DataError when the model cannot run here: a task it was not trained for, a model rate
+// Throws ConfigError/DataError when the model cannot run here: a task it was not trained for (not among its
+// tasks, or, when the model records them, without training data), a model rate
 // that does not divide the control rate, a response size other than the robot's.
 RolloutResult Rollout(const model::ModelArtifact& model, const std::string& model_file, const RunConfig& config,
                       const std::string& task, double commanded_time_s, const RolloutOptions& options);

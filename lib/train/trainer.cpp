@@ -428,6 +428,12 @@ class Trainer {
     a.target_names = dataset_.target_names;
     a.tasks = dataset_.tasks;
     a.weights = ExportWeights(module_);
+    for (const data::Sequence& s : dataset_.sequences) {
+      if (s.validation) continue;
+      std::vector<double>& times = a.trained_times[dataset_.tasks[static_cast<size_t>(s.task_index)]];
+      if (std::find(times.begin(), times.end(), s.time_command_s) == times.end()) times.push_back(s.time_command_s);
+    }
+    for (auto& [task, times] : a.trained_times) std::sort(times.begin(), times.end());
     a.dataset = options_.dataset_file;
     a.dataset_sha256 = options_.dataset_sha256;
     a.config_json = options_.config_json;

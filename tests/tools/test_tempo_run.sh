@@ -1,0 +1,89 @@
+#!/usr/bin/env bash
+# End-to-end check of tempo-run on a tiny trained model: a rollout of the judge's time limit plus the margin,
+# at the model rate, written in the recording layout with finite values and the model named among its inputs,
+# a JSON summary that parses, and bad input that gives one clear line, the documented exit code and no output.
+#   usage: test_tempo_run.sh BIN_DIR PYTHON
+set -u
+bin=$1
+py=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+
+"$bin/tempo-run" --help | grep -q -- "--realtime" || fail "tempo-run --help does not list --realtime"
+
+cat > "$tmp/record.json" <<'JSON'
+{"grid": [{"task": "A", "completion_times_s": [3.0]}, {"task": "C", "completion_times_s": [2.0]}], "repetitions": 2, "seed": 3}
+JSON
+echo '{"phase_offsets": 2}' > "$tmp/prepare.json"
+cat > "$tmp/train.json" <<'JSON'
+{"layers": 2, "hidden": 8, "iterations": 10, "batch_size": 4, "validation_every": 10, "checkpoint_every": 10, "threads": 1}
+JSON
+"$bin/tempo-record" --config "$tmp/record.json" --out "$tmp/demos.h5" --quiet > /dev/null || fail "tempo-record"
+"$bin/tempo-prepare" --config "$tmp/prepare.json" --in "$tmp/demos.h5" --out "$tmp/dataset.h5" > /dev/null \
+  || fail "tempo-prepare"
+"$bin/tempo-train" --config "$tmp/train.json" --data "$tmp/dataset.h5" --out "$tmp/run" --quiet > /dev/null \
+  || fail "tempo-train"
+
+"$bin/tempo-run" --model "$tmp/run/model.h5" --task A --time 2.0 --out "$tmp/rollout.h5" > "$tmp/run.out" \
+  || fail "tempo-run exited non-zero: $(cat "$tmp/run.out")"
+# A model of 10 iterations commands poses far from the letter, which the shipped safety limits may hold in
+# place (a complete rollout all the same); with the workspace and range checks relaxed it runs to the end.
+echo '{"safety": {"below_paper_m": 0.2, "output_margin": 100}}' > "$tmp/relaxed.json"
+"$bin/tempo-run" --config "$tmp/relaxed.json" --model "$tmp/run/model.h5" --task A --time 2.0 \
+  --out "$tmp/relaxed.h5" > "$tmp/relaxed.out" || fail "tempo-run --config relaxed.json exited non-zero: $(cat "$tmp/relaxed.out")"
+"$py" - "$tmp" <<'PY' || fail "the rollout or its summary does not parse or holds insane values"
+import json, math, sys, h5py, numpy as np
+tmp = sys.argv[1]
+REASONS = ("ok", "unfinished", "not recognisable", "wrong letter", "wrong order", "stall")
+HOLDS = ("non-finite prediction", "prediction out of range", "command outside the workspace", "torque limit")
+for name, out, held_ok in (("run", "rollout", True), ("relaxed", "relaxed", False)):
+    s = json.load(open(f"{tmp}/{name}.out"))
+    assert s["task"] == "A" and s["commanded_time_s"] == 2.0, s
+    assert s["reason"] in REASONS and s["verdict"]["reason"] == s["reason"], s
+    # The judge's time limit (2 x T + 2 s) plus the run config's margin of 0.5 s, the model stepped at 50 Hz
+    # until any safe hold.
+    assert abs(s["duration_s"] - 6.5) < 1e-9, s
+    hold = s["safe_hold"]
+    if hold is None:
+        assert s["model_steps"] == 325, s
+    else:
+        assert held_ok, f"{name}: unexpected safe hold {hold}"
+        assert hold["reason"] in HOLDS and 0 <= hold["at_s"] < 6.5, s
+        assert s["model_steps"] == math.floor(hold["at_s"] * 50 + 1e-9) + 1, s
+    with h5py.File(f"{tmp}/{out}.h5") as f:
+        assert f.attrs["tempo_kind"] == "recording" and f.attrs["source"] == "rollout", dict(f.attrs)
+        assert list(f["data"].keys()) == ["demo_0"], list(f["data"].keys())
+        d = f["data/demo_0"]
+        t = d["t_s"][()]
+        assert t.shape == (6500,) and np.all(np.isfinite(t)) and np.all(np.diff(t) > 0), t.shape
+        for field in ("replica/q_rad", "primary/q_rad"):
+            v = d[field][()]
+            assert v.shape == (6500, 3) and np.all(np.isfinite(v)), (name, field, v.shape)
+        assert d.attrs["task"] == "A", dict(d.attrs)
+        inputs = [x.decode() if isinstance(x, bytes) else str(x) for x in np.atleast_1d(f.attrs["inputs"])]
+        assert any(x.startswith(f"{tmp}/run/model.h5 ") for x in inputs), inputs
+PY
+
+# expect_error CODE PATTERN OUTPUT -- command...: exit code, one line naming the problem, no output file.
+expect_error() {
+  local code=$1 pattern=$2 output=$3
+  shift 4
+  "$@" > /dev/null 2> "$tmp/err"
+  local rc=$?
+  [ $rc -eq "$code" ] || fail "$* exited $rc, expected $code: $(cat "$tmp/err")"
+  grep -q -- "$pattern" "$tmp/err" || fail "unclear error for $*: $(cat "$tmp/err")"
+  [ "$(wc -l < "$tmp/err")" -eq 1 ] || fail "error of $* is not one line: $(cat "$tmp/err")"
+  [ ! -e "$output" ] || fail "$* left $output"
+}
+
+expect_error 4 "dataset.h5: /tempo_kind: expected a tempo model file, got 'dataset'" "$tmp/bad.h5" -- \
+  "$bin/tempo-run" --model "$tmp/dataset.h5" --task A --time 2.0 --out "$tmp/bad.h5"
+expect_error 4 "model.h5: /tasks: the model was not trained for task 'D'" "$tmp/bad.h5" -- \
+  "$bin/tempo-run" --model "$tmp/run/model.h5" --task D --time 2.0 --out "$tmp/bad.h5"
+echo '{"realtime": true}' > "$tmp/badrun.json"
+expect_error 3 "badrun.json: /realtime: unknown key" "$tmp/bad.h5" -- \
+  "$bin/tempo-run" --config "$tmp/badrun.json" --model "$tmp/run/model.h5" --task A --time 2.0 --out "$tmp/bad.h5"
+expect_error 4 "missing.h5: no such file" "$tmp/bad.h5" -- \
+  "$bin/tempo-run" --model "$tmp/missing.h5" --task A --time 2.0 --out "$tmp/bad.h5"
+echo "ok"
