@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <random>
 #include <thread>
 
 #include "core/error.h"
@@ -80,9 +79,7 @@ RolloutResult Rollout(const model::ModelArtifact& m, const std::string& model_fi
   const robot::RobotModel truth(params);
   const writing::LetterTemplate letter = writing::LoadLetter(c.record.letters_dir, task);
   Vec3 q0 = record::StartPose(c.record, truth, letter);
-  std::mt19937_64 rng(p.seed);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  for (int j = 0; j < 3; ++j) q0[j] += p.start_pose_rad * normal(rng);
+  for (int j = 0; j < 3; ++j) q0[j] += p.start_offset_rad[static_cast<size_t>(j)];
 
   sim::SimulatedArm replica(truth, sim.arm, sim.rates, sim.paper, p.seed * 2 + 1);
   replica.Reset(q0);

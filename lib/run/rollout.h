@@ -17,6 +17,7 @@
 // The rollout is written in the recording layout whatever happens.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 
@@ -49,10 +50,10 @@ nlohmann::json RunConfigToJson(const RunConfig& c);
 
 // Seeded differences between trials (tempo-evaluate); zero by default.
 struct Perturbation {
-  uint64_t seed = 0;
-  double start_pose_rad = 0.0;    // standard deviation per joint
-  double friction_scale = 1.0;    // on the plant's Coulomb and viscous friction
-  double encoder_noise_rad = -1;  // standard deviation; < 0 keeps the sim config's
+  uint64_t seed = 0;                                // of the sensor noise
+  std::array<double, 3> start_offset_rad{0, 0, 0};  // added to the start pose
+  double friction_scale = 1.0;                      // on the plant's Coulomb and viscous friction
+  double encoder_noise_rad = -1;                    // standard deviation; < 0 keeps the sim config's
 };
 
 struct RolloutOptions {

@@ -1,0 +1,341 @@
+#include "eval/grid.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/version.h"
+#include "data/recording.h"
+#include "record/recorder.h"
+
+namespace tempo::eval {
+
+namespace {
+
+uint64_t Mix(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// Uniform in [0, 1) from a hash state, advancing it.
+double Uniform(uint64_t& h) {
+  h = Mix(h);
+  return static_cast<double>(h >> 11) * 0x1.0p-53;
+}
+
+std::string TimeLabel(double t) {
+  std::ostringstream s;
+  s << t;
+  return s.str();
+}
+
+std::vector<double> AllTimes(const EvaluateConfig& c) {
+  std::vector<double> t = c.completion_times_s;
+  t.insert(t.end(), c.extrapolation_times_s.begin(), c.extrapolation_times_s.end());
+  return t;
+}
+
+std::vector<double> ReadTimes(JsonReader& r, const char* key, std::vector<double>& out, bool allow_empty) {
+  r.Read(key, out, Need::kOptional, Range{0.0, 60.0, true}, allow_empty ? 0 : 1);
+  for (size_t i = 0; i < out.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (out[i] == out[j]) r.Fail(key, "command " + TimeLabel(out[i]) + " s appears twice");
+  return out;
+}
+
+}  // namespace
+
+EvaluateConfig ReadEvaluateConfig(JsonReader r) {
+  EvaluateConfig c;
+  if (const nlohmann::json* run = r.Raw("run", Need::kOptional)) {
+    if (run->is_string()) {
+      c.run_source = run->get<std::string>();
+      c.run = run::LoadRunConfig(ResolveDataPath(c.run_source));
+    } else if (run->is_object()) {
+      c.run_source = "inline";
+      c.run = run::ReadRunConfig(JsonReader(*run, r.file(), r.PathOf("run")));
+    } else {
+      r.Fail("run", "expected a run config file name or an inline object, got " + Excerpt(*run));
+    }
+  } else {
+    c.run = run::LoadRunConfig(ResolveDataPath(c.run_source));
+  }
+  if (const nlohmann::json* t = r.Raw("tasks", Need::kOptional)) {
+    if (!t->is_array() || t->empty()) r.Fail("tasks", "expected a non-empty array of tasks, got " + Excerpt(*t));
+    c.tasks.clear();
+    for (const auto& e : *t) {
+      if (!e.is_string() || (e != "A" && e != "B" && e != "C")) r.Fail("tasks", "expected tasks among A, B, C, got " + Excerpt(e));
+      if (std::find(c.tasks.begin(), c.tasks.end(), e.get<std::string>()) != c.tasks.end())
+        r.Fail("tasks", "task " + e.get<std::string>() + " appears twice");
+      c.tasks.push_back(e.get<std::string>());
+    }
+  }
+  ReadTimes(r, "completion_times_s", c.completion_times_s, false);
+  ReadTimes(r, "extrapolation_times_s", c.extrapolation_times_s, true);
+  for (double t : c.extrapolation_times_s)
+    if (std::find(c.completion_times_s.begin(), c.completion_times_s.end(), t) != c.completion_times_s.end())
+      r.Fail("extrapolation_times_s", "command " + TimeLabel(t) + " s is in completion_times_s too");
+  r.Read("trials", c.trials, Need::kOptional, Range::Closed(1, 1000));
+  int seed = static_cast<int>(c.seed);
+  r.Read("seed", seed, Need::kOptional, Range::Closed(0, 2147483647));
+  c.seed = seed;
+  JsonReader p = r.Object("perturbation", Need::kOptional);
+  p.Read("start_pose_rad", c.perturbation.start_pose_rad, Need::kOptional, Range::Closed(0.0, 0.2));
+  p.Read("friction_fraction", c.perturbation.friction_fraction, Need::kOptional, Range::Closed(0.0, 0.9));
+  p.Read("encoder_noise_rad", c.perturbation.encoder_noise_rad, Need::kOptional, Range::Closed(0.0, 0.01));
+  p.Finish();
+  r.Read("keep_rollouts", c.keep_rollouts, Need::kOptional);
+  r.Finish();
+  return c;
+}
+
+EvaluateConfig LoadEvaluateConfig(const std::string& file) {
+  const nlohmann::json j = JsonReader::ParseFile(file);
+  return ReadEvaluateConfig(JsonReader(j, file));
+}
+
+nlohmann::json EvaluateConfigToJson(const EvaluateConfig& c) {
+  return {{"run", c.run_source == "inline" ? run::RunConfigToJson(c.run) : nlohmann::json(c.run_source)},
+          {"tasks", c.tasks},
+          {"completion_times_s", c.completion_times_s},
+          {"extrapolation_times_s", c.extrapolation_times_s},
+          {"trials", c.trials},
+          {"seed", c.seed},
+          {"perturbation",
+           {{"start_pose_rad", c.perturbation.start_pose_rad},
+            {"friction_fraction", c.perturbation.friction_fraction},
+            {"encoder_noise_rad", c.perturbation.encoder_noise_rad}}},
+          {"keep_rollouts", c.keep_rollouts}};
+}
+
+std::vector<TrialSpec> ExpandTrials(const EvaluateConfig& c, size_t models) {
+  std::vector<TrialSpec> out;
+  for (size_t m = 0; m < models; ++m)
+    for (const std::string& task : c.tasks)
+      for (double t : AllTimes(c))
+        for (int k = 0; k < c.trials; ++k) out.push_back({out.size(), m, task, t, k});
+  return out;
+}
+
+run::Perturbation TrialPerturbation(const EvaluateConfig& c, const std::string& task, double time_s, int trial) {
+  uint64_t h = static_cast<uint64_t>(record::DemoSeed(c.seed, task, time_s, trial));
+  run::Perturbation p;
+  p.seed = h;
+  for (double& q : p.start_offset_rad) q = c.perturbation.start_pose_rad * (2.0 * Uniform(h) - 1.0);
+  p.friction_scale = 1.0 + c.perturbation.friction_fraction * (2.0 * Uniform(h) - 1.0);
+  p.encoder_noise_rad = c.perturbation.encoder_noise_rad * Uniform(h);
+  return p;
+}
+
+std::string CommandKind(const EvaluateConfig& c, const model::ModelArtifact& m, const std::string& task, double t) {
+  if (std::find(c.extrapolation_times_s.begin(), c.extrapolation_times_s.end(), t) != c.extrapolation_times_s.end())
+    return "extrapolated";
+  const auto it = m.trained_times.find(task);
+  if (it != m.trained_times.end() && std::find(it->second.begin(), it->second.end(), t) != it->second.end()) return "trained";
+  return "untrained";
+}
+
+nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>& models, int shard, int shards,
+                         const std::string& out_dir, const std::function<void(size_t, size_t)>& on_done) {
+  std::vector<TrialSpec> mine;
+  for (const TrialSpec& t : ExpandTrials(c, models.size()))
+    if (static_cast<int>(t.index % static_cast<size_t>(shards)) == shard) mine.push_back(t);
+  nlohmann::json trials = nlohmann::json::array();
+  for (size_t i = 0; i < mine.size(); ++i) {
+    const TrialSpec& t = mine[i];
+    const ModelEntry& m = models[t.model];
+    run::RolloutOptions o;
+    o.perturbation = TrialPerturbation(c, t.task, t.commanded_time_s, t.trial);
+    run::RolloutResult r = run::Rollout(m.artifact, m.file, c.run, t.task, t.commanded_time_s, o);
+    const bool timed = std::isfinite(r.verdict.completion_time_s);
+    trials.push_back({{"index", t.index},
+                      {"model", m.label},
+                      {"variant", model::VariantName(m.artifact.spec.variant)},
+                      {"task", t.task},
+                      {"commanded_time_s", t.commanded_time_s},
+                      {"trial", t.trial},
+                      {"kind", CommandKind(c, m.artifact, t.task, t.commanded_time_s)},
+                      {"success", r.verdict.success},
+                      {"reason", r.verdict.reason},
+                      {"detail", r.verdict.detail},
+                      {"completion_time_s", timed ? nlohmann::json(r.verdict.completion_time_s) : nlohmann::json()},
+                      {"relative_error", timed ? nlohmann::json((r.verdict.completion_time_s - t.commanded_time_s) / t.commanded_time_s)
+                                               : nlohmann::json()},
+                      {"safe_hold", r.held ? nlohmann::json{{"reason", r.hold_reason}, {"at_s", r.hold_at_s}} : nlohmann::json()},
+                      {"perturbation",
+                       {{"start_offset_rad", o.perturbation.start_offset_rad},
+                        {"friction_scale", o.perturbation.friction_scale},
+                        {"encoder_noise_rad", o.perturbation.encoder_noise_rad}}}});
+    if (c.keep_rollouts && t.trial == 0) {
+      const std::string dir = out_dir + "/rollouts/" + m.label;
+      std::filesystem::create_directories(dir);
+      data::Recording rec;
+      rec.rate_hz = c.run.record.sim.rates.control_hz;
+      rec.source = "rollout";
+      rec.config_json = nlohmann::json{{"tool", "tempo-evaluate"}, {"trial", trials.back()}}.dump();
+      rec.inputs = {m.file};
+      rec.demos.push_back(std::move(r.log));
+      data::WriteRecording(dir + "/" + t.task + "_" + TimeLabel(t.commanded_time_s) + "s.h5", rec);
+    }
+    if (on_done) on_done(i + 1, mine.size());
+  }
+  return trials;
+}
+
+nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, const nlohmann::json& trials, const std::string& where) {
+  const size_t expected = ExpandTrials(c, models.size()).size();
+  std::vector<const nlohmann::json*> by_index(expected, nullptr);
+  for (const auto& t : trials) {
+    const size_t i = t.at("index").get<size_t>();
+    if (i >= expected) throw DataError(where, "/trials", "trial index " + std::to_string(i) + " outside the grid of " + std::to_string(expected));
+    if (by_index[i]) throw DataError(where, "/trials", "trial " + std::to_string(i) + " appears twice");
+    by_index[i] = &t;
+  }
+  for (size_t i = 0; i < expected; ++i)
+    if (!by_index[i]) throw DataError(where, "/trials", "trial " + std::to_string(i) + " of " + std::to_string(expected) + " is missing");
+
+  nlohmann::json out{{"config", EvaluateConfigToJson(c)}, {"models", nlohmann::json::array()}};
+  const std::vector<double> times = AllTimes(c);
+  for (const auto& m : models) {
+    const std::string label = m.at("label");
+    nlohmann::json cells = nlohmann::json::array();
+    int grid_ok = 0, grid_n = 0, extra_ok = 0, extra_n = 0;
+    std::map<std::string, std::pair<int, int>> by_kind;
+    std::map<std::pair<std::string, std::string>, std::vector<double>> errors;  // (task, kind) -> relative errors
+    for (const std::string& task : c.tasks)
+      for (double t : times) {
+        int ok = 0, n = 0;
+        std::string kind;
+        for (const auto* trial : by_index) {
+          if (trial->at("model") != label || trial->at("task") != task || trial->at("commanded_time_s").get<double>() != t) continue;
+          ++n;
+          ok += trial->at("success").get<bool>();
+          kind = trial->at("kind");
+          if (!trial->at("relative_error").is_null()) errors[{task, kind}].push_back(trial->at("relative_error").get<double>());
+        }
+        cells.push_back({{"task", task}, {"commanded_time_s", t}, {"kind", kind}, {"successes", ok}, {"trials", n}});
+        by_kind[kind].first += ok;
+        by_kind[kind].second += n;
+        if (kind == "extrapolated") {
+          extra_ok += ok;
+          extra_n += n;
+        } else {
+          grid_ok += ok;
+          grid_n += n;
+        }
+      }
+    nlohmann::json completion = nlohmann::json::array();
+    for (const auto& [key, e] : errors) {
+      double sum = 0.0, worst = 0.0;
+      for (double x : e) {
+        sum += std::abs(x);
+        worst = std::max(worst, std::abs(x));
+      }
+      completion.push_back({{"task", key.first}, {"kind", key.second}, {"trials_timed", e.size()},
+                            {"mean_abs_relative_error", sum / static_cast<double>(e.size())}, {"worst_relative_error", worst}});
+    }
+    nlohmann::json kinds;
+    for (const auto& [kind, v] : by_kind) kinds[kind] = {{"successes", v.first}, {"trials", v.second}};
+    out["models"].push_back({{"label", label},
+                             {"file", m.at("file")},
+                             {"variant", m.at("variant")},
+                             {"grid_successes", grid_ok},
+                             {"grid_trials", grid_n},
+                             {"grid_success_rate", grid_n ? static_cast<double>(grid_ok) / grid_n : 0.0},
+                             {"extrapolation_successes", extra_ok},
+                             {"extrapolation_trials", extra_n},
+                             {"by_kind", kinds},
+                             {"cells", cells},
+                             {"completion_time", completion}});
+  }
+  return out;
+}
+
+namespace {
+
+std::string Table(const nlohmann::json& a, bool markdown) {
+  std::ostringstream s;
+  const auto& models = a.at("models");
+  if (models.empty()) return "";
+  std::vector<std::pair<double, std::string>> columns;
+  for (const auto& cell : models[0].at("cells")) {
+    const std::pair<double, std::string> col{cell.at("commanded_time_s").get<double>(), cell.at("kind") == "extrapolated" ? "x" : ""};
+    if (std::find(columns.begin(), columns.end(), col) == columns.end()) columns.push_back(col);
+  }
+  const std::string sep = markdown ? " | " : ",";
+  s << (markdown ? "| model | task" : "model,task");
+  for (const auto& [t, x] : columns) s << sep << TimeLabel(t) << " s" << (x.empty() ? "" : " (extrapolated)");
+  s << sep << "success" << (markdown ? " |\n" : "\n");
+  if (markdown) {
+    s << "|---|---";
+    for (size_t i = 0; i <= columns.size(); ++i) s << "|---";
+    s << "|\n";
+  }
+  for (const auto& m : models) {
+    std::map<std::string, std::pair<int, int>> per_task;
+    std::vector<std::string> tasks;
+    for (const auto& cell : m.at("cells")) {
+      const std::string task = cell.at("task");
+      if (std::find(tasks.begin(), tasks.end(), task) == tasks.end()) tasks.push_back(task);
+      if (cell.at("kind") != "extrapolated") {
+        per_task[task].first += cell.at("successes").get<int>();
+        per_task[task].second += cell.at("trials").get<int>();
+      }
+    }
+    for (const std::string& task : tasks) {
+      s << (markdown ? "| " : "") << m.at("label").get<std::string>() << sep << task;
+      for (const auto& cell : m.at("cells")) {
+        if (cell.at("task") != task) continue;
+        const std::string v = std::to_string(cell.at("successes").get<int>()) + "/" + std::to_string(cell.at("trials").get<int>());
+        const bool trained = cell.at("kind") == "trained";
+        s << sep << (trained ? (markdown ? "**" + v + "**" : v + "*") : v);
+      }
+      const auto [ok, n] = per_task[task];
+      std::ostringstream pct;
+      pct.precision(3);
+      pct << (n ? 100.0 * ok / n : 0.0) << "%";
+      s << sep << pct.str() << (markdown ? " |\n" : "\n");
+    }
+  }
+  return s.str();
+}
+
+}  // namespace
+
+std::string TableMarkdown(const nlohmann::json& a) {
+  std::ostringstream s;
+  s << Table(a, true) << "\nCells: successes/trials; **bold**: a command the model was trained on; success: over the "
+                         "grid without extrapolation.\n\n| model | success over the grid | extrapolation |\n|---|---|---|\n";
+  for (const auto& m : a.at("models")) {
+    std::ostringstream line;
+    line.precision(3);
+    line << "| " << m.at("label").get<std::string>() << " | " << m.at("grid_successes").get<int>() << "/" << m.at("grid_trials").get<int>()
+         << " (" << 100.0 * m.at("grid_success_rate").get<double>() << "%) | " << m.at("extrapolation_successes").get<int>() << "/"
+         << m.at("extrapolation_trials").get<int>() << " |\n";
+    s << line.str();
+  }
+  return s.str();
+}
+
+std::string TableCsv(const nlohmann::json& a) { return Table(a, false); }
+
+std::string CompletionMarkdown(const nlohmann::json& a) {
+  std::ostringstream s;
+  s.precision(3);
+  s << "| model | task | commands | timed trials | mean abs. relative error | worst |\n|---|---|---|---|---|---|\n";
+  for (const auto& m : a.at("models"))
+    for (const auto& e : m.at("completion_time"))
+      s << "| " << m.at("label").get<std::string>() << " | " << e.at("task").get<std::string>() << " | " << e.at("kind").get<std::string>()
+        << " | " << e.at("trials_timed").get<size_t>() << " | " << 100.0 * e.at("mean_abs_relative_error").get<double>() << "% | "
+        << 100.0 * e.at("worst_relative_error").get<double>() << "% |\n";
+  s << "\nRelative error of the measured completion time (motion onset to the end of the last stroke) against the "
+       "command, over every trial with at least one stroke, successful or not.\n";
+  return s.str();
+}
+
+}  // namespace tempo::eval

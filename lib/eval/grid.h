@@ -1,0 +1,83 @@
+// The paper's experiment (section IV, DESIGN.md "Evaluation"): every model writes every task at every
+// completion-time command, several trials each, autonomously (run/rollout.h), judged by the letter judge.
+// Default grid: A, B, C x 2 to 10 s x 5 trials (135 per model) plus extrapolation at 1, 11 and 12 s.
+//
+// Trials differ by seeded perturbations drawn uniformly within the config's ranges: an offset of the start
+// pose per joint, a scale of the plant's friction, the encoder noise. A trial's perturbation depends on the
+// config's seed, the task, the command and the trial index only, so every model meets the same ones.
+//
+// A command is "trained" when the model's training split holds it for that task, "extrapolated" when it is
+// one of the config's extrapolation commands, "untrained" otherwise.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/json_reader.h"
+#include "model/artifact.h"
+#include "run/rollout.h"
+
+namespace tempo::eval {
+
+struct PerturbationRanges {
+  double start_pose_rad = 0.01;      // offset per joint, uniform in [-x, x]
+  double friction_fraction = 0.10;   // scale uniform in [1 - x, 1 + x]
+  double encoder_noise_rad = 2e-4;   // standard deviation uniform in [0, x]
+};
+
+struct EvaluateConfig {
+  run::RunConfig run;
+  std::string run_source = "configs/run.json";
+  std::vector<std::string> tasks{"A", "B", "C"};
+  std::vector<double> completion_times_s{2, 3, 4, 5, 6, 7, 8, 9, 10};
+  std::vector<double> extrapolation_times_s{1, 11, 12};
+  int trials = 5;
+  int64_t seed = 1;
+  PerturbationRanges perturbation;
+  bool keep_rollouts = true;  // the first trial of every condition, as rollouts/<model>/<task>_<T>s.h5
+};
+
+EvaluateConfig ReadEvaluateConfig(JsonReader reader);
+EvaluateConfig LoadEvaluateConfig(const std::string& file);
+nlohmann::json EvaluateConfigToJson(const EvaluateConfig& c);
+
+struct TrialSpec {
+  size_t index = 0;  // in the full grid (models x tasks x commands x trials), for sharding
+  size_t model = 0;
+  std::string task;
+  double commanded_time_s = 0.0;
+  int trial = 0;
+};
+
+// The full grid in order: models, tasks, commands (grid then extrapolation), trials.
+std::vector<TrialSpec> ExpandTrials(const EvaluateConfig& c, size_t models);
+run::Perturbation TrialPerturbation(const EvaluateConfig& c, const std::string& task, double time_s, int trial);
+std::string CommandKind(const EvaluateConfig& c, const model::ModelArtifact& m, const std::string& task, double time_s);
+
+struct ModelEntry {
+  std::string label;  // the variant, made unique
+  std::string file;
+  model::ModelArtifact artifact;
+};
+
+// Runs the trials of shard `shard` of `shards` (index % shards == shard), writing kept rollouts under
+// out_dir/rollouts/. Returns one JSON object per trial. `on_done(done, total)` after each trial.
+nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>& models, int shard, int shards,
+                         const std::string& out_dir, const std::function<void(size_t, size_t)>& on_done);
+
+// Aggregates of complete trial lists: success per model x task x command, success rates over the grid
+// (extrapolation apart), completion-time error per model x task x kind. Throws DataError when trials are
+// missing or repeated (`where` names the inputs).
+nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, const nlohmann::json& trials, const std::string& where);
+// The paper's Table II layout: one row per model and task, one column per command, "k/n" per cell, trained
+// commands marked (bold in Markdown, "*" in CSV), and the model's success over the grid.
+std::string TableMarkdown(const nlohmann::json& aggregate);
+std::string TableCsv(const nlohmann::json& aggregate);
+// Completion time against command: per model, task and kind, mean and worst relative error.
+std::string CompletionMarkdown(const nlohmann::json& aggregate);
+
+}  // namespace tempo::eval
