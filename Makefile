@@ -8,7 +8,7 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 OUT ?= out
 BIN = $(BUILD)/apps
 
-.PHONY: all setup build test demo bench bench-train clean
+.PHONY: all setup build test demo reproduce bench bench-train clean
 
 all: build
 
@@ -41,8 +41,42 @@ demo: build
 	$(BIN)/tempo-train --config data/configs/train-demo.json --data $(OUT)/demo/dataset.h5 --out $(OUT)/demo/si-tl > $(OUT)/demo/train.json
 	$(PYTHON) scripts/plot_training.py $(OUT)/demo/training.png $(OUT)/demo/si-tl
 	$(BIN)/tempo-evaluate offline --model $(OUT)/demo/si-tl/model.h5 --data $(OUT)/demo/dataset.h5 --out $(OUT)/demo/offline.h5 > $(OUT)/demo/offline.json
-	@cat $(OUT)/demo/offline.json
-	@echo "demo: results in $(OUT)/demo/ (record.json, demos.h5, letters.png, responses_*.png, bilateral.*, dataset.h5, si-tl/, training.png, offline.*)"
+	$(BIN)/tempo-run --model $(OUT)/demo/si-tl/model.h5 --task A --time 3 --out $(OUT)/demo/rollout_A_3s.h5 > $(OUT)/demo/rollout_A_3s.json
+	$(BIN)/tempo-evaluate --config data/configs/evaluate-demo.json --model $(OUT)/demo/si-tl/model.h5 --out $(OUT)/demo/evaluate
+	$(PYTHON) scripts/plot_evaluation.py $(OUT)/demo/evaluate
+	@echo "demo: results in $(OUT)/demo/ (record.json, demos.h5, letters.png, responses_*.png, bilateral.*, dataset.h5, si-tl/, training.png, offline.*, rollout_A_3s.*, evaluate/)"
+
+# The paper's experiment: the 90 demonstrations, the four variants with the paper's settings (12,000
+# iterations each; independent trainings run in parallel under make -j), the full grid with extrapolation
+# (sharded over JOBS processes and merged), the table and the figures, all in $(RESULTS).
+RESULTS ?= results/reproduce
+VARIANTS = SI-TI SL-TL SI-TL SL-TI
+TRAIN_CONFIG ?= data/configs/train.json
+TRAIN_THREADS ?= 1
+SHARDS = $(shell seq 0 $$(($(JOBS) - 1)))
+MODELS = $(foreach v,$(VARIANTS),$(RESULTS)/models/$(v)/model.h5)
+
+# Keep every file of the chain (models, shards): none is an intermediate to delete.
+.SECONDARY:
+
+reproduce: build
+	$(MAKE) -j $(JOBS) $(RESULTS)/evaluate/summary.json
+	$(PYTHON) scripts/plot_evaluation.py $(RESULTS)/evaluate
+	$(PYTHON) scripts/plot_training.py $(RESULTS)/training.png $(foreach v,$(VARIANTS),$(RESULTS)/models/$(v))
+	@cat $(RESULTS)/evaluate/table.md
+$(RESULTS)/demos.h5:
+	@mkdir -p $(RESULTS)
+	$(BIN)/tempo-record --config data/configs/record.json --out $@ > $(RESULTS)/record.json
+$(RESULTS)/dataset.h5: $(RESULTS)/demos.h5
+	$(BIN)/tempo-prepare --config data/configs/prepare.json --in $< --out $@ > $(RESULTS)/prepare.json
+# A stopped training (SIGTERM, a killed job) continues where it stopped when make runs again.
+$(RESULTS)/models/%/model.h5: $(RESULTS)/dataset.h5
+	$(BIN)/tempo-train --config $(TRAIN_CONFIG) --variant $* --threads $(TRAIN_THREADS) --data $< --out $(@D) \
+	  $$([ -f $(@D)/checkpoint_last.h5 ] && echo --resume) > $(@D).json
+$(RESULTS)/evaluate/shard_%/trials.json: $(MODELS)
+	$(BIN)/tempo-evaluate --config data/configs/evaluate.json --model $(MODELS) --shard $*/$(JOBS) --out $(@D) --quiet
+$(RESULTS)/evaluate/summary.json: $(foreach k,$(SHARDS),$(RESULTS)/evaluate/shard_$(k)/trials.json)
+	$(BIN)/tempo-evaluate merge --out $(@D) $(^D) > /dev/null
 
 bench: build
 	@mkdir -p $(OUT)/bench
