@@ -42,7 +42,7 @@ demo: build
 	$(PYTHON) scripts/plot_training.py $(OUT)/demo/training.png $(OUT)/demo/si-tl
 	$(BIN)/tempo-evaluate offline --model $(OUT)/demo/si-tl/model.h5 --data $(OUT)/demo/dataset.h5 --out $(OUT)/demo/offline.h5 > $(OUT)/demo/offline.json
 	$(BIN)/tempo-run --model $(OUT)/demo/si-tl/model.h5 --task A --time 3 --out $(OUT)/demo/rollout_A_3s.h5 > $(OUT)/demo/rollout_A_3s.json
-	$(BIN)/tempo-evaluate --config data/configs/evaluate-demo.json --model $(OUT)/demo/si-tl/model.h5 --out $(OUT)/demo/evaluate
+	$(BIN)/tempo-evaluate --config data/configs/evaluate-demo.json --model $(OUT)/demo/si-tl/model.h5 --baseline $(OUT)/demo/demos.h5 --out $(OUT)/demo/evaluate
 	$(PYTHON) scripts/plot_evaluation.py $(OUT)/demo/evaluate
 	@echo "demo: results in $(OUT)/demo/ (record.json, demos.h5, letters.png, responses_*.png, bilateral.*, dataset.h5, si-tl/, training.png, offline.*, rollout_A_3s.*, evaluate/)"
 
@@ -74,7 +74,8 @@ $(RESULTS)/models/%/model.h5: $(RESULTS)/dataset.h5
 	$(BIN)/tempo-train --config $(TRAIN_CONFIG) --variant $* --threads $(TRAIN_THREADS) --data $< --out $(@D) \
 	  $$([ -f $(@D)/checkpoint_last.h5 ] && echo --resume) > $(@D).json
 $(RESULTS)/evaluate/shard_%/trials.json: $(MODELS)
-	$(BIN)/tempo-evaluate --config data/configs/evaluate.json --model $(MODELS) --shard $*/$(JOBS) --out $(@D) --quiet
+	$(BIN)/tempo-evaluate --config data/configs/evaluate.json --model $(MODELS) --baseline $(RESULTS)/demos.h5 \
+	  --shard $*/$(JOBS) --out $(@D) --quiet
 $(RESULTS)/evaluate/summary.json: $(foreach k,$(SHARDS),$(RESULTS)/evaluate/shard_$(k)/trials.json)
 	$(BIN)/tempo-evaluate merge --out $(@D) $(^D) > /dev/null
 

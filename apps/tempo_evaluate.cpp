@@ -37,7 +37,7 @@ void WriteResults(const std::string& dir, const tempo::eval::EvaluateConfig& con
 int main(int argc, char** argv) {
   std::string config_file = tempo::DataDir() + "/configs/evaluate.json", out, shard_text = "0/1";
   std::vector<std::string> model_files, parts;
-  std::string offline_model, data_file, offline_out;
+  std::string offline_model, data_file, offline_out, baseline_file;
   bool quiet = false;
   CLI::App *offline = nullptr, *merge = nullptr;
   return tempo::ToolMain(
@@ -51,6 +51,9 @@ int main(int argc, char** argv) {
         app.add_option("--config", config_file, "evaluate config (schemas/evaluate.schema.json)")->capture_default_str();
         app.add_option("--model", model_files, "model artifacts (model.h5), one or more");
         app.add_option("--out", out, "output directory");
+        app.add_option("--baseline", baseline_file,
+                       "also evaluate the baseline without learning: these demonstrations (a recording) played back, "
+                       "the nearest recorded completion time time-scaled to the command");
         app.add_option("--shard", shard_text, "run part K of N of the grid (K/N, K from 0), then `merge` the parts")
             ->capture_default_str();
         app.add_flag("--quiet", quiet, "no progress on stderr");
@@ -99,8 +102,8 @@ int main(int argc, char** argv) {
           WriteResults(out, config, first["models"], trials, "complete", "the parts " + parts.front() + " ...");
           return 0;
         }
-        if (model_files.empty() || out.empty()) {
-          std::cerr << "tempo-evaluate: --model and --out are required (see tempo-evaluate --help)\n";
+        if ((model_files.empty() && baseline_file.empty()) || out.empty()) {
+          std::cerr << "tempo-evaluate: --model (or --baseline) and --out are required (see tempo-evaluate --help)\n";
           return static_cast<int>(tempo::ExitCode::kUsage);
         }
         int shard = 0, shards = 1;
@@ -123,6 +126,12 @@ int main(int argc, char** argv) {
           if (same > 0) e.label += "#" + std::to_string(same + 1);
           model_json.push_back({{"label", e.label}, {"file", f}, {"variant", tempo::model::VariantName(e.artifact.spec.variant)},
                                 {"sha256", tempo::Sha256OfFile(f)}, {"trained_times", e.artifact.trained_times}});
+          models.push_back(std::move(e));
+        }
+        if (!baseline_file.empty()) {
+          tempo::eval::ModelEntry e = tempo::eval::BaselineEntry(baseline_file);
+          model_json.push_back({{"label", e.label}, {"file", baseline_file}, {"variant", "baseline"},
+                                {"sha256", tempo::Sha256OfFile(baseline_file)}, {"trained_times", e.artifact.trained_times}});
           models.push_back(std::move(e));
         }
         const size_t total = tempo::eval::ExpandTrials(config, models.size()).size();

@@ -11,7 +11,7 @@ function(tempo_test name)
 endfunction()
 
 tempo_test(test_core SOURCES test_json_reader.cpp test_atomic_file.cpp DEPS tempo_core)
-tempo_test(test_configs SOURCES test_configs.cpp DEPS tempo_record tempo_prepare tempo_train tempo_run)
+tempo_test(test_configs SOURCES test_configs.cpp DEPS tempo_record tempo_prepare tempo_train tempo_run tempo_grid)
 
 # Every shipped config validates against its schema, and the schemas reject the bad configs too.
 set(TEMPO_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's python3 with jsonschema, h5py, matplotlib, torch")
@@ -47,4 +47,8 @@ add_test(NAME TempoTrainPipelineRunsInteroperatesWithPyTorchAndRejectsBadInput
 tempo_test(test_rollout SOURCES test_rollout.cpp DEPS tempo_run)
 add_test(NAME TempoRunToolWritesARolloutAndRejectsBadInput
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tempo_run.sh $<TARGET_FILE_DIR:tempo-run> ${TEMPO_PYTHON}
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+tempo_test(test_grid SOURCES test_grid.cpp DEPS tempo_grid)
+add_test(NAME TempoEvaluateGridShardsMergeAndRejectsBadInput
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tempo_evaluate.sh $<TARGET_FILE_DIR:tempo-evaluate> ${TEMPO_PYTHON}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

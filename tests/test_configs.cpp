@@ -8,6 +8,7 @@
 
 #include "core/atomic_file.h"
 #include "core/version.h"
+#include "eval/grid.h"
 #include "prepare/prepare.h"
 #include "record/record_config.h"
 #include "run/rollout.h"
@@ -115,6 +116,18 @@ TEST(ShippedRunConfig, LoadsAndEqualsTheBuiltInDefaults) {
 TEST(BadRunConfigs, AreEachRejectedWithTheFileAndField) {
   ExpectEachBadConfigRejected("run", DataDir() + "/configs/run.json", [](const nlohmann::json& doc, const std::string& file) {
     run::ReadRunConfig(JsonReader(doc, file));
+  });
+}
+
+TEST(ShippedEvaluateConfig, LoadsAndEqualsTheBuiltInDefaults) {
+  const eval::EvaluateConfig loaded = eval::LoadEvaluateConfig(DataDir() + "/configs/evaluate.json");
+  const eval::EvaluateConfig defaults;
+  EXPECT_EQ(eval::EvaluateConfigToJson(loaded), eval::EvaluateConfigToJson(defaults));
+}
+
+TEST(BadEvaluateConfigs, AreEachRejectedWithTheFileAndField) {
+  ExpectEachBadConfigRejected("evaluate", DataDir() + "/configs/evaluate.json", [](const nlohmann::json& doc, const std::string& file) {
+    eval::ReadEvaluateConfig(JsonReader(doc, file));
   });
 }
 

@@ -1,52 +1,17 @@
 // The autonomous loop owns safety: a model that outputs NaN, values far outside the training range, a command
 // outside the workspace, a torque held at its limit or a missed deadline each end in a safe hold with the
 // reason logged, and the rollout is still complete. The models here have zero LSTM weights, so their output
-// is the fully connected layer's bias: a constant command chosen by the test.
+// is the fully connected layer's bias: a constant command chosen by the test (constant_model.h).
 #include <gtest/gtest.h>
 
+#include "constant_model.h"
 #include "core/version.h"
-#include "record/recorder.h"
 #include "run/rollout.h"
-#include "sim/sim_config.h"
 
 namespace tempo {
 namespace {
 
 run::RunConfig Config() { return run::LoadRunConfig(DataDir() + "/configs/run.json"); }
-
-Eigen::Vector3d StartOf(const run::RunConfig& c, const std::string& task) {
-  const robot::RobotModel truth(sim::LoadRobotOf(c.record.sim));
-  return record::StartPose(c.record, truth, writing::LoadLetter(c.record.letters_dir, task));
-}
-
-// A model whose prediction is always `command` (q, dq, tau of the primary), in units.
-model::ModelArtifact ConstantModel(const std::array<double, 9>& command) {
-  model::ModelArtifact m;
-  m.spec.variant = model::Variant::kSITI;
-  m.spec.layers = 1;
-  m.spec.hidden = 2;
-  for (const auto& [name, shape] : model::ExpectedWeights(m.spec)) {
-    model::Tensor t;
-    t.shape = shape;
-    t.data.assign(static_cast<size_t>(t.rows() * t.cols()), 0.0f);
-    m.weights[name] = t;
-  }
-  m.weights["fc.bias"].data.assign(9, 0.5f);  // the middle of [0, 1]
-  m.input_names = data::ResponseFeatureNames("replica");
-  m.target_names = data::ResponseFeatureNames("primary");
-  m.tasks = {"A", "B", "C"};
-  m.normalisation.input_min.assign(9, -1.0);
-  m.normalisation.input_max.assign(9, 1.0);
-  for (double v : command) {
-    m.normalisation.target_min.push_back(v - 1.0);
-    m.normalisation.target_max.push_back(v + 1.0);
-  }
-  m.normalisation.time_min_s = 2.0;
-  m.normalisation.time_max_s = 10.0;
-  return m;
-}
-
-std::array<double, 9> Hold(const Eigen::Vector3d& q) { return {q[0], q[1], q[2], 0, 0, 0, 0, 0, 0}; }
 
 TEST(Rollout, AModelCommandingTheStartPoseHoldsStillWithoutSafetyHold) {
   const run::RunConfig c = Config();

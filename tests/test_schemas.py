@@ -15,7 +15,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # their name (data/configs/<kind>[-variant].json).
 DEFAULTS = {"robot": "data/robots/touch.json", "sim": "data/configs/sim.json", "record": "data/configs/record.json",
             "prepare": "data/configs/prepare.json", "train": "data/configs/train.json",
-            "run": "data/configs/run.json"}
+            "run": "data/configs/run.json", "evaluate": "data/configs/evaluate.json"}
 
 
 def schema_for(path):

@@ -140,6 +140,19 @@ std::string CommandKind(const EvaluateConfig& c, const model::ModelArtifact& m, 
   return "untrained";
 }
 
+ModelEntry BaselineEntry(const std::string& file) {
+  ModelEntry e;
+  e.label = "baseline";
+  e.file = file;
+  e.baseline = std::make_shared<const data::Recording>(data::ReadRecording(file));
+  for (const auto& d : e.baseline->demos) {
+    auto& times = e.artifact.trained_times[d.task];
+    if (std::find(times.begin(), times.end(), d.commanded_time_s) == times.end()) times.push_back(d.commanded_time_s);
+  }
+  for (auto& [task, times] : e.artifact.trained_times) std::sort(times.begin(), times.end());
+  return e;
+}
+
 nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>& models, int shard, int shards,
                          const std::string& out_dir, const std::function<void(size_t, size_t)>& on_done) {
   std::vector<TrialSpec> mine;
@@ -151,11 +164,12 @@ nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>&
     const ModelEntry& m = models[t.model];
     run::RolloutOptions o;
     o.perturbation = TrialPerturbation(c, t.task, t.commanded_time_s, t.trial);
-    run::RolloutResult r = run::Rollout(m.artifact, m.file, c.run, t.task, t.commanded_time_s, o);
+    run::RolloutResult r = m.baseline ? run::RolloutBaseline(*m.baseline, m.file, c.run, t.task, t.commanded_time_s, t.trial, o)
+                                      : run::Rollout(m.artifact, m.file, c.run, t.task, t.commanded_time_s, o);
     const bool timed = std::isfinite(r.verdict.completion_time_s);
     trials.push_back({{"index", t.index},
                       {"model", m.label},
-                      {"variant", model::VariantName(m.artifact.spec.variant)},
+                      {"variant", m.baseline ? std::string("baseline") : model::VariantName(m.artifact.spec.variant)},
                       {"task", t.task},
                       {"commanded_time_s", t.commanded_time_s},
                       {"trial", t.trial},

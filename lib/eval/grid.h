@@ -12,12 +12,14 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "core/json_reader.h"
+#include "data/recording.h"
 #include "model/artifact.h"
 #include "run/rollout.h"
 
@@ -59,10 +61,14 @@ run::Perturbation TrialPerturbation(const EvaluateConfig& c, const std::string& 
 std::string CommandKind(const EvaluateConfig& c, const model::ModelArtifact& m, const std::string& task, double time_s);
 
 struct ModelEntry {
-  std::string label;  // the variant, made unique
+  std::string label;  // the variant, made unique; "baseline" for the baseline
   std::string file;
-  model::ModelArtifact artifact;
+  model::ModelArtifact artifact;  // of a model; for the baseline only trained_times (the recorded commands)
+  std::shared_ptr<const data::Recording> baseline;  // set: the baseline without learning on these demonstrations
 };
+
+// The baseline's entry: demonstrations played back (run/rollout.h, RolloutBaseline).
+ModelEntry BaselineEntry(const std::string& recording_file);
 
 // Runs the trials of shard `shard` of `shards` (index % shards == shard), writing kept rollouts under
 // out_dir/rollouts/. Returns one JSON object per trial. `on_done(done, total)` after each trial.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <thread>
 
 #include "core/error.h"
@@ -57,20 +58,71 @@ nlohmann::json RunConfigToJson(const RunConfig& c) {
           {"duration_margin_s", c.duration_margin_s}};
 }
 
-RolloutResult Rollout(const model::ModelArtifact& m, const std::string& model_file, const RunConfig& c,
-                      const std::string& task, double T, const RolloutOptions& o) {
-  const auto task_it = std::find(m.tasks.begin(), m.tasks.end(), task);
-  if (task_it == m.tasks.end()) throw DataError(model_file, "/tasks", "the model was not trained for task '" + task + "'");
-  const int task_index = static_cast<int>(task_it - m.tasks.begin());
-  if (!m.trained_times.empty() && !m.trained_times.count(task))
-    throw DataError(model_file, "/trained_times", "the model was not trained for task '" + task + "' (no training data for it)");
-  if (m.spec.response_features != 9 || m.spec.output_features != 9)
-    throw DataError(model_file, "/response_features", "expected 9 response features (angle, velocity, torque of 3 joints)");
+namespace {
+
+// What commands the replica at every model step: the model, or a demonstration played back.
+class CommandSource {
+ public:
+  virtual ~CommandSource() = default;
+  // The command (q, dq, tau of the primary, units) at model step time t_s from the replica's response.
+  virtual void Step(const double* response, double t_s, double* out) = 0;
+  // Whether a command lies within what the source may produce (the model: its training range and margin).
+  virtual bool InRange(const double* out) const = 0;
+};
+
+class ModelSource : public CommandSource {
+ public:
+  ModelSource(const model::ModelArtifact& m, double T, int task_index, double margin)
+      : engine_(m), norm_(m.normalisation), T_(T), task_(task_index) {
+    lo_ = norm_.lo - margin * (norm_.hi - norm_.lo);
+    hi_ = norm_.hi + margin * (norm_.hi - norm_.lo);
+  }
+  void Step(const double* response, double, double* out) override { engine_.Step(response, T_, task_, out); }
+  bool InRange(const double* out) const override {
+    for (int f = 0; f < 9; ++f) {
+      const double n = norm_.Target(f, out[f]);
+      if (!(n >= lo_ && n <= hi_)) return false;
+    }
+    return true;
+  }
+
+ private:
+  model::LstmEngine engine_;
+  data::Normalisation norm_;
+  double T_;
+  int task_;
+  double lo_ = 0.0, hi_ = 1.0;
+};
+
+// The primary's response of a demonstration, time-scaled by `speed` (> 1 plays it faster): q(t) = q_d(speed t),
+// dq(t) = speed dq_d(speed t), tau(t) = tau_d(speed t), linearly interpolated, the last sample held.
+class PlaybackSource : public CommandSource {
+ public:
+  PlaybackSource(const data::Demonstration& d, double speed) : d_(d), speed_(speed) {}
+  void Step(const double*, double t_s, double* out) override {
+    const double t = d_.t_s.front() + speed_ * t_s;
+    const auto n = static_cast<Eigen::Index>(d_.t_s.size());
+    const double period = d_.t_s.size() > 1 ? d_.t_s[1] - d_.t_s[0] : 1e-3;
+    const double x = std::clamp((t - d_.t_s.front()) / period, 0.0, static_cast<double>(n - 1));
+    const auto i = std::min<Eigen::Index>(static_cast<Eigen::Index>(x), n - 2 < 0 ? 0 : n - 2);
+    const double w = std::min(1.0, x - static_cast<double>(i));
+    const Eigen::Index k = std::min<Eigen::Index>(i + 1, n - 1);
+    for (int j = 0; j < 3; ++j) {
+      out[j] = (1 - w) * d_.primary.q_rad(i, j) + w * d_.primary.q_rad(k, j);
+      out[3 + j] = speed_ * ((1 - w) * d_.primary.dq_radps(i, j) + w * d_.primary.dq_radps(k, j));
+      out[6 + j] = (1 - w) * d_.primary.tau_res_Nm(i, j) + w * d_.primary.tau_res_Nm(k, j);
+    }
+  }
+  bool InRange(const double*) const override { return true; }
+
+ private:
+  const data::Demonstration& d_;
+  double speed_;
+};
+
+RolloutResult RunLoop(CommandSource& source, int ticks_per_step, const RunConfig& c, const std::string& task, double T,
+                      const RolloutOptions& o) {
   sim::SimConfig sim = c.record.sim;
-  if (sim.rates.control_hz % m.rates.model_hz != 0)
-    throw DataError(model_file, "/model_hz", "a " + std::to_string(m.rates.model_hz) + " Hz model cannot run in a " +
-                                                 std::to_string(sim.rates.control_hz) + " Hz control loop");
-  const int ticks_per_step = sim.rates.control_hz / m.rates.model_hz;
   const Perturbation& p = o.perturbation;
   if (p.encoder_noise_rad >= 0.0) sim.arm.encoder_noise_rad = p.encoder_noise_rad;
   robot::RobotParameters params = sim::LoadRobotOf(sim);
@@ -83,13 +135,10 @@ RolloutResult Rollout(const model::ModelArtifact& m, const std::string& model_fi
 
   sim::SimulatedArm replica(truth, sim.arm, sim.rates, sim.paper, p.seed * 2 + 1);
   replica.Reset(q0);
-  model::LstmEngine engine(m);
   const Vec3& inertia = replica.controller().nominal().inertia_kgm2;
   const eval::JudgeConfig& judge_config = c.record.judge;
   const double duration = judge_config.time_limit_factor * T + judge_config.time_limit_margin_s + c.duration_margin_s;
   const int64_t ticks = sim.rates.SecondsToTicks(duration);
-  const double lo = m.normalisation.lo, hi = m.normalisation.hi;
-  const double out_lo = lo - c.safety.output_margin * (hi - lo), out_hi = hi + c.safety.output_margin * (hi - lo);
   const auto saturation_limit = static_cast<int64_t>(std::ceil(c.safety.saturation_hold_s * sim.rates.control_hz));
   const double period_s = sim.rates.control_period_s();
 
@@ -127,16 +176,13 @@ RolloutResult Rollout(const model::ModelArtifact& m, const std::string& model_fi
         response[3 + j] = now.dq[j];
         response[6 + j] = now.tau[j];
       }
-      engine.Step(response, T, task_index, prediction);
+      source.Step(response, t_s, prediction);
       ++r.model_steps;
       if (o.inject_at_s >= 0.0 && t_s >= o.inject_at_s)
         for (double& v : prediction) v += o.inject_value;
-      bool finite = true, in_range = true;
-      for (int f = 0; f < 9; ++f) {
-        finite &= std::isfinite(prediction[f]);
-        const double n = m.normalisation.Target(f, prediction[f]);
-        in_range &= n >= out_lo && n <= out_hi;
-      }
+      bool finite = true;
+      for (double v : prediction) finite &= std::isfinite(v);
+      const bool in_range = finite && source.InRange(prediction);
       const Vec3 q_cmd(prediction[0], prediction[1], prediction[2]);
       if (!finite) {
         hold("non-finite prediction", t_s, now.q);
@@ -187,6 +233,46 @@ RolloutResult Rollout(const model::ModelArtifact& m, const std::string& model_fi
   r.verdict = judge.Evaluate(trace, task, T);
   d.measured_time_s = std::isfinite(r.verdict.completion_time_s) ? r.verdict.completion_time_s : -1.0;
   return r;
+}
+
+}  // namespace
+
+RolloutResult Rollout(const model::ModelArtifact& m, const std::string& model_file, const RunConfig& c,
+                      const std::string& task, double T, const RolloutOptions& o) {
+  const auto task_it = std::find(m.tasks.begin(), m.tasks.end(), task);
+  if (task_it == m.tasks.end()) throw DataError(model_file, "/tasks", "the model was not trained for task '" + task + "'");
+  const int task_index = static_cast<int>(task_it - m.tasks.begin());
+  if (!m.trained_times.empty() && !m.trained_times.count(task))
+    throw DataError(model_file, "/trained_times", "the model was not trained for task '" + task + "' (no training data for it)");
+  if (m.spec.response_features != 9 || m.spec.output_features != 9)
+    throw DataError(model_file, "/response_features", "expected 9 response features (angle, velocity, torque of 3 joints)");
+  const int control_hz = c.record.sim.rates.control_hz;
+  if (control_hz % m.rates.model_hz != 0)
+    throw DataError(model_file, "/model_hz", "a " + std::to_string(m.rates.model_hz) + " Hz model cannot run in a " +
+                                                 std::to_string(control_hz) + " Hz control loop");
+  ModelSource source(m, T, task_index, c.safety.output_margin);
+  return RunLoop(source, control_hz / m.rates.model_hz, c, task, T, o);
+}
+
+const data::Demonstration& BaselineDemonstration(const data::Recording& rec, const std::string& file, const std::string& task,
+                                                 double T, int trial) {
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const auto& d : rec.demos)
+    if (d.task == task && std::abs(d.commanded_time_s - T) < std::abs(nearest - T)) nearest = d.commanded_time_s;
+  std::vector<const data::Demonstration*> same;
+  for (const auto& d : rec.demos)
+    if (d.task == task && d.commanded_time_s == nearest) same.push_back(&d);
+  if (same.empty()) throw DataError(file, "/data", "no demonstration of task '" + task + "' for the baseline");
+  return *same[static_cast<size_t>(trial) % same.size()];
+}
+
+RolloutResult RolloutBaseline(const data::Recording& rec, const std::string& file, const RunConfig& c, const std::string& task,
+                              double T, int trial, const RolloutOptions& o) {
+  const data::Demonstration& d = BaselineDemonstration(rec, file, task, T, trial);
+  const int control_hz = c.record.sim.rates.control_hz;
+  const ModelRates rates;  // the paper's model rate: the baseline's command is held as long as a model's
+  PlaybackSource source(d, d.commanded_time_s / T);
+  return RunLoop(source, control_hz / rates.model_hz, c, task, T, o);
 }
 
 nlohmann::json RolloutSummary(const RolloutResult& r) {

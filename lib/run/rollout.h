@@ -87,6 +87,15 @@ struct RolloutResult {
 RolloutResult Rollout(const model::ModelArtifact& model, const std::string& model_file, const RunConfig& config,
                       const std::string& task, double commanded_time_s, const RolloutOptions& options);
 
+// The baseline without learning (tempo-evaluate --baseline): the replica commanded with the primary's
+// response of a demonstration of the task at the nearest recorded completion time (trial k takes the k-th
+// demonstration of that condition, cyclically), time-scaled to the command T and held at the model rate,
+// in the same loop, with the same safety. Throws DataError when the recording has no demonstration of the task.
+const data::Demonstration& BaselineDemonstration(const data::Recording& recording, const std::string& file,
+                                                 const std::string& task, double commanded_time_s, int trial);
+RolloutResult RolloutBaseline(const data::Recording& recording, const std::string& file, const RunConfig& config,
+                              const std::string& task, double commanded_time_s, int trial, const RolloutOptions& options);
+
 nlohmann::json RolloutSummary(const RolloutResult& r);
 
 }  // namespace tempo::run
