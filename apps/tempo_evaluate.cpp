@@ -3,6 +3,7 @@
 // teacher-forced on a dataset's validation split (lib/eval/offline.h).
 #include <CLI/CLI.hpp>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 
 #include "core/atomic_file.h"
@@ -17,14 +18,18 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Aggregates first (a grid with missing trials is refused before anything is written), then writes.
 void WriteResults(const std::string& dir, const tempo::eval::EvaluateConfig& config, const nlohmann::json& models,
-                  const nlohmann::json& trials, const std::string& shard, const std::string& where) {
+                  const nlohmann::json& trials, const std::string& shard, const std::string& where,
+                  const std::function<void()>& before_writing = nullptr) {
+  const bool complete = shard == "complete";
+  const nlohmann::json aggregate = complete ? tempo::eval::Aggregate(config, models, trials, where) : nlohmann::json();
   fs::create_directories(dir);
+  if (before_writing) before_writing();
   tempo::WriteTextFileAtomically(dir + "/trials.json",
                                  nlohmann::json{{"tool", tempo::ToolVersion()}, {"config", tempo::eval::EvaluateConfigToJson(config)},
                                                 {"models", models}, {"shard", shard}, {"trials", trials}}.dump(1) + "\n");
-  if (shard != "complete") return;
-  const nlohmann::json aggregate = tempo::eval::Aggregate(config, models, trials, where);
+  if (!complete) return;
   tempo::WriteTextFileAtomically(dir + "/summary.json", aggregate.dump(2) + "\n");
   tempo::WriteTextFileAtomically(dir + "/table.md", tempo::eval::TableMarkdown(aggregate));
   tempo::WriteTextFileAtomically(dir + "/table.csv", tempo::eval::TableCsv(aggregate));
@@ -81,8 +86,13 @@ int main(int argc, char** argv) {
           return 0;
         }
         if (merge->parsed()) {
-          fs::create_directories(out);
           nlohmann::json first, trials = nlohmann::json::array();
+          // Parts made on different machines name the same model by different paths: compare what they are.
+          auto identity = [](const nlohmann::json& models) {
+            nlohmann::json id = nlohmann::json::array();
+            for (const auto& m : models) id.push_back({m.at("label"), m.at("variant"), m.at("sha256")});
+            return id;
+          };
           for (const std::string& part : parts) {
             const std::string file = part + "/trials.json";
             const nlohmann::json j = tempo::JsonReader::ParseFile(file);
@@ -90,16 +100,21 @@ int main(int argc, char** argv) {
               throw tempo::DataError(file, "/", "not the trials.json of tempo-evaluate");
             if (first.is_null()) {
               first = j;
-            } else if (j["config"] != first["config"] || j["models"] != first["models"]) {
-              throw tempo::DataError(file, "/config", "another grid or other models than " + parts.front());
+            } else if (j["config"] != first["config"]) {
+              throw tempo::DataError(file, "/config", "another grid than " + parts.front() + "'s");
+            } else if (identity(j["models"]) != identity(first["models"])) {
+              throw tempo::DataError(file, "/models", "other models than " + parts.front() + "'s");
             }
             for (const auto& t : j["trials"]) trials.push_back(t);
-            if (fs::exists(part + "/rollouts"))
-              fs::copy(part + "/rollouts", out + "/rollouts", fs::copy_options::recursive | fs::copy_options::overwrite_existing);
           }
+          auto copy_rollouts = [&] {
+            for (const std::string& part : parts)
+              if (fs::exists(part + "/rollouts"))
+                fs::copy(part + "/rollouts", out + "/rollouts", fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+          };
           const tempo::eval::EvaluateConfig config = tempo::eval::ReadEvaluateConfig(tempo::JsonReader(first["config"], parts.front() + "/trials.json", "/config"));
           std::sort(trials.begin(), trials.end(), [](const auto& a, const auto& b) { return a["index"] < b["index"]; });
-          WriteResults(out, config, first["models"], trials, "complete", "the parts " + parts.front() + " ...");
+          WriteResults(out, config, first["models"], trials, "complete", "the parts " + parts.front() + " ...", copy_rollouts);
           return 0;
         }
         if ((model_files.empty() && baseline_file.empty()) || out.empty()) {
@@ -121,17 +136,19 @@ int main(int argc, char** argv) {
           e.file = f;
           e.artifact = tempo::model::ReadModel(f);
           e.label = tempo::model::VariantName(e.artifact.spec.variant);
+          e.sha256 = tempo::Sha256OfFile(f);
           int same = 0;
           for (const auto& m : models) same += m.label.rfind(e.label, 0) == 0;
           if (same > 0) e.label += "#" + std::to_string(same + 1);
           model_json.push_back({{"label", e.label}, {"file", f}, {"variant", tempo::model::VariantName(e.artifact.spec.variant)},
-                                {"sha256", tempo::Sha256OfFile(f)}, {"trained_times", e.artifact.trained_times}});
+                                {"sha256", e.sha256}, {"trained_times", e.artifact.trained_times}});
           models.push_back(std::move(e));
         }
         if (!baseline_file.empty()) {
           tempo::eval::ModelEntry e = tempo::eval::BaselineEntry(baseline_file);
+          e.sha256 = tempo::Sha256OfFile(baseline_file);
           model_json.push_back({{"label", e.label}, {"file", baseline_file}, {"variant", "baseline"},
-                                {"sha256", tempo::Sha256OfFile(baseline_file)}, {"trained_times", e.artifact.trained_times}});
+                                {"sha256", e.sha256}, {"trained_times", e.artifact.trained_times}});
           models.push_back(std::move(e));
         }
         const size_t total = tempo::eval::ExpandTrials(config, models.size()).size();

@@ -2,10 +2,9 @@
 // a constant command chosen by the test (tests/test_rollout.cpp, tests/test_grid.cpp).
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <string>
-
-#include <Eigen/Core>
 
 #include "model/artifact.h"
 #include "record/recorder.h"

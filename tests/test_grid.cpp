@@ -49,7 +49,9 @@ std::vector<eval::ModelEntry> Models(const eval::EvaluateConfig& c) {
 
 nlohmann::json ModelsJson(const std::vector<eval::ModelEntry>& models) {
   nlohmann::json j = nlohmann::json::array();
-  for (const auto& m : models) j.push_back({{"label", m.label}, {"file", m.file}, {"variant", model::VariantName(m.artifact.spec.variant)}});
+  for (const auto& m : models)
+    j.push_back(
+        {{"label", m.label}, {"file", m.file}, {"variant", model::VariantName(m.artifact.spec.variant)}});
   return j;
 }
 
@@ -96,7 +98,8 @@ TEST(TrialPerturbation, IsTheSameForEveryModelAndRun) {
     EXPECT_EQ(trials[i]["model"], "hold-A");
     EXPECT_EQ(trials[i + 12]["model"], "hold-C");
     EXPECT_EQ(trials[i]["perturbation"], trials[i + 12]["perturbation"]) << i;
-    const run::Perturbation expected = eval::TrialPerturbation(c, trials[i]["task"], trials[i]["commanded_time_s"], trials[i]["trial"]);
+    const run::Perturbation expected =
+        eval::TrialPerturbation(c, trials[i]["task"], trials[i]["commanded_time_s"], trials[i]["trial"]);
     EXPECT_EQ(trials[i]["perturbation"]["friction_scale"].get<double>(), expected.friction_scale);
   }
 }
@@ -174,10 +177,12 @@ TEST(RunTrials, InShardsMergedEqualsOneRun) {
       merged.push_back(t);
     }
   }
-  std::sort(merged.begin(), merged.end(), [](const auto& a, const auto& b) { return a["index"] < b["index"]; });
+  std::sort(merged.begin(), merged.end(),
+            [](const auto& a, const auto& b) { return a["index"] < b["index"]; });
   const nlohmann::json& whole = AllTrials();
   EXPECT_EQ(merged, whole);
-  EXPECT_EQ(eval::Aggregate(c, ModelsJson(models), merged, "shards"), eval::Aggregate(c, ModelsJson(models), whole, "whole"));
+  EXPECT_EQ(eval::Aggregate(c, ModelsJson(models), merged, "shards"),
+            eval::Aggregate(c, ModelsJson(models), whole, "whole"));
 }
 
 TEST(RunTrials, ReportsProgressAfterEachTrial) {
@@ -186,8 +191,9 @@ TEST(RunTrials, ReportsProgressAfterEachTrial) {
   c.completion_times_s = {1.0};
   c.extrapolation_times_s = {};
   std::vector<std::pair<size_t, size_t>> calls;
-  const nlohmann::json trials = eval::RunTrials(c, {Models(c)[0]}, 0, 1, ::testing::TempDir(),
-                                                [&](size_t done, size_t total) { calls.emplace_back(done, total); });
+  const nlohmann::json trials =
+      eval::RunTrials(c, {Models(c)[0]}, 0, 1, ::testing::TempDir(),
+                      [&](size_t done, size_t total) { calls.emplace_back(done, total); });
   EXPECT_EQ(trials.size(), 2u);
   EXPECT_EQ(calls, (std::vector<std::pair<size_t, size_t>>{{1, 2}, {2, 2}}));
 }
@@ -246,7 +252,10 @@ TEST(TableMarkdown, MarksTrainedCellsInBoldAndCountsSuccesses) {
   }
   const nlohmann::json a = eval::Aggregate(c, ModelsJson(Models(c)), AllTrials(), "all");
   const std::string md = eval::TableMarkdown(a);
-  EXPECT_NE(md.find("| model | task | 1 s | 2 s | 3 s (extrapolated) | success |\n|---|---|---|---|---|---|\n"), std::string::npos) << md;
+  EXPECT_NE(
+      md.find("| model | task | 1 s | 2 s | 3 s (extrapolated) | success |\n|---|---|---|---|---|---|\n"),
+      std::string::npos)
+      << md;
   EXPECT_NE(md.find("| hold-A | A | 0/2 | 0/2 | 0/2 | 0% |\n"), std::string::npos) << md;
   EXPECT_NE(md.find("| hold-A | C | 0/2 | 0/2 | 0/2 | 0% |\n"), std::string::npos) << md;
   EXPECT_NE(md.find("| hold-C | A | **0/2** | 0/2 | 0/2 | 0% |\n"), std::string::npos) << md;
@@ -267,9 +276,11 @@ TEST(RunTrials, KeepsTheRolloutOfTheFirstTrialOfEveryCondition) {
   const nlohmann::json trials = eval::RunTrials(c, {models[1]}, 0, 1, dir, {});
   ASSERT_EQ(trials.size(), 12u);
   std::vector<std::string> files;
-  for (const auto& e : fs::directory_iterator(dir + "/rollouts/hold-C")) files.push_back(e.path().filename().string());
+  for (const auto& e : fs::directory_iterator(dir + "/rollouts/hold-C"))
+    files.push_back(e.path().filename().string());
   std::sort(files.begin(), files.end());
-  EXPECT_EQ(files, (std::vector<std::string>{"A_1s.h5", "A_2s.h5", "A_3s.h5", "C_1s.h5", "C_2s.h5", "C_3s.h5"}));
+  EXPECT_EQ(files,
+            (std::vector<std::string>{"A_1s.h5", "A_2s.h5", "A_3s.h5", "C_1s.h5", "C_2s.h5", "C_3s.h5"}));
   const data::Recording r = data::ReadRecording(dir + "/rollouts/hold-C/C_2s.h5");
   ASSERT_EQ(r.demos.size(), 1u);
   EXPECT_EQ(r.demos[0].task, "C");

@@ -192,7 +192,7 @@ nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>&
       rec.rate_hz = c.run.record.sim.rates.control_hz;
       rec.source = "rollout";
       rec.config_json = nlohmann::json{{"tool", "tempo-evaluate"}, {"trial", trials.back()}}.dump();
-      rec.inputs = {m.file};
+      rec.inputs = {m.file + " " + m.sha256};
       rec.demos.push_back(std::move(r.log));
       data::WriteRecording(dir + "/" + t.task + "_" + TimeLabel(t.commanded_time_s) + "s.h5", rec);
     }

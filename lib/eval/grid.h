@@ -62,7 +62,7 @@ std::string CommandKind(const EvaluateConfig& c, const model::ModelArtifact& m, 
 
 struct ModelEntry {
   std::string label;  // the variant, made unique; "baseline" for the baseline
-  std::string file;
+  std::string file, sha256;
   model::ModelArtifact artifact;  // of a model; for the baseline only trained_times (the recorded commands)
   std::shared_ptr<const data::Recording> baseline;  // set: the baseline without learning on these demonstrations
 };

@@ -1,0 +1,138 @@
+#!/usr/bin/env bash
+# End-to-end check of the trial grid of tempo-evaluate on a tiny trained model: the outputs of one run (trials,
+# summary, tables, completion errors, the kept rollouts), the same grid in two shards merged to the same
+# results, and bad input that gives one clear line, the documented exit code and no results.
+#   usage: test_tempo_evaluate.sh BIN_DIR PYTHON
+set -u
+bin=$1
+py=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+
+"$bin/tempo-evaluate" --help | grep -q -- "--shard" || fail "tempo-evaluate --help"
+
+# A tiny model: 4 demonstrations (A at 3 s, C at 2 s, twice each), 10 iterations of a 2 x 8 SI-TL.
+cat > "$tmp/record.json" <<'JSON'
+{"grid": [{"task": "A", "completion_times_s": [3.0]}, {"task": "C", "completion_times_s": [2.0]}], "repetitions": 2, "seed": 3}
+JSON
+echo '{"phase_offsets": 2}' > "$tmp/prepare.json"
+cat > "$tmp/train.json" <<'JSON'
+{"layers": 2, "hidden": 8, "iterations": 10, "batch_size": 4, "validation_every": 10, "checkpoint_every": 10, "threads": 1}
+JSON
+"$bin/tempo-record" --config "$tmp/record.json" --out "$tmp/demos.h5" --quiet > /dev/null || fail "tempo-record"
+"$bin/tempo-prepare" --config "$tmp/prepare.json" --in "$tmp/demos.h5" --out "$tmp/dataset.h5" > /dev/null || fail "tempo-prepare"
+"$bin/tempo-train" --config "$tmp/train.json" --data "$tmp/dataset.h5" --out "$tmp/run" --quiet > /dev/null || fail "tempo-train"
+model=$tmp/run/model.h5
+
+# The grid: A and C x 2, 3 s, extrapolation at 4 s, 2 trials: 12 trials, 8 of them on the grid.
+cat > "$tmp/tiny_eval.json" <<'JSON'
+{"tasks": ["A", "C"], "completion_times_s": [2, 3], "extrapolation_times_s": [4], "trials": 2}
+JSON
+"$bin/tempo-evaluate" --config "$tmp/tiny_eval.json" --model "$model" --out "$tmp/whole" --quiet > "$tmp/whole.out" \
+  || fail "tempo-evaluate exited non-zero"
+"$py" - "$tmp" <<'PY' || fail "the outputs of tempo-evaluate do not parse or hold insane values"
+import csv, json, os, sys, h5py
+tmp = sys.argv[1]
+d = f"{tmp}/whole"
+t = json.load(open(f"{d}/trials.json"))
+assert t["shard"] == "complete" and len(t["models"]) == 1, t.keys()
+m = t["models"][0]
+assert m["label"] == "SI-TL" and m["variant"] == "SI-TL" and len(m["sha256"]) == 64, m
+trials = t["trials"]
+assert len(trials) == 12, len(trials)
+assert [x["index"] for x in trials] == list(range(12)), [x["index"] for x in trials]
+expected = [(task, time, k) for task in "AC" for time in (2, 3, 4) for k in (0, 1)]
+assert [(x["task"], x["commanded_time_s"], x["trial"]) for x in trials] == expected, trials
+trained = m["trained_times"]
+for x in trials:
+    kind = "extrapolated" if x["commanded_time_s"] == 4 else "trained" if x["commanded_time_s"] in trained.get(x["task"], []) else "untrained"
+    assert x["kind"] == kind, (x, trained)
+    assert x["model"] == "SI-TL" and isinstance(x["success"], bool) and x["reason"], x
+    assert 0.9 <= x["perturbation"]["friction_scale"] <= 1.1, x
+# The same condition meets the same perturbation in every run; trials of it differ.
+assert trials[0]["perturbation"] != trials[1]["perturbation"]
+s = json.load(open(f"{d}/summary.json"))
+sm = s["models"][0]
+assert sm["label"] == "SI-TL" and sm["grid_trials"] == 8 and sm["extrapolation_trials"] == 4, sm
+assert len(sm["cells"]) == 6 and all(c["trials"] == 2 for c in sm["cells"]), sm["cells"]
+assert sm["grid_successes"] == sum(c["successes"] for c in sm["cells"] if c["kind"] != "extrapolated"), sm
+assert sm["grid_successes"] == sum(x["success"] for x in trials if x["kind"] != "extrapolated"), sm
+md = open(f"{d}/table.md").read()
+assert "| model | task | 2 s | 3 s | 4 s (extrapolated) | success |" in md, md
+assert "| SI-TL | A |" in md and "| SI-TL | C |" in md, md
+rows = list(csv.reader(open(f"{d}/table.csv")))
+assert len(rows) == 3, rows  # a header and a row per task
+assert rows[0] == ["model", "task", "2 s", "3 s", "4 s (extrapolated)", "success"], rows
+assert [r[:2] for r in rows[1:]] == [["SI-TL", "A"], ["SI-TL", "C"]], rows
+assert open(f"{d}/completion.md").read().startswith("| model | task |")
+assert "| SI-TL | A |" in open(f"{tmp}/whole.out").read()
+kept = sorted(os.listdir(f"{d}/rollouts/SI-TL"))
+assert kept == ["A_2s.h5", "A_3s.h5", "A_4s.h5", "C_2s.h5", "C_3s.h5", "C_4s.h5"], kept
+with h5py.File(f"{d}/rollouts/SI-TL/A_2s.h5") as f:
+    assert f.attrs["tempo_kind"] == "recording" and f.attrs["source"] == "rollout", dict(f.attrs)
+    assert list(f["data"]) == ["demo_0"], list(f["data"])
+    g = f["data/demo_0"]
+    assert g.attrs["task"] == "A" and g.attrs["commanded_time_s"] == 2.0, dict(g.attrs)
+    made = json.loads(f.attrs["config"])
+    assert made["tool"] == "tempo-evaluate" and made["trial"] == trials[0], made
+PY
+
+# The same grid in two shards, merged.
+for k in 0 1; do
+  "$bin/tempo-evaluate" --config "$tmp/tiny_eval.json" --model "$model" --out "$tmp/part$k" --shard "$k/2" --quiet \
+    > /dev/null || fail "tempo-evaluate --shard $k/2 exited non-zero"
+done
+"$bin/tempo-evaluate" merge --out "$tmp/merged" "$tmp/part0" "$tmp/part1" > /dev/null || fail "tempo-evaluate merge exited non-zero"
+"$py" - "$tmp" <<'PY' || fail "the merged shards differ from the run in one piece"
+import json, os, sys
+tmp = sys.argv[1]
+for k in (0, 1):
+    p = json.load(open(f"{tmp}/part{k}/trials.json"))
+    assert p["shard"] == f"{k}/2" and [x["index"] for x in p["trials"]] == list(range(k, 12, 2)), p["trials"]
+    assert not os.path.exists(f"{tmp}/part{k}/summary.json"), "a shard wrote a summary"
+whole, merged = (json.load(open(f"{tmp}/{d}/trials.json")) for d in ("whole", "merged"))
+assert merged["shard"] == "complete" and merged["config"] == whole["config"] and merged["models"] == whole["models"]
+assert merged["trials"] == whole["trials"], "the merged trials differ"
+sw, sm = (json.load(open(f"{tmp}/{d}/summary.json")) for d in ("whole", "merged"))
+assert sm["config"] == sw["config"]
+assert len(sm["models"]) == len(sw["models"]) == 1
+keys = ("label", "variant", "cells", "grid_successes", "grid_trials", "grid_success_rate", "extrapolation_successes",
+        "extrapolation_trials", "by_kind", "completion_time")
+for a, b in zip(sm["models"], sw["models"]):
+    for key in keys:
+        assert a[key] == b[key], (key, a[key], b[key])
+for f in ("table.md", "table.csv", "completion.md"):
+    assert open(f"{tmp}/merged/{f}").read() == open(f"{tmp}/whole/{f}").read(), f
+assert sorted(os.listdir(f"{tmp}/merged/rollouts/SI-TL")) == sorted(os.listdir(f"{tmp}/whole/rollouts/SI-TL"))
+PY
+
+# expect_error CODE PATTERN OUTPUT -- command...: exit code, one line naming the problem, OUTPUT not written.
+expect_error() {
+  local code=$1 pattern=$2 output=$3
+  shift 4
+  "$@" > /dev/null 2> "$tmp/err"
+  local rc=$?
+  [ $rc -eq "$code" ] || fail "$* exited $rc, expected $code: $(cat "$tmp/err")"
+  grep -q -- "$pattern" "$tmp/err" || fail "unclear error for $*: $(cat "$tmp/err")"
+  [ "$(wc -l < "$tmp/err")" -eq 1 ] || fail "error of $* is not one line: $(cat "$tmp/err")"
+  [ ! -e "$output" ] || fail "$* left $output"
+}
+
+expect_error 2 "--shard: expected K/N with 0 <= K < N, got '2/2'" "$tmp/bad_shard" -- \
+  "$bin/tempo-evaluate" --config "$tmp/tiny_eval.json" --model "$model" --out "$tmp/bad_shard" --shard 2/2 --quiet
+# A part of another grid: the second shard's trials.json with another seed.
+mkdir -p "$tmp/other"
+"$py" - "$tmp/part1/trials.json" "$tmp/other/trials.json" <<'PY' || fail "could not write the other part"
+import json, sys
+j = json.load(open(sys.argv[1]))
+j["config"]["seed"] = 2
+json.dump(j, open(sys.argv[2], "w"))
+PY
+expect_error 4 "other/trials.json: /config: another grid than" "$tmp/bad_merge" -- \
+  "$bin/tempo-evaluate" merge --out "$tmp/bad_merge" "$tmp/part0" "$tmp/other"
+expect_error 4 "trial 1 of 12 is missing" "$tmp/bad_merge" -- \
+  "$bin/tempo-evaluate" merge --out "$tmp/bad_merge" "$tmp/part0"
+expect_error 4 "dataset.h5: /tempo_kind: expected a tempo model file" "$tmp/bad_model" -- \
+  "$bin/tempo-evaluate" --model "$tmp/dataset.h5" --out "$tmp/bad_model" --quiet
+echo "ok"
