@@ -71,8 +71,9 @@ $(RESULTS)/dataset.h5: $(RESULTS)/demos.h5
 	$(BIN)/tempo-prepare --config data/configs/prepare.json --in $< --out $@ > $(RESULTS)/prepare.json
 # A stopped training (SIGTERM, a killed job) continues where it stopped when make runs again.
 $(RESULTS)/models/%/model.h5: $(RESULTS)/dataset.h5
+	@mkdir -p $(@D)
 	$(BIN)/tempo-train --config $(TRAIN_CONFIG) --variant $* --threads $(TRAIN_THREADS) --data $< --out $(@D) \
-	  $$([ -f $(@D)/checkpoint_last.h5 ] && echo --resume) > $(@D).json
+	  $$([ -f $(@D)/checkpoint_last.h5 ] && echo --resume) > $(@D)/train.json.tmp && mv $(@D)/train.json.tmp $(@D)/train.json
 $(RESULTS)/evaluate/shard_%/trials.json: $(MODELS)
 	$(BIN)/tempo-evaluate --config data/configs/evaluate.json --model $(MODELS) --baseline $(RESULTS)/demos.h5 \
 	  --shard $*/$(JOBS) --out $(@D) --quiet

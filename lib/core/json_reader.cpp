@@ -158,4 +158,20 @@ void JsonReader::Finish() const {
     if (!consumed_.count(it.key())) Fail(it.key(), "unknown key (misspelt, or not a field of this config)");
 }
 
+std::string JsonReader::FileOrInline(const char* key, const char* what,
+                                     const std::function<void(const std::string&)>& from_file,
+                                     const std::function<void(JsonReader)>& from_object) {
+  const nlohmann::json* v = Raw(key, Need::kOptional);
+  if (!v) return "";
+  if (v->is_string()) {
+    from_file(v->get<std::string>());
+    return v->get<std::string>();
+  }
+  if (v->is_object()) {
+    from_object(JsonReader(*v, file_, PathOf(key)));
+    return "inline";
+  }
+  Fail(key, std::string("expected a ") + what + " file name or an inline object, got " + Excerpt(*v));
+}
+
 }  // namespace tempo

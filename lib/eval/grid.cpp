@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/random.h"
 #include "core/version.h"
 #include "data/recording.h"
 #include "record/recorder.h"
@@ -14,19 +15,6 @@
 namespace tempo::eval {
 
 namespace {
-
-uint64_t Mix(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
-// Uniform in [0, 1) from a hash state, advancing it.
-double Uniform(uint64_t& h) {
-  h = Mix(h);
-  return static_cast<double>(h >> 11) * 0x1.0p-53;
-}
 
 std::string TimeLabel(double t) {
   std::ostringstream s;
@@ -52,18 +40,13 @@ std::vector<double> ReadTimes(JsonReader& r, const char* key, std::vector<double
 
 EvaluateConfig ReadEvaluateConfig(JsonReader r) {
   EvaluateConfig c;
-  if (const nlohmann::json* run = r.Raw("run", Need::kOptional)) {
-    if (run->is_string()) {
-      c.run_source = run->get<std::string>();
-      c.run = run::LoadRunConfig(ResolveDataPath(c.run_source));
-    } else if (run->is_object()) {
-      c.run_source = "inline";
-      c.run = run::ReadRunConfig(JsonReader(*run, r.file(), r.PathOf("run")));
-    } else {
-      r.Fail("run", "expected a run config file name or an inline object, got " + Excerpt(*run));
-    }
-  } else {
+  const std::string source = r.FileOrInline(
+      "run", "run config", [&](const std::string& f) { c.run = run::LoadRunConfig(ResolveDataPath(f)); },
+      [&](JsonReader inline_config) { c.run = run::ReadRunConfig(inline_config); });
+  if (source.empty()) {
     c.run = run::LoadRunConfig(ResolveDataPath(c.run_source));
+  } else {
+    c.run_source = source;
   }
   if (const nlohmann::json* t = r.Raw("tasks", Need::kOptional)) {
     if (!t->is_array() || t->empty()) r.Fail("tasks", "expected a non-empty array of tasks, got " + Excerpt(*t));
@@ -126,9 +109,9 @@ run::Perturbation TrialPerturbation(const EvaluateConfig& c, const std::string& 
   uint64_t h = static_cast<uint64_t>(record::DemoSeed(c.seed, task, time_s, trial));
   run::Perturbation p;
   p.seed = h;
-  for (double& q : p.start_offset_rad) q = c.perturbation.start_pose_rad * (2.0 * Uniform(h) - 1.0);
-  p.friction_scale = 1.0 + c.perturbation.friction_fraction * (2.0 * Uniform(h) - 1.0);
-  p.encoder_noise_rad = c.perturbation.encoder_noise_rad * Uniform(h);
+  for (double& q : p.start_offset_rad) q = c.perturbation.start_pose_rad * (2.0 * SplitMixUniform(h) - 1.0);
+  p.friction_scale = 1.0 + c.perturbation.friction_fraction * (2.0 * SplitMixUniform(h) - 1.0);
+  p.encoder_noise_rad = c.perturbation.encoder_noise_rad * SplitMixUniform(h);
   return p;
 }
 

@@ -6,22 +6,16 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/random.h"
 
 namespace tempo::prepare {
 
 namespace {
 
 // Portable seeded shuffle (std::shuffle's result differs between standard libraries).
-uint64_t SplitMix(uint64_t& state) {
-  uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
 template <typename T>
 void Shuffle(std::vector<T>& v, uint64_t& state) {
-  for (size_t i = v.size(); i > 1; --i) std::swap(v[i - 1], v[SplitMix(state) % i]);
+  for (size_t i = v.size(); i > 1; --i) std::swap(v[i - 1], v[SplitMixNext(state) % i]);
 }
 
 bool Moved(const data::Demonstration& d, Eigen::Index i, Eigen::Index ref, double threshold) {

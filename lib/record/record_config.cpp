@@ -50,17 +50,10 @@ nlohmann::json OperatorConfigToJson(const writing::OperatorConfig& o) {
 
 RecordConfig ReadRecordConfig(JsonReader r) {
   RecordConfig c;
-  if (const nlohmann::json* s = r.Raw("sim", Need::kOptional)) {
-    if (s->is_string()) {
-      c.sim_source = s->get<std::string>();
-      c.sim = sim::LoadSimConfig(ResolveDataPath(c.sim_source));
-    } else if (s->is_object()) {
-      c.sim_source = "inline";
-      c.sim = sim::ReadSimConfig(JsonReader(*s, r.file(), r.PathOf("sim")));
-    } else {
-      r.Fail("sim", "expected a sim config file name or an inline object, got " + Excerpt(*s));
-    }
-  }
+  const std::string sim_source = r.FileOrInline(
+      "sim", "sim config", [&](const std::string& f) { c.sim = sim::LoadSimConfig(ResolveDataPath(f)); },
+      [&](JsonReader inline_config) { c.sim = sim::ReadSimConfig(inline_config); });
+  if (!sim_source.empty()) c.sim_source = sim_source;
   c.op = ReadOperatorConfig(r.Object("operator", Need::kOptional));
   c.judge = eval::ReadJudgeConfig(r.Object("judge", Need::kOptional));
   r.Read("letters_dir", c.letters_dir, Need::kOptional);

@@ -1,5 +1,7 @@
 #include "record/recorder.h"
 
+#include "core/random.h"
+
 #include <cmath>
 
 #include "core/error.h"
@@ -9,14 +11,6 @@ namespace tempo::record {
 
 using robot::Vec3;
 
-namespace {
-uint64_t SplitMix64(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-}  // namespace
 
 int64_t DemoSeed(int64_t base, const std::string& task, double time_s, int64_t trial) {
   uint64_t h = SplitMix64(static_cast<uint64_t>(base));

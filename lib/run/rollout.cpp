@@ -19,18 +19,13 @@ using Vec3 = Eigen::Vector3d;
 
 RunConfig ReadRunConfig(JsonReader r) {
   RunConfig c;
-  if (const nlohmann::json* rec = r.Raw("record", Need::kOptional)) {
-    if (rec->is_string()) {
-      c.record_source = rec->get<std::string>();
-      c.record = record::LoadRecordConfig(ResolveDataPath(c.record_source));
-    } else if (rec->is_object()) {
-      c.record_source = "inline";
-      c.record = record::ReadRecordConfig(JsonReader(*rec, r.file(), r.PathOf("record")));
-    } else {
-      r.Fail("record", "expected a record config file name or an inline object, got " + Excerpt(*rec));
-    }
-  } else {
+  const std::string source = r.FileOrInline(
+      "record", "record config", [&](const std::string& f) { c.record = record::LoadRecordConfig(ResolveDataPath(f)); },
+      [&](JsonReader inline_config) { c.record = record::ReadRecordConfig(inline_config); });
+  if (source.empty()) {
     c.record = record::LoadRecordConfig(ResolveDataPath(c.record_source));
+  } else {
+    c.record_source = source;
   }
   JsonReader s = r.Object("safety", Need::kOptional);
   s.Read("output_margin", c.safety.output_margin, Need::kOptional, Range::Closed(0.0, 100.0));

@@ -13,6 +13,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/progress.h"
+#include "core/random.h"
 #include "data/hdf5.h"
 #include "train/lstm_module.h"
 
@@ -26,13 +27,6 @@ constexpr double kBeta1 = 0.9, kBeta2 = 0.999, kEpsilon = 1e-8;  // PyTorch's Ad
 
 std::atomic<bool> g_stop_requested{false};
 extern "C" void OnStopSignal(int) { g_stop_requested = true; }
-
-uint64_t SplitMix(uint64_t& state) {
-  uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
 
 // A sequence in normalised float32, ready for batching.
 struct Normalised {
@@ -269,7 +263,12 @@ class Trainer {
       }
       std::ostringstream note;
       note.precision(3);
-      note << "loss " << loss << ", validation " << last_validation;
+      note << "loss " << loss << ", validation ";
+      if (std::isnan(last_validation)) {
+        note << "(at iteration " << config_.validation_every << ")";
+      } else {
+        note << last_validation;
+      }
       progress.Update(static_cast<long>(state_.step), note.str());
       const bool stop = g_stop_requested || (options_.stop_after > 0 && state_.step >= options_.stop_after);
       if (state_.step % config_.checkpoint_every == 0 || last || stop) WriteCheckpoint(Path("checkpoint_last.h5"), elapsed());
@@ -311,11 +310,11 @@ class Trainer {
     std::vector<int64_t> starts(B, 0);
     int64_t steps = config_.window_steps;
     for (size_t b = 0; b < B; ++b) {
-      which[b] = static_cast<size_t>(SplitMix(state_.rng) % train_.size());
+      which[b] = static_cast<size_t>(SplitMixNext(state_.rng) % train_.size());
       const Normalised& s = train_[which[b]];
       if (config_.window_start == "random") {
         const int64_t span = std::max<int64_t>(1, s.length - config_.window_steps + 1);
-        starts[b] = static_cast<int64_t>(SplitMix(state_.rng) % static_cast<uint64_t>(span));
+        starts[b] = static_cast<int64_t>(SplitMixNext(state_.rng) % static_cast<uint64_t>(span));
       }
       if (config_.window_steps == 0) steps = std::max(steps, s.length);
     }

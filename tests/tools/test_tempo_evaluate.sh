@@ -6,9 +6,7 @@
 set -u
 bin=$1
 py=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
+source "$(dirname "$0")/common.sh"
 
 "$bin/tempo-evaluate" --help | grep -q -- "--shard" || fail "tempo-evaluate --help"
 
@@ -107,17 +105,6 @@ for f in ("table.md", "table.csv", "completion.md"):
 assert sorted(os.listdir(f"{tmp}/merged/rollouts/SI-TL")) == sorted(os.listdir(f"{tmp}/whole/rollouts/SI-TL"))
 PY
 
-# expect_error CODE PATTERN OUTPUT -- command...: exit code, one line naming the problem, OUTPUT not written.
-expect_error() {
-  local code=$1 pattern=$2 output=$3
-  shift 4
-  "$@" > /dev/null 2> "$tmp/err"
-  local rc=$?
-  [ $rc -eq "$code" ] || fail "$* exited $rc, expected $code: $(cat "$tmp/err")"
-  grep -q -- "$pattern" "$tmp/err" || fail "unclear error for $*: $(cat "$tmp/err")"
-  [ "$(wc -l < "$tmp/err")" -eq 1 ] || fail "error of $* is not one line: $(cat "$tmp/err")"
-  [ ! -e "$output" ] || fail "$* left $output"
-}
 
 expect_error 2 "--shard: expected K/N with 0 <= K < N, got '2/2'" "$tmp/bad_shard" -- \
   "$bin/tempo-evaluate" --config "$tmp/tiny_eval.json" --model "$model" --out "$tmp/bad_shard" --shard 2/2 --quiet

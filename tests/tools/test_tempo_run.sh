@@ -6,9 +6,7 @@
 set -u
 bin=$1
 py=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
+source "$(dirname "$0")/common.sh"
 
 "$bin/tempo-run" --help | grep -q -- "--realtime" || fail "tempo-run --help does not list --realtime"
 
@@ -65,17 +63,6 @@ for name, out, held_ok in (("run", "rollout", True), ("relaxed", "relaxed", Fals
         assert any(x.startswith(f"{tmp}/run/model.h5 ") for x in inputs), inputs
 PY
 
-# expect_error CODE PATTERN OUTPUT -- command...: exit code, one line naming the problem, no output file.
-expect_error() {
-  local code=$1 pattern=$2 output=$3
-  shift 4
-  "$@" > /dev/null 2> "$tmp/err"
-  local rc=$?
-  [ $rc -eq "$code" ] || fail "$* exited $rc, expected $code: $(cat "$tmp/err")"
-  grep -q -- "$pattern" "$tmp/err" || fail "unclear error for $*: $(cat "$tmp/err")"
-  [ "$(wc -l < "$tmp/err")" -eq 1 ] || fail "error of $* is not one line: $(cat "$tmp/err")"
-  [ ! -e "$output" ] || fail "$* left $output"
-}
 
 expect_error 4 "dataset.h5: /tempo_kind: expected a tempo model file, got 'dataset'" "$tmp/bad.h5" -- \
   "$bin/tempo-run" --model "$tmp/dataset.h5" --task A --time 2.0 --out "$tmp/bad.h5"

@@ -7,9 +7,7 @@ set -u
 bin=$1
 py=$2
 src=$3
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
+source "$(dirname "$0")/common.sh"
 
 for tool in tempo-prepare tempo-train tempo-evaluate; do
   "$bin/$tool" --help | grep -q -- "--" || fail "$tool --help"
@@ -56,17 +54,6 @@ PY
     || fail "PyTorch does not reproduce tempo's predictions for $variant"
 done
 
-# expect_error CODE PATTERN OUTPUT -- command...: exit code, one line naming the problem, no output file.
-expect_error() {
-  local code=$1 pattern=$2 output=$3
-  shift 4
-  "$@" > /dev/null 2> "$tmp/err"
-  local rc=$?
-  [ $rc -eq "$code" ] || fail "$* exited $rc, expected $code: $(cat "$tmp/err")"
-  grep -q -- "$pattern" "$tmp/err" || fail "unclear error for $*: $(cat "$tmp/err")"
-  [ "$(wc -l < "$tmp/err")" -eq 1 ] || fail "error of $* is not one line: $(cat "$tmp/err")"
-  [ ! -e "$output" ] || fail "$* left $output"
-}
 
 expect_error 4 "demos.h5: /tempo_kind: expected a tempo dataset file, got 'recording'" "$tmp/bad_run" -- \
   "$bin/tempo-train" --config "$tmp/train.json" --data "$tmp/demos.h5" --out "$tmp/bad_run" --quiet
