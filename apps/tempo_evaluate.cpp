@@ -2,6 +2,7 @@
 // (Table II layout), completion time against command; `merge` combines shards; `offline` runs a model
 // teacher-forced on a dataset's validation split (lib/eval/offline.h).
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <filesystem>
 #include <functional>
 #include <iostream>
@@ -151,12 +152,33 @@ int main(int argc, char** argv) {
                                 {"sha256", e.sha256}, {"trained_times", e.artifact.trained_times}});
           models.push_back(std::move(e));
         }
+        // A killed run resumes: the trials in --out's trials.json of the same grid, models and shard are kept.
+        const std::string shard_label = shards == 1 ? "complete" : shard_text;
+        nlohmann::json finished = nlohmann::json::array();
+        const std::string previous = out + "/trials.json";
+        if (fs::exists(previous)) {
+          const nlohmann::json j = tempo::JsonReader::ParseFile(previous);
+          std::string shard_of;
+          if (const auto it = j.find("shard"); it != j.end() && it->is_string()) shard_of = *it->get_ptr<const std::string*>();
+          if (j.value("config", nlohmann::json()) != tempo::eval::EvaluateConfigToJson(config) || j.value("models", nlohmann::json()) != model_json ||
+              (shard_of != shard_label && shard_of != shard_label + " (partial)"))
+            throw tempo::DataError(previous, "/config", "--out holds the trials of another grid, other models or another shard; "
+                                                        "choose another --out or remove it");
+          finished = j.value("trials", nlohmann::json::array());
+        }
         const size_t total = tempo::eval::ExpandTrials(config, models.size()).size();
         tempo::Progress progress("tempo-evaluate", static_cast<long>((total + static_cast<size_t>(shards) - 1 - static_cast<size_t>(shard)) / static_cast<size_t>(shards)), quiet);
-        const nlohmann::json trials = tempo::eval::RunTrials(config, models, shard, shards, out,
-                                                             [&](size_t done, size_t) { progress.Update(static_cast<long>(done)); });
+        auto last_save = std::chrono::steady_clock::now();
+        const nlohmann::json trials = tempo::eval::RunTrials(
+            config, models, shard, shards, out, finished, [&](size_t done, size_t, const nlohmann::json& so_far) {
+              progress.Update(static_cast<long>(done));
+              if (std::chrono::steady_clock::now() - last_save > std::chrono::seconds(5)) {
+                WriteResults(out, config, model_json, so_far, shard_label + " (partial)", out);
+                last_save = std::chrono::steady_clock::now();
+              }
+            });
         progress.Finish();
-        WriteResults(out, config, model_json, trials, shards == 1 ? "complete" : shard_text, out);
+        WriteResults(out, config, model_json, trials, shard_label, out);
         return 0;
       });
 }

@@ -59,7 +59,7 @@ nlohmann::json ModelsJson(const std::vector<eval::ModelEntry>& models) {
 const nlohmann::json& AllTrials() {
   static const nlohmann::json trials = [] {
     const eval::EvaluateConfig c = SmallConfig();
-    return eval::RunTrials(c, Models(c), 0, 1, ::testing::TempDir(), {});
+    return eval::RunTrials(c, Models(c), 0, 1, ::testing::TempDir(), nlohmann::json::array(), {});
   }();
   return trials;
 }
@@ -170,7 +170,7 @@ TEST(RunTrials, InShardsMergedEqualsOneRun) {
   const std::vector<eval::ModelEntry> models = Models(c);
   nlohmann::json merged = nlohmann::json::array();
   for (int shard = 0; shard < 3; ++shard) {
-    const nlohmann::json part = eval::RunTrials(c, models, shard, 3, ::testing::TempDir(), {});
+    const nlohmann::json part = eval::RunTrials(c, models, shard, 3, ::testing::TempDir(), nlohmann::json::array(), {});
     EXPECT_EQ(part.size(), 8u);
     for (const auto& t : part) {
       EXPECT_EQ(t["index"].get<size_t>() % 3, static_cast<size_t>(shard));
@@ -192,8 +192,8 @@ TEST(RunTrials, ReportsProgressAfterEachTrial) {
   c.extrapolation_times_s = {};
   std::vector<std::pair<size_t, size_t>> calls;
   const nlohmann::json trials =
-      eval::RunTrials(c, {Models(c)[0]}, 0, 1, ::testing::TempDir(),
-                      [&](size_t done, size_t total) { calls.emplace_back(done, total); });
+      eval::RunTrials(c, {Models(c)[0]}, 0, 1, ::testing::TempDir(), nlohmann::json::array(),
+                      [&](size_t done, size_t total, const nlohmann::json&) { calls.emplace_back(done, total); });
   EXPECT_EQ(trials.size(), 2u);
   EXPECT_EQ(calls, (std::vector<std::pair<size_t, size_t>>{{1, 2}, {2, 2}}));
 }
@@ -273,7 +273,7 @@ TEST(RunTrials, KeepsTheRolloutOfTheFirstTrialOfEveryCondition) {
   const std::string dir = ::testing::TempDir() + "tempo_grid_keep";
   fs::remove_all(dir);
   const std::vector<eval::ModelEntry> models = Models(c);
-  const nlohmann::json trials = eval::RunTrials(c, {models[1]}, 0, 1, dir, {});
+  const nlohmann::json trials = eval::RunTrials(c, {models[1]}, 0, 1, dir, nlohmann::json::array(), {});
   ASSERT_EQ(trials.size(), 12u);
   std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator(dir + "/rollouts/hold-C"))
@@ -292,6 +292,21 @@ TEST(RunTrials, KeepsTheRolloutOfTheFirstTrialOfEveryCondition) {
   EXPECT_EQ(made["trial"]["trial"], 0);
   EXPECT_EQ(made["trial"], trials[8]);  // C, 2 s, trial 0
   fs::remove_all(dir);
+}
+
+TEST(RunTrials, SkipsTheTrialsAnInterruptedRunFinished) {
+  const eval::EvaluateConfig c = SmallConfig();
+  const nlohmann::json& all = AllTrials();
+  nlohmann::json finished = nlohmann::json::array();
+  for (size_t i = 0; i < all.size(); i += 2) finished.push_back(all[i]);
+  finished[0]["detail"] = "kept from the interrupted run";  // a kept trial is not run again
+  size_t ran = 0;
+  const nlohmann::json resumed = eval::RunTrials(c, Models(c), 0, 1, ::testing::TempDir(), finished,
+                                                 [&](size_t, size_t, const nlohmann::json&) { ++ran; });
+  ASSERT_EQ(resumed.size(), all.size());
+  EXPECT_EQ(resumed[0]["detail"], "kept from the interrupted run");
+  for (size_t i = 1; i < all.size(); ++i) EXPECT_EQ(resumed[i], all[i]) << i;
+  EXPECT_EQ(ran, all.size() - finished.size());
 }
 
 }  // namespace

@@ -137,13 +137,20 @@ ModelEntry BaselineEntry(const std::string& file) {
 }
 
 nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>& models, int shard, int shards,
-                         const std::string& out_dir, const std::function<void(size_t, size_t)>& on_done) {
+                         const std::string& out_dir, const nlohmann::json& finished,
+                         const std::function<void(size_t, size_t, const nlohmann::json&)>& on_done) {
   std::vector<TrialSpec> mine;
   for (const TrialSpec& t : ExpandTrials(c, models.size()))
     if (static_cast<int>(t.index % static_cast<size_t>(shards)) == shard) mine.push_back(t);
+  std::map<size_t, nlohmann::json> done;
+  for (const auto& t : finished) done[t.at("index").get<size_t>()] = t;
   nlohmann::json trials = nlohmann::json::array();
   for (size_t i = 0; i < mine.size(); ++i) {
     const TrialSpec& t = mine[i];
+    if (const auto it = done.find(t.index); it != done.end()) {
+      trials.push_back(it->second);
+      continue;
+    }
     const ModelEntry& m = models[t.model];
     run::RolloutOptions o;
     o.perturbation = TrialPerturbation(c, t.task, t.commanded_time_s, t.trial);
@@ -179,7 +186,7 @@ nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>&
       rec.demos.push_back(std::move(r.log));
       data::WriteRecording(dir + "/" + t.task + "_" + TimeLabel(t.commanded_time_s) + "s.h5", rec);
     }
-    if (on_done) on_done(i + 1, mine.size());
+    if (on_done) on_done(i + 1, mine.size(), trials);
   }
   return trials;
 }

@@ -71,9 +71,12 @@ struct ModelEntry {
 ModelEntry BaselineEntry(const std::string& recording_file);
 
 // Runs the trials of shard `shard` of `shards` (index % shards == shard), writing kept rollouts under
-// out_dir/rollouts/. Returns one JSON object per trial. `on_done(done, total)` after each trial.
+// out_dir/rollouts/, and skipping those already in `finished` (trial objects of an interrupted run, which
+// are kept). Returns one JSON object per trial, in index order. `on_done(done, total, trials)` after each
+// trial, with the trials so far (to save them).
 nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>& models, int shard, int shards,
-                         const std::string& out_dir, const std::function<void(size_t, size_t)>& on_done);
+                         const std::string& out_dir, const nlohmann::json& finished,
+                         const std::function<void(size_t, size_t, const nlohmann::json&)>& on_done);
 
 // Aggregates of complete trial lists: success per model x task x command, success rates over the grid
 // (extrapolation apart), completion-time error per model x task x kind. Throws DataError when trials are

@@ -122,4 +122,27 @@ expect_error 4 "trial 1 of 12 is missing" "$tmp/bad_merge" -- \
   "$bin/tempo-evaluate" merge --out "$tmp/bad_merge" "$tmp/part0"
 expect_error 4 "dataset.h5: /tempo_kind: expected a tempo model file" "$tmp/bad_model" -- \
   "$bin/tempo-evaluate" --model "$tmp/dataset.h5" --out "$tmp/bad_model" --quiet
+# A rerun into the same folder keeps the finished trials (a killed run resumes); another grid is refused.
+cp "$tmp/whole/trials.json" "$tmp/trials.before"
+"$py" - "$tmp/whole/trials.json" <<'PY' || fail "could not mark a kept trial"
+import json, sys
+j = json.load(open(sys.argv[1]))
+j["trials"][0]["detail"] = "kept"
+j["trials"] = j["trials"][:7]
+j["shard"] = "complete (partial)"
+json.dump(j, open(sys.argv[1], "w"))
+PY
+"$bin/tempo-evaluate" --config "$tmp/tiny_eval.json" --model "$model" --out "$tmp/whole" --quiet > /dev/null \
+  || fail "the resumed evaluation exited non-zero"
+"$py" - "$tmp/trials.before" "$tmp/whole/trials.json" <<'PY' || fail "the resumed evaluation differs from the whole one"
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:3])
+assert b["shard"] == "complete" and len(b["trials"]) == len(a["trials"]) == 12
+assert b["trials"][0]["detail"] == "kept", "a finished trial was run again"
+b["trials"][0]["detail"] = a["trials"][0]["detail"]
+assert a["trials"] == b["trials"]
+PY
+echo '{"tasks": ["A"], "completion_times_s": [2], "extrapolation_times_s": [], "trials": 1}' > "$tmp/other_eval.json"
+"$bin/tempo-evaluate" --config "$tmp/other_eval.json" --model "$model" --out "$tmp/whole" --quiet > /dev/null 2> "$tmp/err"
+[ $? -eq 4 ] && grep -q "holds the trials of another grid" "$tmp/err" || fail "another grid into the same folder: $(cat "$tmp/err")"
 echo "ok"
