@@ -83,7 +83,8 @@ $(RESULTS)/evaluate/summary.json: $(foreach k,$(SHARDS),$(RESULTS)/evaluate/shar
 bench: build
 	@mkdir -p $(OUT)/bench
 	$(BUILD)/bench/bench_sim --benchmark_format=json --benchmark_out=$(OUT)/bench/bench_sim.json --benchmark_out_format=json > /dev/null
-	$(PYTHON) scripts/bench_table.py $(OUT)/bench/bench_sim.json
+	$(BUILD)/bench/bench_model --benchmark_format=json --benchmark_out=$(OUT)/bench/bench_model.json --benchmark_out_format=json > /dev/null
+	$(PYTHON) scripts/bench_table.py $(OUT)/bench/bench_sim.json $(OUT)/bench/bench_model.json
 
 # One training iteration of the paper's configuration in tempo-train and in PyTorch from Python, same
 # dataset (the 90 default demonstrations), same run (bench/bench_train.sh).

@@ -67,22 +67,25 @@ TEST_P(EveryVariant, TheEngineComputesWhatLibtorchComputesAtThePapersSize) {
   torch::manual_seed(11);
   train::VariantLstm m(Spec(GetParam()));
   const model::ModelArtifact a = ArtifactOf(m);
-  model::LstmEngine engine(a);
+  model::LstmEngine fastest(a), generic(a, &model::GenericKernels());
   torch::NoGradGuard no_grad;
   const int steps = 120;
   const torch::Tensor x = torch::rand({1, steps, 9});
   const torch::Tensor time = torch::full({1, 1}, 0.37);
   const torch::Tensor expected = m->forward(x, time, Task(2)).contiguous();
   const float task[3] = {0.0f, 0.0f, 1.0f};
-  double worst = 0.0;
-  for (int run = 0; run < 2; ++run) {  // Reset() restores the zero state
-    engine.Reset();
-    for (int k = 0; k < steps; ++k) {
-      const float* y = engine.StepNormalised(x[0][k].contiguous().data_ptr<float>(), 0.37f, task);
-      for (int f = 0; f < 9; ++f) worst = std::max(worst, std::abs(static_cast<double>(y[f]) - expected[0][k][f].item<double>()));
+  for (model::LstmEngine* engine : {&fastest, &generic}) {
+    double worst = 0.0;
+    for (int run = 0; run < 2; ++run) {  // Reset() restores the zero state
+      engine->Reset();
+      for (int k = 0; k < steps; ++k) {
+        const float* y = engine->StepNormalised(x[0][k].contiguous().data_ptr<float>(), 0.37f, task);
+        for (int f = 0; f < 9; ++f) worst = std::max(worst, std::abs(static_cast<double>(y[f]) - expected[0][k][f].item<double>()));
+      }
     }
+    EXPECT_LT(worst, 1e-5) << engine->kernels_name();
+    EXPECT_GT(worst, 0.0) << "the engine and libtorch agree to the last bit: is the comparison running?";
   }
-  EXPECT_LT(worst, 1e-5);
 }
 
 INSTANTIATE_TEST_SUITE_P(Variants, EveryVariant,

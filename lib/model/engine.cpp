@@ -1,98 +1,92 @@
 #include "model/engine.h"
 
+#include <algorithm>
 #include <cassert>
-#include <cmath>
 
 namespace tempo::model {
 
-namespace {
-
-Eigen::MatrixXf MatrixOf(const Tensor& t) {
-  Eigen::MatrixXf m(t.rows(), t.cols());
-  for (int64_t r = 0; r < t.rows(); ++r)
-    for (int64_t c = 0; c < t.cols(); ++c) m(r, c) = t.data[static_cast<size_t>(r * t.cols() + c)];
-  return m;
-}
-
-Eigen::VectorXf VectorOf(const Tensor& t) {
-  return Eigen::Map<const Eigen::VectorXf>(t.data.data(), static_cast<Eigen::Index>(t.data.size()));
-}
-
-}  // namespace
-
-LstmEngine::LstmEngine(const ModelArtifact& m) : spec_(m.spec), norm_(m.normalisation) {
+LstmEngine::LstmEngine(const ModelArtifact& m, const Kernels* kernels)
+    : spec_(m.spec), norm_(m.normalisation), kernels_(kernels ? kernels : &PickKernels()) {
   const int H = spec_.hidden;
+  const int rows = 4 * H;
   for (int l = 0; l < spec_.layers; ++l) {
     const bool last_stack = spec_.split() && l == spec_.layers - 1;
     const std::string prefix = last_stack ? "lstm_last" : "lstm";
     const std::string k = std::to_string(last_stack ? 0 : l);
+    const Tensor& w_ih = m.weights.at(prefix + ".weight_ih_l" + k);
+    const Tensor& w_hh = m.weights.at(prefix + ".weight_hh_l" + k);
+    const Tensor& b_ih = m.weights.at(prefix + ".bias_ih_l" + k);
+    const Tensor& b_hh = m.weights.at(prefix + ".bias_hh_l" + k);
     Layer layer;
-    layer.w_ih = MatrixOf(m.weights.at(prefix + ".weight_ih_l" + k));
-    layer.w_hh = MatrixOf(m.weights.at(prefix + ".weight_hh_l" + k));
-    layer.bias = VectorOf(m.weights.at(prefix + ".bias_ih_l" + k)) + VectorOf(m.weights.at(prefix + ".bias_hh_l" + k));
-    layer.h = Eigen::VectorXf::Zero(H);
-    layer.c = Eigen::VectorXf::Zero(H);
-    layer.gates = Eigen::VectorXf::Zero(4 * H);
-    layer.input = Eigen::VectorXf::Zero(spec_.layer_input_size(l));
+    layer.input = spec_.layer_input_size(l);
+    const int K = layer.input + H;
+    layer.w.resize(static_cast<size_t>(K) * static_cast<size_t>(rows));
+    for (int r = 0; r < rows; ++r) {
+      for (int c = 0; c < layer.input; ++c)
+        layer.w[static_cast<size_t>(c * rows + r)] = w_ih.data[static_cast<size_t>(r * layer.input + c)];
+      for (int c = 0; c < H; ++c)
+        layer.w[static_cast<size_t>((layer.input + c) * rows + r)] = w_hh.data[static_cast<size_t>(r * H + c)];
+    }
+    layer.bias.resize(static_cast<size_t>(rows));
+    for (int r = 0; r < rows; ++r) layer.bias[static_cast<size_t>(r)] = b_ih.data[static_cast<size_t>(r)] + b_hh.data[static_cast<size_t>(r)];
+    layer.z.assign(static_cast<size_t>(K), 0.0f);
+    layer.c.assign(static_cast<size_t>(H), 0.0f);
+    layer.gates.assign(static_cast<size_t>(rows), 0.0f);
     layers_.push_back(std::move(layer));
   }
-  fc_w_ = MatrixOf(m.weights.at("fc.weight"));
-  fc_b_ = VectorOf(m.weights.at("fc.bias"));
-  out_ = Eigen::VectorXf::Zero(spec_.output_features);
-  response_ = Eigen::VectorXf::Zero(spec_.response_features);
-  task_ = Eigen::VectorXf::Zero(spec_.tasks);
+  fc_w_ = m.weights.at("fc.weight").data;
+  fc_b_ = m.weights.at("fc.bias").data;
+  out_.assign(static_cast<size_t>(spec_.output_features), 0.0f);
+  response_.assign(static_cast<size_t>(spec_.response_features), 0.0f);
+  task_.assign(static_cast<size_t>(spec_.tasks), 0.0f);
 }
 
 void LstmEngine::Reset() {
   for (Layer& l : layers_) {
-    l.h.setZero();
-    l.c.setZero();
+    std::fill(l.z.begin(), l.z.end(), 0.0f);
+    std::fill(l.c.begin(), l.c.end(), 0.0f);
   }
+}
+
+const float* LstmEngine::LayerOutput(int l) const {
+  const Layer& layer = layers_[static_cast<size_t>(l)];
+  return layer.z.data() + layer.input;
 }
 
 const float* LstmEngine::StepNormalised(const float* response, float time, const float* task_one_hot) {
   const int H = spec_.hidden;
   // Inputs of the first layer: response, then the early commands.
-  Layer& first = layers_.front();
+  float* first = layers_.front().z.data();
   int n = 0;
-  for (int i = 0; i < spec_.response_features; ++i) first.input[n++] = response[i];
-  if (spec_.time_first()) first.input[n++] = time;
+  for (int i = 0; i < spec_.response_features; ++i) first[n++] = response[i];
+  if (spec_.time_first()) first[n++] = time;
   if (spec_.task_first())
-    for (int i = 0; i < spec_.tasks; ++i) first.input[n++] = task_one_hot[i];
+    for (int i = 0; i < spec_.tasks; ++i) first[n++] = task_one_hot[i];
   for (size_t l = 0; l < layers_.size(); ++l) {
     Layer& layer = layers_[l];
-    const bool last_stack = spec_.split() && l + 1 == layers_.size();
-    if (last_stack) {
-      // Inputs of the last layer: the lower stack's output, then the late commands.
-      int m = 0;
-      for (int i = 0; i < H; ++i) layer.input[m++] = layers_[l - 1].h[i];
-      if (!spec_.time_first()) layer.input[m++] = time;
-      if (!spec_.task_first())
-        for (int i = 0; i < spec_.tasks; ++i) layer.input[m++] = task_one_hot[i];
+    if (l > 0) {
+      // The layer below's new h is this layer's input; the last layer of a split model appends the late commands.
+      std::copy_n(LayerOutput(static_cast<int>(l) - 1), H, layer.z.data());
+      if (spec_.split() && l + 1 == layers_.size()) {
+        int m = H;
+        if (!spec_.time_first()) layer.z[static_cast<size_t>(m++)] = time;
+        if (!spec_.task_first())
+          for (int i = 0; i < spec_.tasks; ++i) layer.z[static_cast<size_t>(m++)] = task_one_hot[i];
+      }
     }
-    const Eigen::VectorXf& x = (l == 0 || last_stack) ? layer.input : layers_[l - 1].h;
-    layer.gates.noalias() = layer.w_ih * x;
-    layer.gates.noalias() += layer.w_hh * layer.h;
-    layer.gates += layer.bias;
-    auto g = layer.gates.array();
-    for (int i = 0; i < H; ++i) {
-      const float in = 1.0f / (1.0f + std::exp(-g[i]));
-      const float forget = 1.0f / (1.0f + std::exp(-g[H + i]));
-      const float cell = std::tanh(g[2 * H + i]);
-      const float out = 1.0f / (1.0f + std::exp(-g[3 * H + i]));
-      layer.c[i] = forget * layer.c[i] + in * cell;
-      layer.h[i] = out * std::tanh(layer.c[i]);
-    }
+    const LayerView view{layer.w.data(), layer.bias.data(), layer.input + H, H};
+    // h is written into the recurrent part of z: the next step's input of this layer.
+    kernels_->lstm_step(view, layer.z.data(), layer.gates.data(), layer.c.data(), layer.z.data() + layer.input);
   }
-  out_.noalias() = fc_w_ * layers_.back().h;
-  out_ += fc_b_;
+  kernels_->linear(fc_w_.data(), fc_b_.data(), spec_.output_features, H, LayerOutput(spec_.layers - 1), out_.data());
   return out_.data();
 }
 
 void LstmEngine::Step(const double* response, double time_command_s, int task_index, double* out) {
-  for (int f = 0; f < spec_.response_features; ++f) response_[f] = static_cast<float>(norm_.Input(f, response[f]));
-  task_.setZero();
-  if (task_index >= 0 && task_index < spec_.tasks) task_[task_index] = 1.0f;
+  for (int f = 0; f < spec_.response_features; ++f)
+    response_[static_cast<size_t>(f)] = static_cast<float>(norm_.Input(f, response[f]));
+  std::fill(task_.begin(), task_.end(), 0.0f);
+  if (task_index >= 0 && task_index < spec_.tasks) task_[static_cast<size_t>(task_index)] = 1.0f;
   const float* y = StepNormalised(response_.data(), static_cast<float>(norm_.Time(time_command_s)), task_.data());
   for (int f = 0; f < spec_.output_features; ++f) out[f] = norm_.TargetUnits(f, static_cast<double>(y[f]));
 }

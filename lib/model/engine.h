@@ -1,23 +1,24 @@
-// The real-time inference engine: one model step of a trained model (model/artifact.h) in float32 Eigen, with
+// The real-time inference engine: one model step of a trained model (model/artifact.h) in float32, with
 // every buffer allocated at construction. Step() allocates nothing and throws nothing, so that it can run in
 // the 1 kHz control loop of tempo-run; it computes what torch.nn.LSTM and torch.nn.Linear compute:
 //   gates = W_ih x + b_ih + W_hh h + b_hh,  (i, f, g, o) = (sigmoid, sigmoid, tanh, sigmoid)(gates)
 //   c = f * c + i * g,  h = o * tanh(c),    y = W_fc h_last + b_fc
 // with the commands entering where the variant says (model/model_spec.h). The state starts at zero, as in
-// training, and is kept from step to step until Reset().
+// training, and is kept from step to step until Reset(). The loops are model/lstm_kernel.h's: the fused
+// matrix [W_ih W_hh] stored by columns, vectorised for AVX2 and FMA where the CPU has them.
 #pragma once
 
 #include <vector>
 
-#include <Eigen/Core>
-
 #include "model/artifact.h"
+#include "model/lstm_kernel.h"
 
 namespace tempo::model {
 
 class LstmEngine {
  public:
-  explicit LstmEngine(const ModelArtifact& model);
+  // `kernels`: nullptr picks the fastest the CPU runs (tests pass GenericKernels() to check both).
+  explicit LstmEngine(const ModelArtifact& model, const Kernels* kernels = nullptr);
 
   // Zero hidden and cell state of every layer.
   void Reset();
@@ -32,20 +33,23 @@ class LstmEngine {
 
   const ModelSpec& spec() const { return spec_; }
   const data::Normalisation& normalisation() const { return norm_; }
-  // The hidden state (output) of LSTM layer `l` after the last step.
-  const Eigen::VectorXf& LayerOutput(int l) const { return layers_[static_cast<size_t>(l)].h; }
+  const char* kernels_name() const { return kernels_->name; }
+  // The hidden state (output) of LSTM layer `l` after the last step, spec.hidden values.
+  const float* LayerOutput(int l) const;
 
  private:
   struct Layer {
-    Eigen::MatrixXf w_ih, w_hh;
-    Eigen::VectorXf bias, h, c, gates, input;  // input is used by the first and, if split, the last layer
+    std::vector<float> w, bias;  // [W_ih W_hh] by columns, b_ih + b_hh
+    std::vector<float> z;        // the layer's input then its own h (the recurrent input)
+    std::vector<float> c, gates;
+    int input = 0;               // width of the layer's input part of z
   };
 
   ModelSpec spec_;
   data::Normalisation norm_;
+  const Kernels* kernels_;
   std::vector<Layer> layers_;
-  Eigen::MatrixXf fc_w_;
-  Eigen::VectorXf fc_b_, out_, response_, task_;
+  std::vector<float> fc_w_, fc_b_, out_, response_, task_;
 };
 
 }  // namespace tempo::model
