@@ -2,40 +2,19 @@
 // (Table II layout), completion time against command; `merge` combines shards; `offline` runs a model
 // teacher-forced on a dataset's validation split (lib/eval/offline.h).
 #include <CLI/CLI.hpp>
-#include <chrono>
-#include <filesystem>
-#include <functional>
 #include <iostream>
 
-#include "core/atomic_file.h"
-#include "core/progress.h"
 #include "core/sha256.h"
 #include "core/tool_main.h"
 #include "core/version.h"
-#include "eval/grid.h"
+#include "eval/grid_io.h"
 #include "eval/offline.h"
 
 namespace {
 
-namespace fs = std::filesystem;
-
-// Aggregates first (a grid with missing trials is refused before anything is written), then writes.
-void WriteResults(const std::string& dir, const tempo::eval::EvaluateConfig& config, const nlohmann::json& models,
-                  const nlohmann::json& trials, const std::string& shard, const std::string& where,
-                  const std::function<void()>& before_writing = nullptr) {
-  const bool complete = shard == "complete";
-  const nlohmann::json aggregate = complete ? tempo::eval::Aggregate(config, models, trials, where) : nlohmann::json();
-  fs::create_directories(dir);
-  if (before_writing) before_writing();
-  tempo::WriteTextFileAtomically(dir + "/trials.json",
-                                 nlohmann::json{{"tool", tempo::ToolVersion()}, {"config", tempo::eval::EvaluateConfigToJson(config)},
-                                                {"models", models}, {"shard", shard}, {"trials", trials}}.dump(1) + "\n");
-  if (!complete) return;
-  tempo::WriteTextFileAtomically(dir + "/summary.json", aggregate.dump(2) + "\n");
-  tempo::WriteTextFileAtomically(dir + "/table.md", tempo::eval::TableMarkdown(aggregate));
-  tempo::WriteTextFileAtomically(dir + "/table.csv", tempo::eval::TableCsv(aggregate));
-  tempo::WriteTextFileAtomically(dir + "/completion.md", tempo::eval::CompletionMarkdown(aggregate));
-  std::cout << tempo::eval::TableMarkdown(aggregate) << "\n" << tempo::eval::CompletionMarkdown(aggregate);
+void PrintTables(const nlohmann::json& aggregate) {
+  if (!aggregate.is_null())
+    std::cout << tempo::eval::TableMarkdown(aggregate) << "\n" << tempo::eval::CompletionMarkdown(aggregate);
 }
 
 }  // namespace
@@ -87,35 +66,7 @@ int main(int argc, char** argv) {
           return 0;
         }
         if (merge->parsed()) {
-          nlohmann::json first, trials = nlohmann::json::array();
-          // Parts made on different machines name the same model by different paths: compare what they are.
-          auto identity = [](const nlohmann::json& models) {
-            nlohmann::json id = nlohmann::json::array();
-            for (const auto& m : models) id.push_back({m.at("label"), m.at("variant"), m.at("sha256")});
-            return id;
-          };
-          for (const std::string& part : parts) {
-            const std::string file = part + "/trials.json";
-            const nlohmann::json j = tempo::JsonReader::ParseFile(file);
-            if (!j.contains("config") || !j.contains("models") || !j.contains("trials"))
-              throw tempo::DataError(file, "/", "not the trials.json of tempo-evaluate");
-            if (first.is_null()) {
-              first = j;
-            } else if (j["config"] != first["config"]) {
-              throw tempo::DataError(file, "/config", "another grid than " + parts.front() + "'s");
-            } else if (identity(j["models"]) != identity(first["models"])) {
-              throw tempo::DataError(file, "/models", "other models than " + parts.front() + "'s");
-            }
-            for (const auto& t : j["trials"]) trials.push_back(t);
-          }
-          auto copy_rollouts = [&] {
-            for (const std::string& part : parts)
-              if (fs::exists(part + "/rollouts"))
-                fs::copy(part + "/rollouts", out + "/rollouts", fs::copy_options::recursive | fs::copy_options::overwrite_existing);
-          };
-          const tempo::eval::EvaluateConfig config = tempo::eval::ReadEvaluateConfig(tempo::JsonReader(first["config"], parts.front() + "/trials.json", "/config"));
-          std::sort(trials.begin(), trials.end(), [](const auto& a, const auto& b) { return a["index"] < b["index"]; });
-          WriteResults(out, config, first["models"], trials, "complete", "the parts " + parts.front() + " ...", copy_rollouts);
+          PrintTables(tempo::eval::MergeShards(parts, out));
           return 0;
         }
         if ((model_files.empty() && baseline_file.empty()) || out.empty()) {
@@ -130,55 +81,9 @@ int main(int argc, char** argv) {
           return static_cast<int>(tempo::ExitCode::kUsage);
         }
         const tempo::eval::EvaluateConfig config = tempo::eval::LoadEvaluateConfig(config_file);
-        std::vector<tempo::eval::ModelEntry> models;
-        nlohmann::json model_json = nlohmann::json::array();
-        for (const std::string& f : model_files) {
-          tempo::eval::ModelEntry e;
-          e.file = f;
-          e.artifact = tempo::model::ReadModel(f);
-          e.label = tempo::model::VariantName(e.artifact.spec.variant);
-          e.sha256 = tempo::Sha256OfFile(f);
-          int same = 0;
-          for (const auto& m : models) same += m.label.rfind(e.label, 0) == 0;
-          if (same > 0) e.label += "#" + std::to_string(same + 1);
-          model_json.push_back({{"label", e.label}, {"file", f}, {"variant", tempo::model::VariantName(e.artifact.spec.variant)},
-                                {"sha256", e.sha256}, {"trained_times", e.artifact.trained_times}});
-          models.push_back(std::move(e));
-        }
-        if (!baseline_file.empty()) {
-          tempo::eval::ModelEntry e = tempo::eval::BaselineEntry(baseline_file);
-          e.sha256 = tempo::Sha256OfFile(baseline_file);
-          model_json.push_back({{"label", e.label}, {"file", baseline_file}, {"variant", "baseline"},
-                                {"sha256", e.sha256}, {"trained_times", e.artifact.trained_times}});
-          models.push_back(std::move(e));
-        }
-        // A killed run resumes: the trials in --out's trials.json of the same grid, models and shard are kept.
-        const std::string shard_label = shards == 1 ? "complete" : shard_text;
-        nlohmann::json finished = nlohmann::json::array();
-        const std::string previous = out + "/trials.json";
-        if (fs::exists(previous)) {
-          const nlohmann::json j = tempo::JsonReader::ParseFile(previous);
-          std::string shard_of;
-          if (const auto it = j.find("shard"); it != j.end() && it->is_string()) shard_of = *it->get_ptr<const std::string*>();
-          if (j.value("config", nlohmann::json()) != tempo::eval::EvaluateConfigToJson(config) || j.value("models", nlohmann::json()) != model_json ||
-              (shard_of != shard_label && shard_of != shard_label + " (partial)"))
-            throw tempo::DataError(previous, "/config", "--out holds the trials of another grid, other models or another shard; "
-                                                        "choose another --out or remove it");
-          finished = j.value("trials", nlohmann::json::array());
-        }
-        const size_t total = tempo::eval::ExpandTrials(config, models.size()).size();
-        tempo::Progress progress("tempo-evaluate", static_cast<long>((total + static_cast<size_t>(shards) - 1 - static_cast<size_t>(shard)) / static_cast<size_t>(shards)), quiet);
-        auto last_save = std::chrono::steady_clock::now();
-        const nlohmann::json trials = tempo::eval::RunTrials(
-            config, models, shard, shards, out, finished, [&](size_t done, size_t, const nlohmann::json& so_far) {
-              progress.Update(static_cast<long>(done));
-              if (std::chrono::steady_clock::now() - last_save > std::chrono::seconds(5)) {
-                WriteResults(out, config, model_json, so_far, shard_label + " (partial)", out);
-                last_save = std::chrono::steady_clock::now();
-              }
-            });
-        progress.Finish();
-        WriteResults(out, config, model_json, trials, shard_label, out);
+        nlohmann::json models_json;
+        const std::vector<tempo::eval::ModelEntry> models = tempo::eval::LoadModels(model_files, baseline_file, models_json);
+        PrintTables(tempo::eval::EvaluateGrid(config, models, models_json, shard, shards, out, quiet));
         return 0;
       });
 }

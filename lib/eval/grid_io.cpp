@@ -1,0 +1,136 @@
+#include "eval/grid_io.h"
+
+#include <chrono>
+#include <filesystem>
+#include <functional>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/progress.h"
+#include "core/sha256.h"
+#include "core/version.h"
+
+namespace tempo::eval {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Aggregates first (a grid with missing trials is refused before anything is written), then writes.
+nlohmann::json WriteResults(const std::string& dir, const EvaluateConfig& config, const nlohmann::json& models,
+                            const nlohmann::json& trials, const std::string& shard, const std::string& where,
+                            const std::function<void()>& before_writing = nullptr) {
+  const bool complete = shard == "complete";
+  const nlohmann::json aggregate = complete ? Aggregate(config, models, trials, where) : nlohmann::json();
+  fs::create_directories(dir);
+  if (before_writing) before_writing();
+  WriteTextFileAtomically(dir + "/trials.json", nlohmann::json{{"tool", ToolVersion()}, {"config", EvaluateConfigToJson(config)},
+                                                               {"models", models}, {"shard", shard}, {"trials", trials}}
+                                                        .dump(1) + "\n");
+  if (!complete) return aggregate;
+  WriteTextFileAtomically(dir + "/summary.json", aggregate.dump(2) + "\n");
+  WriteTextFileAtomically(dir + "/table.md", TableMarkdown(aggregate));
+  WriteTextFileAtomically(dir + "/table.csv", TableCsv(aggregate));
+  WriteTextFileAtomically(dir + "/completion.md", CompletionMarkdown(aggregate));
+  return aggregate;
+}
+
+std::string StringAt(const nlohmann::json& j, const char* key) {
+  const auto it = j.find(key);
+  return it != j.end() && it->is_string() ? *it->get_ptr<const std::string*>() : std::string();
+}
+
+// Parts made on different machines name the same model by different paths: compare what the models are.
+nlohmann::json Identity(const nlohmann::json& models) {
+  nlohmann::json id = nlohmann::json::array();
+  for (const auto& m : models) id.push_back({m.at("label"), m.at("variant"), m.at("sha256")});
+  return id;
+}
+
+}  // namespace
+
+std::vector<ModelEntry> LoadModels(const std::vector<std::string>& files, const std::string& baseline_file,
+                                   nlohmann::json& models_json) {
+  std::vector<ModelEntry> models;
+  models_json = nlohmann::json::array();
+  auto record = [&](ModelEntry e, const std::string& variant) {
+    models_json.push_back({{"label", e.label}, {"file", e.file}, {"variant", variant}, {"sha256", e.sha256},
+                           {"trained_times", e.artifact.trained_times}});
+    models.push_back(std::move(e));
+  };
+  for (const std::string& f : files) {
+    ModelEntry e;
+    e.file = f;
+    e.artifact = model::ReadModel(f);
+    e.sha256 = Sha256OfFile(f);
+    const std::string variant = model::VariantName(e.artifact.spec.variant);
+    int same = 0;
+    for (const auto& m : models) same += m.label.rfind(variant, 0) == 0;
+    e.label = same > 0 ? variant + "#" + std::to_string(same + 1) : variant;
+    record(std::move(e), variant);
+  }
+  if (!baseline_file.empty()) {
+    ModelEntry e = BaselineEntry(baseline_file);
+    e.sha256 = Sha256OfFile(baseline_file);
+    record(std::move(e), "baseline");
+  }
+  return models;
+}
+
+nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<ModelEntry>& models, const nlohmann::json& models_json,
+                            int shard, int shards, const std::string& out, bool quiet) {
+  const std::string shard_label = shards == 1 ? "complete" : std::to_string(shard) + "/" + std::to_string(shards);
+  nlohmann::json finished = nlohmann::json::array();
+  const std::string previous = out + "/trials.json";
+  if (fs::exists(previous)) {
+    const nlohmann::json j = JsonReader::ParseFile(previous);
+    const std::string shard_of = StringAt(j, "shard");
+    if (j.value("config", nlohmann::json()) != EvaluateConfigToJson(config) || j.value("models", nlohmann::json()) != models_json ||
+        (shard_of != shard_label && shard_of != shard_label + " (partial)"))
+      throw DataError(previous, "/config",
+                      "--out holds the trials of another grid, other models or another shard; choose another --out or remove it");
+    finished = j.value("trials", nlohmann::json::array());
+  }
+  const size_t total = ExpandTrials(config, models.size()).size();
+  const auto mine = static_cast<long>((total + static_cast<size_t>(shards - 1 - shard)) / static_cast<size_t>(shards));
+  Progress progress("tempo-evaluate", mine, quiet);
+  auto last_save = std::chrono::steady_clock::now();
+  const nlohmann::json trials =
+      RunTrials(config, models, shard, shards, out, finished, [&](size_t done, size_t, const nlohmann::json& so_far) {
+        progress.Update(static_cast<long>(done));
+        if (std::chrono::steady_clock::now() - last_save > std::chrono::seconds(5)) {
+          WriteResults(out, config, models_json, so_far, shard_label + " (partial)", out);
+          last_save = std::chrono::steady_clock::now();
+        }
+      });
+  progress.Finish();
+  return WriteResults(out, config, models_json, trials, shard_label, out);
+}
+
+nlohmann::json MergeShards(const std::vector<std::string>& parts, const std::string& out) {
+  nlohmann::json first, trials = nlohmann::json::array();
+  for (const std::string& part : parts) {
+    const std::string file = part + "/trials.json";
+    const nlohmann::json j = JsonReader::ParseFile(file);
+    if (!j.contains("config") || !j.contains("models") || !j.contains("trials"))
+      throw DataError(file, "/", "not the trials.json of tempo-evaluate");
+    if (first.is_null()) {
+      first = j;
+    } else if (j["config"] != first["config"]) {
+      throw DataError(file, "/config", "another grid than " + parts.front() + "'s");
+    } else if (Identity(j["models"]) != Identity(first["models"])) {
+      throw DataError(file, "/models", "other models than " + parts.front() + "'s");
+    }
+    for (const auto& t : j["trials"]) trials.push_back(t);
+  }
+  const EvaluateConfig config = ReadEvaluateConfig(JsonReader(first["config"], parts.front() + "/trials.json", "/config"));
+  std::sort(trials.begin(), trials.end(), [](const auto& a, const auto& b) { return a["index"] < b["index"]; });
+  auto copy_rollouts = [&] {
+    for (const std::string& part : parts)
+      if (fs::exists(part + "/rollouts"))
+        fs::copy(part + "/rollouts", out + "/rollouts", fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  };
+  return WriteResults(out, config, first["models"], trials, "complete", "the parts " + parts.front() + " ...", copy_rollouts);
+}
+
+}  // namespace tempo::eval
