@@ -3,6 +3,7 @@
 // teacher-forced on a dataset's validation split (lib/eval/offline.h).
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <sstream>
 
 #include "core/sha256.h"
 #include "core/tool_main.h"
