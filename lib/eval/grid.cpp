@@ -210,7 +210,7 @@ nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, 
     nlohmann::json cells = nlohmann::json::array();
     int grid_ok = 0, grid_n = 0, extra_ok = 0, extra_n = 0;
     std::map<std::string, std::pair<int, int>> by_kind;
-    std::map<std::pair<std::string, std::string>, std::vector<double>> errors;  // (task, kind) -> relative errors
+    std::map<std::pair<std::string, std::string>, std::vector<double>> errors, ok_errors;  // (task, kind) -> relative errors
     for (const std::string& task : c.tasks)
       for (double t : times) {
         int ok = 0, n = 0;
@@ -220,7 +220,10 @@ nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, 
           ++n;
           ok += trial->at("success").get<bool>();
           kind = trial->at("kind");
-          if (!trial->at("relative_error").is_null()) errors[{task, kind}].push_back(trial->at("relative_error").get<double>());
+          if (!trial->at("relative_error").is_null()) {
+            errors[{task, kind}].push_back(trial->at("relative_error").get<double>());
+            if (trial->at("success").get<bool>()) ok_errors[{task, kind}].push_back(trial->at("relative_error").get<double>());
+          }
         }
         cells.push_back({{"task", task}, {"commanded_time_s", t}, {"kind", kind}, {"successes", ok}, {"trials", n}});
         by_kind[kind].first += ok;
@@ -233,15 +236,24 @@ nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, 
           grid_n += n;
         }
       }
-    nlohmann::json completion = nlohmann::json::array();
-    for (const auto& [key, e] : errors) {
+    auto stats = [](const std::vector<double>& e) {
       double sum = 0.0, worst = 0.0;
       for (double x : e) {
         sum += std::abs(x);
         worst = std::max(worst, std::abs(x));
       }
+      return e.empty() ? std::make_pair(nlohmann::json(), nlohmann::json())
+                       : std::make_pair(nlohmann::json(sum / static_cast<double>(e.size())), nlohmann::json(worst));
+    };
+    nlohmann::json completion = nlohmann::json::array();
+    for (const auto& [key, e] : errors) {
+      const auto [mean, worst] = stats(e);
+      const std::vector<double>& ok = ok_errors[key];
+      const auto [ok_mean, ok_worst] = stats(ok);
       completion.push_back({{"task", key.first}, {"kind", key.second}, {"trials_timed", e.size()},
-                            {"mean_abs_relative_error", sum / static_cast<double>(e.size())}, {"worst_relative_error", worst}});
+                            {"mean_abs_relative_error", mean}, {"worst_relative_error", worst},
+                            {"successful_trials", ok.size()}, {"successful_mean_abs_relative_error", ok_mean},
+                            {"successful_worst_relative_error", ok_worst}});
     }
     nlohmann::json kinds;
     for (const auto& [kind, v] : by_kind) kinds[kind] = {{"successes", v.first}, {"trials", v.second}};
@@ -331,14 +343,23 @@ std::string TableCsv(const nlohmann::json& a) { return Table(a, false); }
 std::string CompletionMarkdown(const nlohmann::json& a) {
   std::ostringstream s;
   s.precision(3);
-  s << "| model | task | commands | timed trials | mean abs. relative error | worst |\n|---|---|---|---|---|---|\n";
+  auto pct = [](const nlohmann::json& v) {
+    if (v.is_null()) return std::string("-");
+    std::ostringstream p;
+    p.precision(3);
+    p << 100.0 * v.get<double>() << "%";
+    return p.str();
+  };
+  s << "| model | task | commands | successful trials | mean abs. relative error | worst | timed trials | mean abs. "
+       "relative error | worst |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& m : a.at("models"))
     for (const auto& e : m.at("completion_time"))
       s << "| " << m.at("label").get<std::string>() << " | " << e.at("task").get<std::string>() << " | " << e.at("kind").get<std::string>()
-        << " | " << e.at("trials_timed").get<size_t>() << " | " << 100.0 * e.at("mean_abs_relative_error").get<double>() << "% | "
-        << 100.0 * e.at("worst_relative_error").get<double>() << "% |\n";
+        << " | " << e.at("successful_trials").get<size_t>() << " | " << pct(e.at("successful_mean_abs_relative_error")) << " | "
+        << pct(e.at("successful_worst_relative_error")) << " | " << e.at("trials_timed").get<size_t>() << " | "
+        << pct(e.at("mean_abs_relative_error")) << " | " << pct(e.at("worst_relative_error")) << " |\n";
   s << "\nRelative error of the measured completion time (motion onset to the end of the last stroke) against the "
-       "command, over every trial with at least one stroke, successful or not.\n";
+       "command: over the successful trials, and over every trial with at least one stroke, successful or not.\n";
   return s.str();
 }
 
