@@ -17,16 +17,22 @@ int main(int argc, char** argv) {
       "Runs the scripted press-and-stroke motion on the simulated Touch pair under four-channel bilateral "
       "control and prints tracking and force-sum errors as JSON.",
       [&](CLI::App& app) {
-        app.add_option("--config", config_file, "simulator config (schemas/sim.schema.json)")->capture_default_str();
+        app.add_option("--config", config_file, "simulator config (schemas/sim.schema.json)")
+            ->capture_default_str();
         app.add_option("--out", out, "write the 1 kHz log in the recording layout (HDF5)");
-        app.add_option("--hand-stiffness", hand_k, "hand impedance, N/m")->capture_default_str()->check(CLI::PositiveNumber);
-        app.add_option("--hand-damping", hand_b, "hand damping, N s/m")->capture_default_str()->check(CLI::NonNegativeNumber);
+        app.add_option("--hand-stiffness", hand_k, "hand impedance, N/m")
+            ->capture_default_str()
+            ->check(CLI::PositiveNumber);
+        app.add_option("--hand-damping", hand_b, "hand damping, N s/m")
+            ->capture_default_str()
+            ->check(CLI::NonNegativeNumber);
       },
       [&] {
         const tempo::sim::SimConfig config = tempo::sim::LoadSimConfig(config_file);
         const tempo::robot::RobotModel truth(tempo::sim::LoadRobotOf(config));
         std::vector<tempo::sim::PairSample> samples;
-        const auto m = tempo::sim::RunPressAndStroke(truth, config, {hand_k, hand_b}, out.empty() ? nullptr : &samples);
+        const auto m =
+            tempo::sim::RunPressAndStroke(truth, config, {hand_k, hand_b}, out.empty() ? nullptr : &samples);
         const nlohmann::json summary = {
             {"tracking_rms_free_mrad", m.tracking_rms_free_rad * 1e3},
             {"tracking_rms_contact_mrad", m.tracking_rms_contact_rad * 1e3},
@@ -41,8 +47,10 @@ int main(int argc, char** argv) {
           tempo::data::Recording rec;
           rec.rate_hz = config.rates.control_hz;
           rec.source = "simulation";
-          rec.config_json = nlohmann::json{{"tool", "tempo-bilateral"}, {"sim", tempo::sim::SimConfigToJson(config)},
-                                           {"hand", {{"stiffness_Npm", hand_k}, {"damping_Nspm", hand_b}}}}.dump();
+          rec.config_json = nlohmann::json{{"tool", "tempo-bilateral"},
+                                           {"sim", tempo::sim::SimConfigToJson(config)},
+                                           {"hand", {{"stiffness_Npm", hand_k}, {"damping_Nspm", hand_b}}}}
+                                .dump();
           tempo::data::Demonstration d = tempo::sim::DemonstrationFromSamples(samples);
           d.task = "press-and-stroke";
           d.commanded_time_s = samples.back().t_s;

@@ -28,26 +28,35 @@ int main(int argc, char** argv) {
   CLI::App *offline = nullptr, *merge = nullptr;
   return tempo::ToolMain(
       argc, argv, "tempo-evaluate",
-      "Evaluates trained models. Without a subcommand: the config's trial grid (default: A, B, C x 2..10 s x 5 trials, "
-      "plus 1, 11, 12 s) for every --model, autonomously and judged; writes trials.json, summary.json, table.md/.csv "
+      "Evaluates trained models. Without a subcommand: the config's trial grid (default: A, B, C x 2..10 s x "
+      "5 trials, "
+      "plus 1, 11, 12 s) for every --model, autonomously and judged; writes trials.json, summary.json, "
+      "table.md/.csv "
       "(Table II layout) and completion.md to --out, and the first trial of every condition under rollouts/. "
-      "`merge` combines the outputs of --shard runs. `offline`: teacher-forced predictions on a dataset's validation "
+      "`merge` combines the outputs of --shard runs. `offline`: teacher-forced predictions on a dataset's "
+      "validation "
       "split with the per-joint RMSE.",
       [&](CLI::App& app) {
-        app.add_option("--config", config_file, "evaluate config (schemas/evaluate.schema.json)")->capture_default_str();
+        app.add_option("--config", config_file, "evaluate config (schemas/evaluate.schema.json)")
+            ->capture_default_str();
         app.add_option("--model", model_files, "model artifacts (model.h5), one or more");
         app.add_option("--out", out, "output directory");
-        app.add_option("--baseline", baseline_file,
-                       "also evaluate the baseline without learning: these demonstrations (a recording) played back, "
-                       "the nearest recorded completion time time-scaled to the command");
-        app.add_option("--shard", shard_text, "run part K of N of the grid (K/N, K from 0), then `merge` the parts")
+        app.add_option(
+            "--baseline", baseline_file,
+            "also evaluate the baseline without learning: these demonstrations (a recording) played back, "
+            "the nearest recorded completion time time-scaled to the command");
+        app.add_option("--shard", shard_text,
+                       "run part K of N of the grid (K/N, K from 0), then `merge` the parts")
             ->capture_default_str();
         app.add_flag("--quiet", quiet, "no progress on stderr");
         merge = app.add_subcommand("merge", "combines the --out directories of the shards of one grid");
         merge->add_option("--out", out, "output directory")->required();
-        merge->add_option("parts", parts, "the shards' output directories")->required()->check(CLI::ExistingDirectory);
+        merge->add_option("parts", parts, "the shards' output directories")
+            ->required()
+            ->check(CLI::ExistingDirectory);
         offline = app.add_subcommand("offline", "teacher-forced predictions on a dataset's validation split");
-        offline->add_option("--model", offline_model, "model artifact (model.h5 from tempo-train)")->required();
+        offline->add_option("--model", offline_model, "model artifact (model.h5 from tempo-train)")
+            ->required();
         offline->add_option("--data", data_file, "prepared dataset (HDF5, from tempo-prepare)")->required();
         offline->add_option("--out", offline_out, "output predictions (HDF5)")->required();
       },
@@ -55,9 +64,12 @@ int main(int argc, char** argv) {
         if (offline->parsed()) {
           const tempo::model::ModelArtifact model = tempo::model::ReadModel(offline_model);
           const tempo::data::Dataset dataset = tempo::data::ReadDataset(data_file);
-          const tempo::eval::OfflineResult result = tempo::eval::PredictOffline(model, offline_model, dataset, data_file);
-          const nlohmann::json provenance{{"model", offline_model}, {"model_sha256", tempo::Sha256OfFile(offline_model)},
-                                          {"dataset", data_file}, {"dataset_sha256", tempo::Sha256OfFile(data_file)}};
+          const tempo::eval::OfflineResult result =
+              tempo::eval::PredictOffline(model, offline_model, dataset, data_file);
+          const nlohmann::json provenance{{"model", offline_model},
+                                          {"model_sha256", tempo::Sha256OfFile(offline_model)},
+                                          {"dataset", data_file},
+                                          {"dataset_sha256", tempo::Sha256OfFile(data_file)}};
           tempo::eval::WritePredictions(offline_out, result, dataset, provenance);
           nlohmann::json summary = tempo::eval::OfflineSummary(result, dataset);
           summary["out"] = offline_out;
@@ -71,19 +83,22 @@ int main(int argc, char** argv) {
           return 0;
         }
         if ((model_files.empty() && baseline_file.empty()) || out.empty()) {
-          std::cerr << "tempo-evaluate: --model (or --baseline) and --out are required (see tempo-evaluate --help)\n";
+          std::cerr << "tempo-evaluate: --model (or --baseline) and --out are required (see tempo-evaluate "
+                       "--help)\n";
           return static_cast<int>(tempo::ExitCode::kUsage);
         }
         int shard = 0, shards = 1;
         char slash = 0;
         std::istringstream in(shard_text);
-        if (!(in >> shard >> slash >> shards) || slash != '/' || !in.eof() || shards < 1 || shard < 0 || shard >= shards) {
+        if (!(in >> shard >> slash >> shards) || slash != '/' || !in.eof() || shards < 1 || shard < 0 ||
+            shard >= shards) {
           std::cerr << "tempo-evaluate: --shard: expected K/N with 0 <= K < N, got '" << shard_text << "'\n";
           return static_cast<int>(tempo::ExitCode::kUsage);
         }
         const tempo::eval::EvaluateConfig config = tempo::eval::LoadEvaluateConfig(config_file);
         nlohmann::json models_json;
-        const std::vector<tempo::eval::ModelEntry> models = tempo::eval::LoadModels(model_files, baseline_file, models_json);
+        const std::vector<tempo::eval::ModelEntry> models =
+            tempo::eval::LoadModels(model_files, baseline_file, models_json);
         PrintTables(tempo::eval::EvaluateGrid(config, models, models_json, shard, shards, out, quiet));
         return 0;
       });

@@ -1,5 +1,6 @@
 // tempo-record: simulated bilateral teleoperation. The operator writes the letters of the config's grid at
-// their commanded completion times; both robots are logged at 1 kHz into one recording (schemas/recording.md).
+// their commanded completion times; both robots are logged at 1 kHz into one recording
+// (schemas/recording.md).
 #include <CLI/CLI.hpp>
 #include <iostream>
 
@@ -21,22 +22,37 @@ int main(int argc, char** argv) {
   std::vector<std::string> csv_files;
   return tempo::ToolMain(
       argc, argv, "tempo-record",
-      "Records demonstrations by simulated bilateral teleoperation of the Touch pair (default: the paper's 90, "
-      "A at 3/6/9 s, B at 4/7/10 s, C at 2/5/8 s, ten each) into one HDF5 recording. Progress on stderr, a JSON "
+      "Records demonstrations by simulated bilateral teleoperation of the Touch pair (default: the paper's "
+      "90, "
+      "A at 3/6/9 s, B at 4/7/10 s, C at 2/5/8 s, ten each) into one HDF5 recording. Progress on stderr, a "
+      "JSON "
       "summary on stdout.",
       [&](CLI::App& app) {
-        app.add_option("--config", config_file, "record config (schemas/record.schema.json)")->capture_default_str();
+        app.add_option("--config", config_file, "record config (schemas/record.schema.json)")
+            ->capture_default_str();
         app.add_option("--out", out, "output recording (HDF5); required");
         app.add_flag("--quiet", quiet, "no progress on stderr");
-        import = app.add_subcommand("import",
-                                    "Converts a real device's 1 kHz CSV logs (one file per demonstration, layout in "
-                                    "schemas/recording.md) into a recording; checks time, rate and values.");
-        import->add_option("--task", import_task, "task of every file")->required()->check(CLI::IsMember({"A", "B", "C"}));
-        import->add_option("--time", import_time, "commanded completion time of every file, s")->required()->check(CLI::PositiveNumber);
-        import->add_option("--rate", import_rate, "the logs' sample rate, Hz")->capture_default_str()->check(CLI::Range(100, 100000));
-        import->add_option("--robot", robot_file, "robot parameters, for the pen tip and contact force when the logs lack them")->capture_default_str();
+        import = app.add_subcommand(
+            "import",
+            "Converts a real device's 1 kHz CSV logs (one file per demonstration, layout in "
+            "schemas/recording.md) into a recording; checks time, rate and values.");
+        import->add_option("--task", import_task, "task of every file")
+            ->required()
+            ->check(CLI::IsMember({"A", "B", "C"}));
+        import->add_option("--time", import_time, "commanded completion time of every file, s")
+            ->required()
+            ->check(CLI::PositiveNumber);
+        import->add_option("--rate", import_rate, "the logs' sample rate, Hz")
+            ->capture_default_str()
+            ->check(CLI::Range(100, 100000));
+        import
+            ->add_option("--robot", robot_file,
+                         "robot parameters, for the pen tip and contact force when the logs lack them")
+            ->capture_default_str();
         import->add_option("--out", out, "output recording (HDF5)")->required();
-        import->add_option("files", csv_files, "CSV files, one per demonstration")->required()->check(CLI::ExistingFile);
+        import->add_option("files", csv_files, "CSV files, one per demonstration")
+            ->required()
+            ->check(CLI::ExistingFile);
       },
       [&] {
         if (out.empty()) {
@@ -48,32 +64,46 @@ int main(int argc, char** argv) {
           tempo::data::Recording rec;
           rec.rate_hz = import_rate;
           rec.source = "import";
-          rec.config_json = nlohmann::json{{"tool", "tempo-record import"}, {"task", import_task}, {"time_s", import_time},
-                                           {"rate_hz", import_rate}, {"robot", robot_file}}.dump();
+          rec.config_json = nlohmann::json{
+              {"tool", "tempo-record import"},
+              {"task", import_task},
+              {"time_s", import_time},
+              {"rate_hz", import_rate},
+              {"robot",
+               robot_file}}.dump();
           for (size_t i = 0; i < csv_files.size(); ++i) {
-            rec.demos.push_back(tempo::record::ImportCsvDemonstration(csv_files[i], import_task, import_time,
-                                                                      static_cast<int64_t>(i), import_rate, robot));
+            rec.demos.push_back(tempo::record::ImportCsvDemonstration(
+                csv_files[i], import_task, import_time, static_cast<int64_t>(i), import_rate, robot));
             rec.inputs.push_back(csv_files[i] + " " + tempo::Sha256OfFile(csv_files[i]));
           }
           const tempo::eval::JudgeConfig judge_config;
           for (auto& d : rec.demos) {
             const tempo::eval::PenTrace trace = tempo::record::PenTraceOf(d);
-            d.measured_time_s = tempo::eval::MeasureCompletionTime(trace, tempo::eval::SegmentStrokes(trace, judge_config), judge_config);
+            d.measured_time_s = tempo::eval::MeasureCompletionTime(
+                trace, tempo::eval::SegmentStrokes(trace, judge_config), judge_config);
             if (!std::isfinite(d.measured_time_s)) d.measured_time_s = -1.0;
           }
           tempo::data::WriteRecording(out, rec);
-          std::cout << nlohmann::json{{"out", out}, {"demonstrations", rec.demos.size()}, {"source", "import"}}.dump(2) << "\n";
+          std::cout << nlohmann::json{{"out", out},
+                                      {"demonstrations", rec.demos.size()},
+                                      {"source", "import"}}
+                           .dump(2)
+                    << "\n";
           return 0;
         }
         const tempo::record::RecordConfig config = tempo::record::LoadRecordConfig(config_file);
         const size_t total = tempo::record::ExpandGrid(config).size();
         tempo::Progress progress("tempo-record", static_cast<long>(total), quiet);
-        tempo::data::Recording rec = tempo::record::RecordGrid(config, [&](size_t i, const tempo::data::Demonstration& d) {
-          progress.Update(static_cast<long>(i + 1), d.task + " " + std::to_string(d.commanded_time_s).substr(0, 4) + " s");
-        });
+        tempo::data::Recording rec =
+            tempo::record::RecordGrid(config, [&](size_t i, const tempo::data::Demonstration& d) {
+              progress.Update(static_cast<long>(i + 1),
+                              d.task + " " + std::to_string(d.commanded_time_s).substr(0, 4) + " s");
+            });
         progress.Finish();
-        rec.config_json = nlohmann::json{{"tool", "tempo-record"}, {"config_file", config_file},
-                                         {"config", tempo::record::RecordConfigToJson(config)}}.dump();
+        rec.config_json = nlohmann::json{{"tool", "tempo-record"},
+                                         {"config_file", config_file},
+                                         {"config", tempo::record::RecordConfigToJson(config)}}
+                              .dump();
         rec.inputs = {config_file + " " + tempo::Sha256OfFile(config_file)};
         tempo::data::WriteRecording(out, rec);
         // Summary: per condition, the measured completion time against the command, the QA counters and how
@@ -93,11 +123,19 @@ int main(int argc, char** argv) {
             sat += d->saturation_ticks;
             lost += d->contact_lost_ticks;
           }
-          conditions.push_back({{"task", key.first}, {"commanded_time_s", key.second}, {"demos", demos.size()},
-                                {"measured_time_mean_s", sum / demos.size()}, {"worst_relative_error", worst},
-                                {"saturation_ticks", sat}, {"contact_lost_ticks", lost}, {"judged_ok", judged_ok}});
+          conditions.push_back({{"task", key.first},
+                                {"commanded_time_s", key.second},
+                                {"demos", demos.size()},
+                                {"measured_time_mean_s", sum / demos.size()},
+                                {"worst_relative_error", worst},
+                                {"saturation_ticks", sat},
+                                {"contact_lost_ticks", lost},
+                                {"judged_ok", judged_ok}});
         }
-        std::cout << nlohmann::json{{"out", out}, {"demonstrations", rec.demos.size()}, {"conditions", conditions}}.dump(2)
+        std::cout << nlohmann::json{{"out", out},
+                                    {"demonstrations", rec.demos.size()},
+                                    {"conditions", conditions}}
+                         .dump(2)
                   << "\n";
         return 0;
       });

@@ -13,18 +13,26 @@ int main(int argc, char** argv) {
   tempo::run::RolloutOptions options;
   return tempo::ToolMain(
       argc, argv, "tempo-run",
-      "Runs the replica autonomously: the model predicts the primary's response from the replica's, the completion-"
-      "time command and the task, and its prediction commands the replica's four-channel controller. The same plant, "
-      "paper and sensors as the demonstrations. Writes the rollout in the recording layout and prints a JSON summary "
+      "Runs the replica autonomously: the model predicts the primary's response from the replica's, the "
+      "completion-"
+      "time command and the task, and its prediction commands the replica's four-channel controller. The "
+      "same plant, "
+      "paper and sensors as the demonstrations. Writes the rollout in the recording layout and prints a JSON "
+      "summary "
       "(the judge's verdict, completion time, any safe hold).",
       [&](CLI::App& app) {
-        app.add_option("--config", config_file, "run config (schemas/run.schema.json)")->capture_default_str();
+        app.add_option("--config", config_file, "run config (schemas/run.schema.json)")
+            ->capture_default_str();
         app.add_option("--model", model_file, "model artifact (model.h5 from tempo-train)")->required();
         app.add_option("--task", task, "letter to write")->required();
-        app.add_option("--time", time_s, "completion-time command, s")->required()->check(CLI::Range(0.1, 60.0));
+        app.add_option("--time", time_s, "completion-time command, s")
+            ->required()
+            ->check(CLI::Range(0.1, 60.0));
         app.add_option("--out", out, "output rollout (HDF5, recording layout)")->required();
-        app.add_flag("--realtime", options.realtime, "pace the loop by the wall clock and report its latency");
-        app.add_option("--seed", options.perturbation.seed, "seed of the sensor noise")->capture_default_str();
+        app.add_flag("--realtime", options.realtime,
+                     "pace the loop by the wall clock and report its latency");
+        app.add_option("--seed", options.perturbation.seed, "seed of the sensor noise")
+            ->capture_default_str();
       },
       [&] {
         const tempo::run::RunConfig config = tempo::run::LoadRunConfig(config_file);
@@ -36,12 +44,18 @@ int main(int argc, char** argv) {
         tempo::data::Recording rec;
         rec.rate_hz = config.record.sim.rates.control_hz;
         rec.source = "rollout";
-        rec.config_json = nlohmann::json{{"tool", "tempo-run"}, {"config_file", config_file},
-                                         {"config", tempo::run::RunConfigToJson(config)},
-                                         {"record_config", tempo::record::RecordConfigToJson(config.record)},
-                                         {"task", task}, {"time_s", time_s}, {"realtime", options.realtime},
-                                         {"summary", summary}}.dump();
-        rec.inputs = {model_file + " " + tempo::Sha256OfFile(model_file), config_file + " " + tempo::Sha256OfFile(config_file)};
+        rec.config_json = nlohmann::json{
+            {"tool", "tempo-run"},
+            {"config_file", config_file},
+            {"config", tempo::run::RunConfigToJson(config)},
+            {"record_config", tempo::record::RecordConfigToJson(config.record)},
+            {"task", task},
+            {"time_s", time_s},
+            {"realtime", options.realtime},
+            {"summary",
+             summary}}.dump();
+        rec.inputs = {model_file + " " + tempo::Sha256OfFile(model_file),
+                      config_file + " " + tempo::Sha256OfFile(config_file)};
         rec.demos.push_back(std::move(r.log));
         tempo::data::WriteRecording(out, rec);
         std::cout << summary.dump(2) << "\n";

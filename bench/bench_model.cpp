@@ -63,7 +63,8 @@ BENCHMARK(BM_ModelStepTempoEngine)->MinTime(1.0);
 void BM_ModelStepLibtorch(benchmark::State& state) {
   torch::manual_seed(1);
   const model::ModelSpec s = PaperSpec();
-  torch::nn::LSTM lower(torch::nn::LSTMOptions(s.first_input_size(), s.hidden).num_layers(s.lower_layers()).batch_first(true));
+  torch::nn::LSTM lower(
+      torch::nn::LSTMOptions(s.first_input_size(), s.hidden).num_layers(s.lower_layers()).batch_first(true));
   torch::nn::LSTM last(torch::nn::LSTMOptions(s.hidden + s.late_command_size(), s.hidden).batch_first(true));
   torch::nn::Linear fc(s.hidden, s.output_features);
   torch::NoGradGuard no_grad;

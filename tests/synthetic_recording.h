@@ -13,7 +13,8 @@ namespace tempo::testing_data {
 
 // A demonstration at `rate_hz`: still for 0.5 s, a 2 s move of joint 1 by 0.2 rad, still for 1.5 s. The
 // primary's joint 2 velocity holds the sample index, so that a target tells which sample it came from.
-inline data::Demonstration SyntheticDemo(const std::string& task, double time_s, int rate_hz, double amplitude = 0.2) {
+inline data::Demonstration SyntheticDemo(const std::string& task, double time_s, int rate_hz,
+                                         double amplitude = 0.2) {
   data::Demonstration d;
   d.task = task;
   d.commanded_time_s = time_s;
@@ -41,8 +42,10 @@ inline data::Demonstration SyntheticDemo(const std::string& task, double time_s,
 inline data::Recording SyntheticRecording(int per_condition, int rate_hz = 1000) {
   data::Recording rec;
   rec.rate_hz = rate_hz;
-  for (const auto& [task, time] : std::vector<std::pair<std::string, double>>{{"A", 3.0}, {"B", 4.0}, {"C", 2.0}})
-    for (int k = 0; k < per_condition; ++k) rec.demos.push_back(SyntheticDemo(task, time, rate_hz, 0.2 + 0.01 * k));
+  for (const auto& [task, time] :
+       std::vector<std::pair<std::string, double>>{{"A", 3.0}, {"B", 4.0}, {"C", 2.0}})
+    for (int k = 0; k < per_condition; ++k)
+      rec.demos.push_back(SyntheticDemo(task, time, rate_hz, 0.2 + 0.01 * k));
   return rec;
 }
 

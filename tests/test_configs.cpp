@@ -60,15 +60,15 @@ TEST(ShippedSimConfig, RoundTripsThroughJson) {
 }
 
 TEST(BadSimConfigs, AreEachRejectedWithTheFileAndField) {
-  ExpectEachBadConfigRejected("sim", DataDir() + "/configs/sim.json", [](const nlohmann::json& doc, const std::string& file) {
-    sim::ReadSimConfig(JsonReader(doc, file));
-  });
+  ExpectEachBadConfigRejected(
+      "sim", DataDir() + "/configs/sim.json",
+      [](const nlohmann::json& doc, const std::string& file) { sim::ReadSimConfig(JsonReader(doc, file)); });
 }
 
 TEST(BadRobotConfigs, AreEachRejectedWithTheFileAndField) {
-  ExpectEachBadConfigRejected("robot", DataDir() + "/robots/touch.json", [](const nlohmann::json& doc, const std::string& file) {
-    robot::RobotParametersFromJson(doc, file);
-  });
+  ExpectEachBadConfigRejected(
+      "robot", DataDir() + "/robots/touch.json",
+      [](const nlohmann::json& doc, const std::string& file) { robot::RobotParametersFromJson(doc, file); });
 }
 
 TEST(ShippedRecordConfig, LoadsAndEqualsTheBuiltInDefaults) {
@@ -78,9 +78,10 @@ TEST(ShippedRecordConfig, LoadsAndEqualsTheBuiltInDefaults) {
 }
 
 TEST(BadRecordConfigs, AreEachRejectedWithTheFileAndField) {
-  ExpectEachBadConfigRejected("record", DataDir() + "/configs/record.json", [](const nlohmann::json& doc, const std::string& file) {
-    record::ReadRecordConfig(JsonReader(doc, file));
-  });
+  ExpectEachBadConfigRejected("record", DataDir() + "/configs/record.json",
+                              [](const nlohmann::json& doc, const std::string& file) {
+                                record::ReadRecordConfig(JsonReader(doc, file));
+                              });
 }
 
 TEST(ShippedPrepareConfig, LoadsAndEqualsTheBuiltInDefaults) {
@@ -90,9 +91,10 @@ TEST(ShippedPrepareConfig, LoadsAndEqualsTheBuiltInDefaults) {
 }
 
 TEST(BadPrepareConfigs, AreEachRejectedWithTheFileAndField) {
-  ExpectEachBadConfigRejected("prepare", DataDir() + "/configs/prepare.json", [](const nlohmann::json& doc, const std::string& file) {
-    prepare::ReadPrepareConfig(JsonReader(doc, file));
-  });
+  ExpectEachBadConfigRejected("prepare", DataDir() + "/configs/prepare.json",
+                              [](const nlohmann::json& doc, const std::string& file) {
+                                prepare::ReadPrepareConfig(JsonReader(doc, file));
+                              });
 }
 
 TEST(ShippedTrainConfig, LoadsAndEqualsTheBuiltInDefaults) {
@@ -102,9 +104,10 @@ TEST(ShippedTrainConfig, LoadsAndEqualsTheBuiltInDefaults) {
 }
 
 TEST(BadTrainConfigs, AreEachRejectedWithTheFileAndField) {
-  ExpectEachBadConfigRejected("train", DataDir() + "/configs/train.json", [](const nlohmann::json& doc, const std::string& file) {
-    train::ReadTrainConfig(JsonReader(doc, file));
-  });
+  ExpectEachBadConfigRejected("train", DataDir() + "/configs/train.json",
+                              [](const nlohmann::json& doc, const std::string& file) {
+                                train::ReadTrainConfig(JsonReader(doc, file));
+                              });
 }
 
 TEST(ShippedRunConfig, LoadsAndEqualsTheBuiltInDefaults) {
@@ -114,9 +117,9 @@ TEST(ShippedRunConfig, LoadsAndEqualsTheBuiltInDefaults) {
 }
 
 TEST(BadRunConfigs, AreEachRejectedWithTheFileAndField) {
-  ExpectEachBadConfigRejected("run", DataDir() + "/configs/run.json", [](const nlohmann::json& doc, const std::string& file) {
-    run::ReadRunConfig(JsonReader(doc, file));
-  });
+  ExpectEachBadConfigRejected(
+      "run", DataDir() + "/configs/run.json",
+      [](const nlohmann::json& doc, const std::string& file) { run::ReadRunConfig(JsonReader(doc, file)); });
 }
 
 TEST(ShippedEvaluateConfig, LoadsAndEqualsTheBuiltInDefaults) {
@@ -126,9 +129,10 @@ TEST(ShippedEvaluateConfig, LoadsAndEqualsTheBuiltInDefaults) {
 }
 
 TEST(BadEvaluateConfigs, AreEachRejectedWithTheFileAndField) {
-  ExpectEachBadConfigRejected("evaluate", DataDir() + "/configs/evaluate.json", [](const nlohmann::json& doc, const std::string& file) {
-    eval::ReadEvaluateConfig(JsonReader(doc, file));
-  });
+  ExpectEachBadConfigRejected("evaluate", DataDir() + "/configs/evaluate.json",
+                              [](const nlohmann::json& doc, const std::string& file) {
+                                eval::ReadEvaluateConfig(JsonReader(doc, file));
+                              });
 }
 
 TEST(SimConfig, NamesTheFileOfAMissingOrMalformedConfig) {

@@ -170,7 +170,8 @@ TEST(RunTrials, InShardsMergedEqualsOneRun) {
   const std::vector<eval::ModelEntry> models = Models(c);
   nlohmann::json merged = nlohmann::json::array();
   for (int shard = 0; shard < 3; ++shard) {
-    const nlohmann::json part = eval::RunTrials(c, models, shard, 3, ::testing::TempDir(), nlohmann::json::array(), {});
+    const nlohmann::json part =
+        eval::RunTrials(c, models, shard, 3, ::testing::TempDir(), nlohmann::json::array(), {});
     EXPECT_EQ(part.size(), 8u);
     for (const auto& t : part) {
       EXPECT_EQ(t["index"].get<size_t>() % 3, static_cast<size_t>(shard));
@@ -191,9 +192,9 @@ TEST(RunTrials, ReportsProgressAfterEachTrial) {
   c.completion_times_s = {1.0};
   c.extrapolation_times_s = {};
   std::vector<std::pair<size_t, size_t>> calls;
-  const nlohmann::json trials =
-      eval::RunTrials(c, {Models(c)[0]}, 0, 1, ::testing::TempDir(), nlohmann::json::array(),
-                      [&](size_t done, size_t total, const nlohmann::json&) { calls.emplace_back(done, total); });
+  const nlohmann::json trials = eval::RunTrials(
+      c, {Models(c)[0]}, 0, 1, ::testing::TempDir(), nlohmann::json::array(),
+      [&](size_t done, size_t total, const nlohmann::json&) { calls.emplace_back(done, total); });
   EXPECT_EQ(trials.size(), 2u);
   EXPECT_EQ(calls, (std::vector<std::pair<size_t, size_t>>{{1, 2}, {2, 2}}));
 }

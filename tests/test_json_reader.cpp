@@ -69,7 +69,8 @@ TEST(JsonReader, RejectsAWrongTypeNamingTheValue) {
 
 TEST(JsonReader, RejectsValuesOutOfRange) {
   EXPECT_EQ(ErrorOf(R"({"speed": 0})"), "example.json: /speed: expected a number > 0, got 0");
-  EXPECT_EQ(ErrorOf(R"({"speed": 1, "count": 11})"), "example.json: /count: expected an integer in [1, 10], got 11");
+  EXPECT_EQ(ErrorOf(R"({"speed": 1, "count": 11})"),
+            "example.json: /count: expected an integer in [1, 10], got 11");
   EXPECT_EQ(ErrorOf(R"({"speed": 1, "inner": {"gains": [1, -2, 3]}})"),
             "example.json: /inner/gains/1: expected a number >= 0, got -2");
 }

@@ -45,7 +45,9 @@ TEST_F(JudgeOnDemonstrations, PassesAtLeastNinetyEightPercentOfTheDefaultDemonst
   for (const auto& d : recording_->demos) {
     const Verdict v = Check(record::PenTraceOf(d), d.task, d.commanded_time_s);
     passed += v.success;
-    if (!v.success) std::cout << "judged failed: " << d.task << " " << d.commanded_time_s << " s trial " << d.trial << ": " << v.reason << ": " << v.detail;
+    if (!v.success)
+      std::cout << "judged failed: " << d.task << " " << d.commanded_time_s << " s trial " << d.trial << ": "
+                << v.reason << ": " << v.detail;
   }
   RecordProperty("passed", passed);
   EXPECT_GE(passed, 89);  // 98 % of 90 is 88.2
@@ -53,7 +55,8 @@ TEST_F(JudgeOnDemonstrations, PassesAtLeastNinetyEightPercentOfTheDefaultDemonst
 
 TEST_F(JudgeOnDemonstrations, MeasuresTheCompletionTimeWithinFifteenPercentOfTheCommand) {
   for (const auto& d : recording_->demos)
-    EXPECT_NEAR(d.measured_time_s, d.commanded_time_s, 0.15 * d.commanded_time_s) << d.task << " " << d.commanded_time_s;
+    EXPECT_NEAR(d.measured_time_s, d.commanded_time_s, 0.15 * d.commanded_time_s)
+        << d.task << " " << d.commanded_time_s;
 }
 
 TEST_F(JudgeOnDemonstrations, FailsATraceWithItsStrokesSwapped) {
@@ -83,8 +86,12 @@ TEST_F(JudgeOnDemonstrations, FailsATraceWithItsStrokesSwapped) {
 }
 
 TEST_F(JudgeOnDemonstrations, FailsTheTraceOfAnotherLetterAsTheWrongLetter) {
-  for (const auto& [written, commanded] : {std::pair<std::string, std::string>{"B", "A"}, {"C", "B"}, {"A", "C"}}) {
-    const Verdict v = Check(record::PenTraceOf(Demo(written, written == "A" ? 6.0 : written == "B" ? 7.0 : 5.0)), commanded, 6.0);
+  for (const auto& [written, commanded] :
+       {std::pair<std::string, std::string>{"B", "A"}, {"C", "B"}, {"A", "C"}}) {
+    const Verdict v = Check(record::PenTraceOf(Demo(written, written == "A"   ? 6.0
+                                                             : written == "B" ? 7.0
+                                                                              : 5.0)),
+                            commanded, 6.0);
     EXPECT_FALSE(v.success);
     EXPECT_EQ(v.reason, "wrong letter") << written << " judged as " << commanded << ": " << v.detail;
     EXPECT_EQ(v.nearest_letter, written);
@@ -166,7 +173,9 @@ TEST(Recorder, SameSeedAndConfigGiveTheSameDemonstration) {
   record::DemoSpec other = spec;
   other.seed += 1;
   const data::Demonstration d = record::RecordDemonstration(c, truth, letter, other);
-  EXPECT_NE(a.replica.q_rad.rows() == d.replica.q_rad.rows() ? (a.replica.q_rad - d.replica.q_rad).norm() : 1.0, 0.0);
+  EXPECT_NE(
+      a.replica.q_rad.rows() == d.replica.q_rad.rows() ? (a.replica.q_rad - d.replica.q_rad).norm() : 1.0,
+      0.0);
 }
 
 }  // namespace

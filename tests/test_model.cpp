@@ -52,11 +52,19 @@ TEST_P(EveryVariant, CommandsEnterWhereTheTableSays) {
   const torch::Tensor base = m->Lower(x, slow, Task(0));
   const double lower_by_time = (m->Lower(x, fast, Task(0)) - base).abs().max().item<double>();
   const double lower_by_task = (m->Lower(x, slow, Task(1)) - base).abs().max().item<double>();
-  const double out_by_time = (m->forward(x, fast, Task(0)) - m->forward(x, slow, Task(0))).abs().max().item<double>();
-  const double out_by_task = (m->forward(x, slow, Task(1)) - m->forward(x, slow, Task(0))).abs().max().item<double>();
+  const double out_by_time =
+      (m->forward(x, fast, Task(0)) - m->forward(x, slow, Task(0))).abs().max().item<double>();
+  const double out_by_task =
+      (m->forward(x, slow, Task(1)) - m->forward(x, slow, Task(0))).abs().max().item<double>();
   // Before the last LSTM layer a command changes something exactly when it enters at the first layer.
-  if (spec.time_first()) EXPECT_GT(lower_by_time, 1e-4); else EXPECT_EQ(lower_by_time, 0.0);
-  if (spec.task_first()) EXPECT_GT(lower_by_task, 1e-4); else EXPECT_EQ(lower_by_task, 0.0);
+  if (spec.time_first())
+    EXPECT_GT(lower_by_time, 1e-4);
+  else
+    EXPECT_EQ(lower_by_time, 0.0);
+  if (spec.task_first())
+    EXPECT_GT(lower_by_task, 1e-4);
+  else
+    EXPECT_EQ(lower_by_task, 0.0);
   // Both commands change the output in every variant.
   EXPECT_GT(out_by_time, 1e-4);
   EXPECT_GT(out_by_task, 1e-4);
@@ -80,7 +88,8 @@ TEST_P(EveryVariant, TheEngineComputesWhatLibtorchComputesAtThePapersSize) {
       engine->Reset();
       for (int k = 0; k < steps; ++k) {
         const float* y = engine->StepNormalised(x[0][k].contiguous().data_ptr<float>(), 0.37f, task);
-        for (int f = 0; f < 9; ++f) worst = std::max(worst, std::abs(static_cast<double>(y[f]) - expected[0][k][f].item<double>()));
+        for (int f = 0; f < 9; ++f)
+          worst = std::max(worst, std::abs(static_cast<double>(y[f]) - expected[0][k][f].item<double>()));
       }
     }
     EXPECT_LT(worst, 1e-5) << engine->kernels_name();
@@ -89,7 +98,8 @@ TEST_P(EveryVariant, TheEngineComputesWhatLibtorchComputesAtThePapersSize) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Variants, EveryVariant,
-                         testing::Values(model::Variant::kSITI, model::Variant::kSLTL, model::Variant::kSITL, model::Variant::kSLTI),
+                         testing::Values(model::Variant::kSITI, model::Variant::kSLTL, model::Variant::kSITL,
+                                         model::Variant::kSLTI),
                          [](const testing::TestParamInfo<model::Variant>& p) {
                            std::string n = model::VariantName(p.param);
                            n.erase(std::remove(n.begin(), n.end(), '-'), n.end());
@@ -111,8 +121,10 @@ TEST(ModelArtifact, KeepsWeightsExactlyUnderPyTorchNames) {
   for (const auto& [name, t] : a.weights) EXPECT_EQ(r.weights.at(name).data, t.data) << name;
   EXPECT_TRUE(r.weights.count("lstm.weight_ih_l1"));
   EXPECT_TRUE(r.weights.count("lstm_last.weight_ih_l0"));
-  EXPECT_EQ(r.weights.at("lstm_last.weight_ih_l0").shape, (std::vector<int64_t>{32, 8 + 1}));  // + the time command
-  EXPECT_EQ(r.weights.at("lstm.weight_ih_l0").shape, (std::vector<int64_t>{32, 9 + 3}));       // + the task one-hot
+  EXPECT_EQ(r.weights.at("lstm_last.weight_ih_l0").shape,
+            (std::vector<int64_t>{32, 8 + 1}));  // + the time command
+  EXPECT_EQ(r.weights.at("lstm.weight_ih_l0").shape,
+            (std::vector<int64_t>{32, 9 + 3}));  // + the task one-hot
   // Loaded back into a module, it computes the same.
   train::VariantLstm back(r.spec);
   train::ImportWeights(back, r.weights, path);

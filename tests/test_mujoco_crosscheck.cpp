@@ -7,19 +7,17 @@
 // q = A p with A = [[1,0,0],[0,1,0],[0,1,1]], so dq = A dp, and by the chain rule on the Lagrangian
 // M_mj(p) = A^T M_tempo(q) A and bias_mj = A^T (C(q, dq) dq + g(q)).
 #include <gtest/gtest.h>
-
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "core/version.h"
 #include "robot/touch_model.h"
@@ -87,8 +85,8 @@ std::string Mjcf(const RobotParameters& p) {
     << "  <option gravity=\"0 0 " << -p.gravity_mps2 << "\" timestep=\"1e-4\" integrator=\"RK4\"/>\n"
     << "  <worldbody>\n"
     << "    <body name=\"turret\" pos=\"0 0 0\">\n"
-    << "      <joint name=\"q1\" type=\"hinge\" axis=\"0 0 1\" pos=\"0 0 0\" armature=\"" << p.rotor_inertia_kgm2[0]
-    << "\"/>\n"
+    << "      <joint name=\"q1\" type=\"hinge\" axis=\"0 0 1\" pos=\"0 0 0\" armature=\""
+    << p.rotor_inertia_kgm2[0] << "\"/>\n"
     << "      <inertial pos=\"0 0 0\" mass=\"" << turret_mass << "\" diaginertia=\""
     << 0.5 * p.turret_inertia_kgm2 << " " << 0.5 * p.turret_inertia_kgm2 << " " << p.turret_inertia_kgm2
     << "\"/>\n"

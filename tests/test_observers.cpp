@@ -109,7 +109,8 @@ Vec3 RfobErrorUnderExternalForce(const nlohmann::json& patch) {
 }
 
 TEST(ReactionForceObserver, RecoversAKnownExternalTorqueUnderGravityMismatch) {
-  const nlohmann::json frictionless = {{"friction", {{"coulomb_Nm", {0, 0, 0}}, {"viscous_Nms_per_rad", {0, 0, 0}}}}};
+  const nlohmann::json frictionless = {
+      {"friction", {{"coulomb_Nm", {0, 0, 0}}, {"viscous_Nms_per_rad", {0, 0, 0}}}}};
   const Vec3 err = RfobErrorUnderExternalForce(frictionless);
   // At rest the only model error left is the 5 % gravity mismatch: at most 0.05 * 0.072 = 3.6 mN m.
   EXPECT_LT(err.cwiseAbs().maxCoeff(), 4e-3) << err.transpose();

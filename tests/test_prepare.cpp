@@ -70,7 +70,8 @@ TEST(Prepare, RefusesRatesThatDoNotFit) {
     prepare::Prepare(SyntheticRecording(2, 500), c, "slow.h5");
     FAIL() << "20 phase offsets from a 500 Hz recording were accepted";
   } catch (const DataError& e) {
-    EXPECT_NE(std::string(e.what()).find("slow.h5: /rate_hz: 20 phase offsets need a recording of at least 1000 Hz"),
+    EXPECT_NE(std::string(e.what()).find(
+                  "slow.h5: /rate_hz: 20 phase offsets need a recording of at least 1000 Hz"),
               std::string::npos)
         << e.what();
   }
@@ -118,8 +119,10 @@ TEST(Prepare, NormalisationComesFromTheTrainingSplitOnly) {
   const data::Dataset first = prepare::Prepare(rec, c, "synthetic.h5");
   // Make the validation demonstrations move much further: the statistics must not change.
   for (const data::Sequence& s : first.sequences)
-    if (s.validation) rec.demos[static_cast<size_t>(s.demo_index)] = SyntheticDemo(rec.demos[static_cast<size_t>(s.demo_index)].task,
-                                                                                     rec.demos[static_cast<size_t>(s.demo_index)].commanded_time_s, 1000, 0.9);
+    if (s.validation)
+      rec.demos[static_cast<size_t>(s.demo_index)] =
+          SyntheticDemo(rec.demos[static_cast<size_t>(s.demo_index)].task,
+                        rec.demos[static_cast<size_t>(s.demo_index)].commanded_time_s, 1000, 0.9);
   const data::Dataset second = prepare::Prepare(rec, c, "synthetic.h5");
   EXPECT_EQ(first.normalisation.input_max, second.normalisation.input_max);
   EXPECT_EQ(first.normalisation.target_min, second.normalisation.target_min);
@@ -142,7 +145,9 @@ TEST(Prepare, RefusesAConditionWithOneDemonstrationAndUnknownTasks) {
     prepare::Prepare(SyntheticRecording(2), c, "abc.h5");
     FAIL();
   } catch (const DataError& e) {
-    EXPECT_NE(std::string(e.what()).find("abc.h5: /data/demo_4/task: task 'C' is not one of the config's tasks"), std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find("abc.h5: /data/demo_4/task: task 'C' is not one of the config's tasks"),
+        std::string::npos)
         << e.what();
   }
 }
@@ -172,7 +177,8 @@ TEST(Dataset, RoundTripsThroughHdf5AndRefusesARecording) {
     data::ReadDataset(rec_path);
     FAIL() << "a recording was read as a dataset";
   } catch (const DataError& e) {
-    EXPECT_NE(std::string(e.what()).find("expected a tempo dataset file, got 'recording'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("expected a tempo dataset file, got 'recording'"), std::string::npos)
+        << e.what();
   }
   std::filesystem::remove(path);
   std::filesystem::remove(rec_path);

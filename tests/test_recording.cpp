@@ -82,7 +82,8 @@ TEST(Recording, RefusesTimeGoingBackwards) {
   Recording rec;
   rec.demos = {MakeDemo(10)};
   rec.demos[0].t_s[5] = rec.demos[0].t_s[3];
-  EXPECT_NE(ReadError(rec, "backwards").find("/data/demo_0/t_s: time does not increase at row 5"), std::string::npos);
+  EXPECT_NE(ReadError(rec, "backwards").find("/data/demo_0/t_s: time does not increase at row 5"),
+            std::string::npos);
 }
 
 TEST(Recording, RefusesASamplePeriodThatContradictsTheRate) {
@@ -96,8 +97,9 @@ TEST(Recording, RefusesNonFiniteValuesNamingTheDatasetAndRow) {
   Recording rec;
   rec.demos = {MakeDemo(10)};
   rec.demos[0].replica.tau_res_Nm(7, 1) = std::nan("");
-  EXPECT_NE(ReadError(rec, "nan").find("/data/demo_0/replica/tau_res_Nm: non-finite value nan at row 7, column 1"),
-            std::string::npos);
+  EXPECT_NE(
+      ReadError(rec, "nan").find("/data/demo_0/replica/tau_res_Nm: non-finite value nan at row 7, column 1"),
+      std::string::npos);
 }
 
 TEST(Recording, RefusesAnotherKindOfTempoFile) {
@@ -123,7 +125,8 @@ TEST(Recording, RefusesADemonstrationWithAMissingDataset) {
   const std::string g = "/data/demo_0";
   w.Group(g);
   for (const char* a : {"commanded_time_s", "measured_time_s"}) w.SetAttr(g, a, 1.0);
-  for (const char* a : {"trial", "seed", "saturation_ticks", "contact_lost_ticks"}) w.SetAttr(g, a, int64_t{0});
+  for (const char* a : {"trial", "seed", "saturation_ticks", "contact_lost_ticks"})
+    w.SetAttr(g, a, int64_t{0});
   w.SetAttr(g, "task", std::string("A"));
   w.WriteVector(g + "/t_s", d.t_s);
   w.WriteMatrix(g + "/primary/q_rad", d.primary.q_rad.data(), d.size(), 3);

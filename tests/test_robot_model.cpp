@@ -1,10 +1,9 @@
 // Kinematics and Lagrangian dynamics of the Touch against finite differences and closed-form properties.
 #include <gtest/gtest.h>
 
-#include <random>
-
 #include <Eigen/Eigenvalues>
 #include <nlohmann/json.hpp>
+#include <random>
 
 #include "core/error.h"
 #include "core/version.h"
@@ -171,14 +170,17 @@ std::string LoadError(const nlohmann::json& patch) {
 }
 
 TEST(RobotParameters, RejectBadValuesNamingTheFieldAndValue) {
-  EXPECT_NE(LoadError({{"friction", {{"coulomb_Nm", {0.01, -0.01, 0}}}}}).find("/friction/coulomb_Nm/1: expected a number >= 0, got -0.01"),
+  EXPECT_NE(LoadError({{"friction", {{"coulomb_Nm", {0.01, -0.01, 0}}}}})
+                .find("/friction/coulomb_Nm/1: expected a number >= 0, got -0.01"),
             std::string::npos);
-  EXPECT_NE(LoadError({{"kinematics", {{"l1_m", "long"}}}}).find("/kinematics/l1_m: expected a number, got \"long\""),
+  EXPECT_NE(LoadError({{"kinematics", {{"l1_m", "long"}}}})
+                .find("/kinematics/l1_m: expected a number, got \"long\""),
             std::string::npos);
   EXPECT_NE(LoadError({{"actuator", {{"torque_limt_Nm", 1}}}}).find("/actuator/torque_limt_Nm: unknown key"),
             std::string::npos);
-  EXPECT_NE(LoadError({{"kinematics", {{"l2_m", nullptr}}}}).find("/kinematics/l2_m: required key is missing"),
-            std::string::npos);
+  EXPECT_NE(
+      LoadError({{"kinematics", {{"l2_m", nullptr}}}}).find("/kinematics/l2_m: required key is missing"),
+      std::string::npos);
   EXPECT_NE(LoadError({{"joint_limits", {{"q2_rad", {1.0, 0.5}}}}}).find("low < high"), std::string::npos);
 }
 

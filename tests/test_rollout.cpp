@@ -63,7 +63,8 @@ TEST(Rollout, ACommandOutsideTheJointLimitsEndsInASafeHold) {
 TEST(Rollout, ATorqueHeldAtItsLimitEndsInASafeHold) {
   const run::RunConfig c = Config();
   std::array<double, 9> command = Hold(StartOf(c, "A"));
-  command[6] = 2.0;  // the primary "feels" 2 N m on joint 1: the force channel drives the replica to its limit
+  command[6] =
+      2.0;  // the primary "feels" 2 N m on joint 1: the force channel drives the replica to its limit
   const run::RolloutResult r = run::Rollout(ConstantModel(command), "torque.h5", c, "A", 1.0, {});
   EXPECT_EQ(r.hold_reason, "torque limit");
   EXPECT_NEAR(r.hold_at_s, c.safety.saturation_hold_s, 0.01);

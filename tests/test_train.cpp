@@ -62,8 +62,8 @@ TEST(Train, AShortTrainingLowersTheValidationLossFivefold) {
   const std::vector<std::string> rows = CsvRows(dir + "/log.csv");
   ASSERT_EQ(rows.size(), 1u + 6u);  // header and one row every 20 of 120 iterations
   const double first = std::stod(rows[1].substr(rows[1].find(',', rows[1].find(',') + 1) + 1));
-  EXPECT_LT(r.validation_loss, first / 5.0) << "validation loss " << first << " after 20 iterations, " << r.validation_loss
-                                            << " after 120";
+  EXPECT_LT(r.validation_loss, first / 5.0)
+      << "validation loss " << first << " after 20 iterations, " << r.validation_loss << " after 120";
   // The artifact reproduces the loss the loop measured.
   const model::ModelArtifact m = model::ReadModel(r.model_file);
   EXPECT_NEAR(train::ValidationLoss(m, d), r.validation_loss, 1e-6);
@@ -87,7 +87,8 @@ TEST(Train, AResumedRunEndsAtTheSameWeightsAsAnUninterruptedOne) {
   second.resume = true;
   const train::TrainResult resumed = train::Train(c, d, second);
   EXPECT_TRUE(resumed.finished);
-  const model::ModelArtifact a = model::ReadModel(whole + "/model.h5"), b = model::ReadModel(parts + "/model.h5");
+  const model::ModelArtifact a = model::ReadModel(whole + "/model.h5"),
+                             b = model::ReadModel(parts + "/model.h5");
   for (const auto& [name, t] : a.weights) EXPECT_EQ(b.weights.at(name).data, t.data) << name << " differs";
   EXPECT_EQ(CsvRows(whole + "/log.csv").size(), CsvRows(parts + "/log.csv").size());
 }

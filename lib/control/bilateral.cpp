@@ -5,7 +5,8 @@
 namespace tempo::control {
 
 namespace {
-Vec3 PositionTerm(const Vec3& inertia, const BilateralGains& g, const JointResponse& p, const JointResponse& r) {
+Vec3 PositionTerm(const Vec3& inertia, const BilateralGains& g, const JointResponse& p,
+                  const JointResponse& r) {
   return 0.5 * inertia.cwiseProduct(g.kp * (p.q - r.q) + g.kd * (p.dq - r.dq));
 }
 }  // namespace

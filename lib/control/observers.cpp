@@ -16,7 +16,8 @@ Vec3 NominalModel::Friction(const Vec3& dq) const {
   return f;
 }
 
-NominalModel MakeNominalModel(const robot::RobotModel& truth, const NominalMismatch& m, const Vec3& q_nominal) {
+NominalModel MakeNominalModel(const robot::RobotModel& truth, const NominalMismatch& m,
+                              const Vec3& q_nominal) {
   NominalModel n;
   n.inertia_kgm2 = truth.MassMatrix(q_nominal).diagonal() * (1.0 + m.inertia);
   // The truth's gravity is exactly (0, G2 cos q2, G3 sin q3); read its coefficients at q2 = 0, q3 = pi/2.

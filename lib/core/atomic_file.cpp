@@ -53,7 +53,8 @@ void WriteTextFileAtomically(const std::string& path, const std::string& text) {
 std::string ReadTextFile(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) throw InputError(ExitCode::kBadConfig, path, "", "no such file");
-  if (S_ISDIR(st.st_mode)) throw InputError(ExitCode::kBadConfig, path, "", "is a directory, expected a file");
+  if (S_ISDIR(st.st_mode))
+    throw InputError(ExitCode::kBadConfig, path, "", "is a directory, expected a file");
   std::ifstream f(path, std::ios::binary);
   if (!f) throw InputError(ExitCode::kBadConfig, path, "", "cannot read: " + ErrnoText());
   std::ostringstream ss;

@@ -14,12 +14,12 @@ namespace tempo {
 // Process exit codes, documented in the README.
 enum class ExitCode : int {
   kOk = 0,
-  kRuntimeFault = 1,  // a run failed while running (non-finite state, controller fault)
-  kUsage = 2,         // bad command line (CLI11 parse errors)
-  kBadConfig = 3,     // a JSON config is missing, malformed or out of range
-  kBadData = 4,       // an input data file (HDF5, CSV) is missing, of the wrong kind or inconsistent
-  kIo = 5,            // an output could not be written
-  kInterrupted = 130, // stopped by SIGINT or SIGTERM after saving what it needs to resume
+  kRuntimeFault = 1,   // a run failed while running (non-finite state, controller fault)
+  kUsage = 2,          // bad command line (CLI11 parse errors)
+  kBadConfig = 3,      // a JSON config is missing, malformed or out of range
+  kBadData = 4,        // an input data file (HDF5, CSV) is missing, of the wrong kind or inconsistent
+  kIo = 5,             // an output could not be written
+  kInterrupted = 130,  // stopped by SIGINT or SIGTERM after saving what it needs to resume
 };
 
 class Error : public std::runtime_error {

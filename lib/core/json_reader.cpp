@@ -34,8 +34,8 @@ std::string Excerpt(const nlohmann::json& value) {
 
 JsonReader::JsonReader(const nlohmann::json& object, std::string file, std::string path)
     : object_(object), file_(std::move(file)), path_(std::move(path)) {
-  if (!object_.is_object()) throw ConfigError(file_, path_.empty() ? "/" : path_,
-                                              "expected an object, got " + Excerpt(object_));
+  if (!object_.is_object())
+    throw ConfigError(file_, path_.empty() ? "/" : path_, "expected an object, got " + Excerpt(object_));
 }
 
 nlohmann::json JsonReader::Parse(const std::string& text, const std::string& file) {
@@ -46,7 +46,8 @@ nlohmann::json JsonReader::Parse(const std::string& text, const std::string& fil
     // nlohmann's message starts with "[json.exception.parse_error.101] parse error at line 3, column 5: ...".
     std::string what = e.what();
     const auto pos = what.find("] ");
-    throw ConfigError(file, "", "malformed JSON: " + (pos == std::string::npos ? what : what.substr(pos + 2)));
+    throw ConfigError(file, "",
+                      "malformed JSON: " + (pos == std::string::npos ? what : what.substr(pos + 2)));
   }
   if (!j.is_object()) throw ConfigError(file, "/", "expected a JSON object at the top, got " + Excerpt(j));
   return j;
@@ -81,7 +82,8 @@ void JsonReader::Read(const char* key, double& out, Need need, Range range) {
   if (!v) return;
   if (!v->is_number()) Fail(key, "expected a number, got " + Excerpt(*v));
   const double x = v->get<double>();
-  if (!std::isfinite(x) || !range.Contains(x)) Fail(key, "expected a number " + range.Describe() + ", got " + Excerpt(*v));
+  if (!std::isfinite(x) || !range.Contains(x))
+    Fail(key, "expected a number " + range.Describe() + ", got " + Excerpt(*v));
   out = x;
 }
 
@@ -110,7 +112,8 @@ void JsonReader::Read(const char* key, std::string& out, Need need) {
   out = v->get<std::string>();
 }
 
-void JsonReader::ReadChoice(const char* key, std::string& out, Need need, const std::vector<std::string>& allowed) {
+void JsonReader::ReadChoice(const char* key, std::string& out, Need need,
+                            const std::vector<std::string>& allowed) {
   const nlohmann::json* v = Lookup(key, need);
   if (!v) return;
   std::string list;
@@ -138,7 +141,8 @@ void JsonReader::Read(const char* key, std::vector<double>& out, Need need, Rang
     const std::string where = std::string(key) + "/" + std::to_string(i);
     if (!e.is_number()) Fail(where, "expected a number, got " + Excerpt(e));
     const double x = e.get<double>();
-    if (!std::isfinite(x) || !range.Contains(x)) Fail(where, "expected a number " + range.Describe() + ", got " + Excerpt(e));
+    if (!std::isfinite(x) || !range.Contains(x))
+      Fail(where, "expected a number " + range.Describe() + ", got " + Excerpt(e));
     r.push_back(x);
   }
   out = std::move(r);

@@ -9,11 +9,10 @@
 #include <array>
 #include <functional>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "core/error.h"
 
@@ -61,15 +60,16 @@ class JsonReader {
       return;
     }
     Read(key, v, need, range, N);
-    if (v.size() != N) Fail(key, "expected an array of " + std::to_string(N) + " numbers, got " +
-                                     std::to_string(v.size()));
+    if (v.size() != N)
+      Fail(key, "expected an array of " + std::to_string(N) + " numbers, got " + std::to_string(v.size()));
     for (size_t i = 0; i < N; ++i) out[i] = v[i];
   }
 
   // A key that names a config file or holds the same config inline (e.g. "sim": "configs/sim.json" or
   // "sim": {...}). Calls `from_file(name)` for a string and `from_object(reader)` for an object, and returns
   // the name, "inline", or "" when the optional key is absent. Anything else is an error naming `what`.
-  std::string FileOrInline(const char* key, const char* what, const std::function<void(const std::string&)>& from_file,
+  std::string FileOrInline(const char* key, const char* what,
+                           const std::function<void(const std::string&)>& from_file,
                            const std::function<void(JsonReader)>& from_object);
 
   // A nested object; absent optional objects read as an empty object so that defaults stay.

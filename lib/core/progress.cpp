@@ -11,9 +11,12 @@ std::string FormatDuration(double s) {
   char buf[64];
   if (!std::isfinite(s) || s < 0) return "?";
   const long t = static_cast<long>(s + 0.5);
-  if (t >= 3600) std::snprintf(buf, sizeof buf, "%ld h %02ld min", t / 3600, (t % 3600) / 60);
-  else if (t >= 60) std::snprintf(buf, sizeof buf, "%ld min %02ld s", t / 60, t % 60);
-  else std::snprintf(buf, sizeof buf, "%ld s", t);
+  if (t >= 3600)
+    std::snprintf(buf, sizeof buf, "%ld h %02ld min", t / 3600, (t % 3600) / 60);
+  else if (t >= 60)
+    std::snprintf(buf, sizeof buf, "%ld min %02ld s", t / 60, t % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%ld s", t);
   return buf;
 }
 
@@ -29,10 +32,11 @@ void Progress::Update(long done, const std::string& note) {
   if (since < (tty_ ? 0.2 : 5.0) && done < total_) return;
   last_print_ = now;
   const double elapsed = std::chrono::duration<double>(now - start_).count();
-  const double eta = done > 0 ? elapsed * static_cast<double>(total_ - done) / static_cast<double>(done) : NAN;
-  std::fprintf(stderr, "%s%s: %ld/%ld  elapsed %s  ETA %s%s%s%s", tty_ ? "\r" : "", label_.c_str(), done, total_,
-               FormatDuration(elapsed).c_str(), FormatDuration(eta).c_str(), note.empty() ? "" : "  ", note.c_str(),
-               tty_ ? "\033[K" : "\n");
+  const double eta =
+      done > 0 ? elapsed * static_cast<double>(total_ - done) / static_cast<double>(done) : NAN;
+  std::fprintf(stderr, "%s%s: %ld/%ld  elapsed %s  ETA %s%s%s%s", tty_ ? "\r" : "", label_.c_str(), done,
+               total_, FormatDuration(elapsed).c_str(), FormatDuration(eta).c_str(), note.empty() ? "" : "  ",
+               note.c_str(), tty_ ? "\033[K" : "\n");
   std::fflush(stderr);
 }
 

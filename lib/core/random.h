@@ -25,6 +25,8 @@ inline uint64_t SplitMixNext(uint64_t& state) {
 }
 
 // Uniform in [0, 1), 53 bits.
-inline double SplitMixUniform(uint64_t& state) { return static_cast<double>(SplitMixNext(state) >> 11) * 0x1.0p-53; }
+inline double SplitMixUniform(uint64_t& state) {
+  return static_cast<double>(SplitMixNext(state) >> 11) * 0x1.0p-53;
+}
 
 }  // namespace tempo

@@ -6,7 +6,7 @@
 namespace tempo {
 
 struct Rates {
-  int control_hz = 1000;  // control loop and recording rate
+  int control_hz = 1000;   // control loop and recording rate
   int plant_substeps = 4;  // plant integration substeps per control tick (4 kHz, see README "Simulator")
 
   double control_period_s() const { return 1.0 / control_hz; }
@@ -25,7 +25,9 @@ struct ModelRates {
   int lookahead_steps = 1;
 
   // 0 when control_hz is not a multiple of model_hz (such rates are refused where they are read).
-  int ticks_per_step() const { return model_hz > 0 && control_hz % model_hz == 0 ? control_hz / model_hz : 0; }
+  int ticks_per_step() const {
+    return model_hz > 0 && control_hz % model_hz == 0 ? control_hz / model_hz : 0;
+  }
   double model_period_s() const { return 1.0 / model_hz; }
   double lookahead_s() const { return static_cast<double>(lookahead_steps) / model_hz; }
   int lookahead_ticks() const { return lookahead_steps * ticks_per_step(); }

@@ -36,8 +36,9 @@ void CheckFinite(const h5::Matrix& m, const std::string& file, const std::string
 std::vector<double> ReadStat(const h5::Reader& r, const std::string& group, const char* name, size_t n) {
   const std::vector<double> v = r.AttrDoubles(group, name);
   if (v.size() != n)
-    throw DataError(r.path(), group + "/" + name,
-                    "expected " + std::to_string(n) + " values (one per feature), got " + std::to_string(v.size()));
+    throw DataError(
+        r.path(), group + "/" + name,
+        "expected " + std::to_string(n) + " values (one per feature), got " + std::to_string(v.size()));
   for (double x : v)
     if (!std::isfinite(x)) throw DataError(r.path(), group + "/" + name, "non-finite value");
   return v;
@@ -160,9 +161,10 @@ Dataset ReadDataset(const std::string& path) {
   d.rates.model_hz = static_cast<int>(r.AttrInt("/", "model_hz"));
   d.rates.lookahead_steps = static_cast<int>(r.AttrInt("/", "lookahead_steps"));
   if (d.rates.ticks_per_step() <= 0 || d.rates.lookahead_steps < 1)
-    throw DataError(path, "/model_hz", "control_hz " + std::to_string(d.rates.control_hz) + ", model_hz " +
-                                           std::to_string(d.rates.model_hz) + " and lookahead_steps " +
-                                           std::to_string(d.rates.lookahead_steps) + " do not fit together");
+    throw DataError(path, "/model_hz",
+                    "control_hz " + std::to_string(d.rates.control_hz) + ", model_hz " +
+                        std::to_string(d.rates.model_hz) + " and lookahead_steps " +
+                        std::to_string(d.rates.lookahead_steps) + " do not fit together");
   d.input_names = r.AttrStrings("/", "input_names");
   d.target_names = r.AttrStrings("/", "target_names");
   d.tasks = r.AttrStrings("/", "tasks");
@@ -173,36 +175,45 @@ Dataset ReadDataset(const std::string& path) {
   const h5::Matrix inputs = r.ReadMatrix("/sequences/inputs", features);
   const h5::Matrix targets = r.ReadMatrix("/sequences/targets", static_cast<int64_t>(d.target_names.size()));
   if (targets.rows != inputs.rows)
-    throw DataError(path, "/sequences/targets", "expected " + std::to_string(inputs.rows) + " rows (as inputs), got " +
-                                                    std::to_string(targets.rows));
+    throw DataError(
+        path, "/sequences/targets",
+        "expected " + std::to_string(inputs.rows) + " rows (as inputs), got " + std::to_string(targets.rows));
   CheckFinite(inputs, path, "/sequences/inputs");
   CheckFinite(targets, path, "/sequences/targets");
   const std::vector<std::string> demo_names = r.ReadStrings("/sequences/demo_names");
-  const std::vector<int64_t> demo_index = r.ReadInts("/sequences/demo_index"), task_index = r.ReadInts("/sequences/task_index"),
-                             phase = r.ReadInts("/sequences/phase_ticks"), start = r.ReadInts("/sequences/start_tick"),
-                             validation = r.ReadInts("/sequences/validation"), offset = r.ReadInts("/sequences/offset"),
+  const std::vector<int64_t> demo_index = r.ReadInts("/sequences/demo_index"),
+                             task_index = r.ReadInts("/sequences/task_index"),
+                             phase = r.ReadInts("/sequences/phase_ticks"),
+                             start = r.ReadInts("/sequences/start_tick"),
+                             validation = r.ReadInts("/sequences/validation"),
+                             offset = r.ReadInts("/sequences/offset"),
                              length = r.ReadInts("/sequences/length");
   const std::vector<double> time_command = r.ReadVector("/sequences/time_command_s");
   const size_t count = demo_names.size();
   const std::pair<size_t, const char*> sizes[] = {
-      {demo_index.size(), "demo_index"}, {task_index.size(), "task_index"}, {phase.size(), "phase_ticks"},
-      {start.size(), "start_tick"},      {validation.size(), "validation"}, {offset.size(), "offset"},
+      {demo_index.size(), "demo_index"}, {task_index.size(), "task_index"},
+      {phase.size(), "phase_ticks"},     {start.size(), "start_tick"},
+      {validation.size(), "validation"}, {offset.size(), "offset"},
       {length.size(), "length"},         {time_command.size(), "time_command_s"}};
   for (const auto& [n, name] : sizes)
     if (n != count)
-      throw DataError(path, std::string("/sequences/") + name,
-                      "expected " + std::to_string(count) + " values (one per sequence), got " + std::to_string(n));
+      throw DataError(
+          path, std::string("/sequences/") + name,
+          "expected " + std::to_string(count) + " values (one per sequence), got " + std::to_string(n));
   if (count == 0) throw DataError(path, "/sequences", "the dataset holds no sequences");
   for (size_t i = 0; i < count; ++i) {
     if (offset[i] < 0 || length[i] < 1 || offset[i] + length[i] > inputs.rows)
-      throw DataError(path, "/sequences/length", "sequence " + std::to_string(i) + " (rows " + std::to_string(offset[i]) +
-                                                     " + " + std::to_string(length[i]) + ") lies outside the " +
-                                                     std::to_string(inputs.rows) + " rows");
+      throw DataError(path, "/sequences/length",
+                      "sequence " + std::to_string(i) + " (rows " + std::to_string(offset[i]) + " + " +
+                          std::to_string(length[i]) + ") lies outside the " + std::to_string(inputs.rows) +
+                          " rows");
     if (task_index[i] < 0 || task_index[i] >= static_cast<int64_t>(d.tasks.size()))
-      throw DataError(path, "/sequences/task_index", "sequence " + std::to_string(i) + ": task index " +
-                                                         std::to_string(task_index[i]) + " outside the tasks");
+      throw DataError(path, "/sequences/task_index",
+                      "sequence " + std::to_string(i) + ": task index " + std::to_string(task_index[i]) +
+                          " outside the tasks");
     if (!(time_command[i] > 0.0) || !std::isfinite(time_command[i]))
-      throw DataError(path, "/sequences/time_command_s", "sequence " + std::to_string(i) + ": expected a positive time");
+      throw DataError(path, "/sequences/time_command_s",
+                      "sequence " + std::to_string(i) + ": expected a positive time");
     Sequence s;
     s.demo = demo_names[i];
     s.demo_index = demo_index[i];

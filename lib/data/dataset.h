@@ -6,8 +6,8 @@
 //                      input_names, target_names, tasks
 //   /sequences/        one row per sequence, all [S]:
 //     demo_names, demo_index, task_index, time_command_s, phase_ticks, start_tick, validation, offset, length
-//     inputs   [N, F]  replica response at model step k (units of input_names), rows offset .. offset+length-1
-//     targets  [N, F]  primary response at model step k + lookahead_steps
+//     inputs   [N, F]  replica response at model step k (units of input_names), rows offset ..
+//     offset+length-1 targets  [N, F]  primary response at model step k + lookahead_steps
 //   /normalisation/    attributes input_min, input_max, target_min, target_max (per feature), time_min_s,
 //                      time_max_s, range [lo, hi], computed_on ("training split")
 //
@@ -15,11 +15,10 @@
 // the training sequences only, to `range`.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "core/rates.h"
 
@@ -56,15 +55,15 @@ struct Normalisation {
 };
 
 struct Sequence {
-  std::string demo;          // group name in the recording, e.g. "demo_4"
-  int64_t demo_index = 0;    // position in the recording
-  int task_index = 0;        // into Dataset::tasks
+  std::string demo;        // group name in the recording, e.g. "demo_4"
+  int64_t demo_index = 0;  // position in the recording
+  int task_index = 0;      // into Dataset::tasks
   double time_command_s = 0.0;
-  int64_t phase_ticks = 0;   // downsampling phase offset, control ticks
-  int64_t start_tick = 0;    // the recording sample of model step 0
+  int64_t phase_ticks = 0;  // downsampling phase offset, control ticks
+  int64_t start_tick = 0;   // the recording sample of model step 0
   bool validation = false;
-  FeatureMatrix inputs;      // [length, F]
-  FeatureMatrix targets;     // [length, F]
+  FeatureMatrix inputs;   // [length, F]
+  FeatureMatrix targets;  // [length, F]
 
   Eigen::Index length() const { return inputs.rows(); }
 };
@@ -82,7 +81,8 @@ struct Dataset {
 
 // The /normalisation group of datasets and model artifacts (`features` values per statistic).
 void WriteNormalisation(h5::Writer& writer, const std::string& group, const Normalisation& n);
-Normalisation ReadNormalisation(const h5::Reader& reader, const std::string& group, size_t inputs, size_t targets);
+Normalisation ReadNormalisation(const h5::Reader& reader, const std::string& group, size_t inputs,
+                                size_t targets);
 
 // Writes atomically (temporary file, then rename). Throws IoError.
 void WriteDataset(const std::string& path, const Dataset& dataset);

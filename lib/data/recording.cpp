@@ -27,8 +27,9 @@ void WriteRobot(h5::Writer& w, const std::string& group, const RobotTrace& r) {
 Trace ReadTrace(const h5::Reader& r, const std::string& path, Eigen::Index rows) {
   const h5::Matrix m = r.ReadMatrix(path, 3);
   if (m.rows != rows) {
-    throw DataError(r.path(), path,
-                    "expected " + std::to_string(rows) + " rows (the length of t_s), got " + std::to_string(m.rows));
+    throw DataError(
+        r.path(), path,
+        "expected " + std::to_string(rows) + " rows (the length of t_s), got " + std::to_string(m.rows));
   }
   Trace t(m.rows, 3);
   std::copy(m.data.begin(), m.data.end(), t.data());
@@ -71,11 +72,14 @@ void Demonstration::Resize(Eigen::Index n) {
   contact_force_N.resize(n, 3);
 }
 
-void CheckDemonstration(const Demonstration& d, int64_t rate_hz, const std::string& file, const std::string& g) {
-  if (d.t_s.size() < 2) throw DataError(file, g + "/t_s", "expected at least 2 samples, got " + std::to_string(d.t_s.size()));
+void CheckDemonstration(const Demonstration& d, int64_t rate_hz, const std::string& file,
+                        const std::string& g) {
+  if (d.t_s.size() < 2)
+    throw DataError(file, g + "/t_s", "expected at least 2 samples, got " + std::to_string(d.t_s.size()));
   const double period = 1.0 / static_cast<double>(rate_hz);
   for (size_t i = 0; i < d.t_s.size(); ++i) {
-    if (!std::isfinite(d.t_s[i])) throw DataError(file, g + "/t_s", "non-finite time at row " + std::to_string(i));
+    if (!std::isfinite(d.t_s[i]))
+      throw DataError(file, g + "/t_s", "non-finite time at row " + std::to_string(i));
     if (i == 0) continue;
     const double dt = d.t_s[i] - d.t_s[i - 1];
     if (dt <= 0.0) {
@@ -99,11 +103,13 @@ void CheckDemonstration(const Demonstration& d, int64_t rate_hz, const std::stri
       {&d.pen_tip_m, "/replica/pen_tip_m"},           {&d.contact_force_N, "/replica/contact_force_N"}};
   for (const auto& [t, name] : traces) {
     if (t->rows() != n)
-      throw DataError(file, g + name, "expected " + std::to_string(n) + " rows, got " + std::to_string(t->rows()));
+      throw DataError(file, g + name,
+                      "expected " + std::to_string(n) + " rows, got " + std::to_string(t->rows()));
     CheckFinite(*t, file, g + name);
   }
   if (!(d.commanded_time_s > 0.0) || !std::isfinite(d.commanded_time_s))
-    throw DataError(file, g + "/commanded_time_s", "expected a positive completion time, got " + std::to_string(d.commanded_time_s));
+    throw DataError(file, g + "/commanded_time_s",
+                    "expected a positive completion time, got " + std::to_string(d.commanded_time_s));
 }
 
 void WriteRecording(const std::string& path, const Recording& rec) {
@@ -141,7 +147,8 @@ Recording ReadRecording(const std::string& path) {
   h5::CheckHeader(r, kRecordingKind, kRecordingSchemaVersion);
   Recording rec;
   rec.rate_hz = r.AttrInt("/", "rate_hz");
-  if (rec.rate_hz <= 0) throw DataError(path, "/rate_hz", "expected a positive rate, got " + std::to_string(rec.rate_hz));
+  if (rec.rate_hz <= 0)
+    throw DataError(path, "/rate_hz", "expected a positive rate, got " + std::to_string(rec.rate_hz));
   rec.source = r.AttrString("/", "source");
   rec.config_json = r.AttrString("/", "config");
   if (r.HasAttr("/", "inputs")) rec.inputs = r.AttrStrings("/", "inputs");

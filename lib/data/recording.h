@@ -12,11 +12,10 @@
 //                  pen_tip_m, contact_force_N                    [N, 3]
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace tempo::data {
 
@@ -63,6 +62,7 @@ void WriteRecording(const std::string& path, const Recording& recording);
 Recording ReadRecording(const std::string& path);
 
 // Checks one demonstration's consistency (used by the reader and by importers). Throws DataError.
-void CheckDemonstration(const Demonstration& d, int64_t rate_hz, const std::string& file, const std::string& group);
+void CheckDemonstration(const Demonstration& d, int64_t rate_hz, const std::string& file,
+                        const std::string& group);
 
 }  // namespace tempo::data

@@ -49,10 +49,12 @@ EvaluateConfig ReadEvaluateConfig(JsonReader r) {
     c.run_source = source;
   }
   if (const nlohmann::json* t = r.Raw("tasks", Need::kOptional)) {
-    if (!t->is_array() || t->empty()) r.Fail("tasks", "expected a non-empty array of tasks, got " + Excerpt(*t));
+    if (!t->is_array() || t->empty())
+      r.Fail("tasks", "expected a non-empty array of tasks, got " + Excerpt(*t));
     c.tasks.clear();
     for (const auto& e : *t) {
-      if (!e.is_string() || (e != "A" && e != "B" && e != "C")) r.Fail("tasks", "expected tasks among A, B, C, got " + Excerpt(e));
+      if (!e.is_string() || (e != "A" && e != "B" && e != "C"))
+        r.Fail("tasks", "expected tasks among A, B, C, got " + Excerpt(e));
       if (std::find(c.tasks.begin(), c.tasks.end(), e.get<std::string>()) != c.tasks.end())
         r.Fail("tasks", "task " + e.get<std::string>() + " appears twice");
       c.tasks.push_back(e.get<std::string>());
@@ -105,7 +107,8 @@ std::vector<TrialSpec> ExpandTrials(const EvaluateConfig& c, size_t models) {
   return out;
 }
 
-run::Perturbation TrialPerturbation(const EvaluateConfig& c, const std::string& task, double time_s, int trial) {
+run::Perturbation TrialPerturbation(const EvaluateConfig& c, const std::string& task, double time_s,
+                                    int trial) {
   uint64_t h = static_cast<uint64_t>(record::DemoSeed(c.seed, task, time_s, trial));
   run::Perturbation p;
   p.seed = h;
@@ -115,11 +118,14 @@ run::Perturbation TrialPerturbation(const EvaluateConfig& c, const std::string& 
   return p;
 }
 
-std::string CommandKind(const EvaluateConfig& c, const model::ModelArtifact& m, const std::string& task, double t) {
-  if (std::find(c.extrapolation_times_s.begin(), c.extrapolation_times_s.end(), t) != c.extrapolation_times_s.end())
+std::string CommandKind(const EvaluateConfig& c, const model::ModelArtifact& m, const std::string& task,
+                        double t) {
+  if (std::find(c.extrapolation_times_s.begin(), c.extrapolation_times_s.end(), t) !=
+      c.extrapolation_times_s.end())
     return "extrapolated";
   const auto it = m.trained_times.find(task);
-  if (it != m.trained_times.end() && std::find(it->second.begin(), it->second.end(), t) != it->second.end()) return "trained";
+  if (it != m.trained_times.end() && std::find(it->second.begin(), it->second.end(), t) != it->second.end())
+    return "trained";
   return "untrained";
 }
 
@@ -130,14 +136,15 @@ ModelEntry BaselineEntry(const std::string& file) {
   e.baseline = std::make_shared<const data::Recording>(data::ReadRecording(file));
   for (const auto& d : e.baseline->demos) {
     auto& times = e.artifact.trained_times[d.task];
-    if (std::find(times.begin(), times.end(), d.commanded_time_s) == times.end()) times.push_back(d.commanded_time_s);
+    if (std::find(times.begin(), times.end(), d.commanded_time_s) == times.end())
+      times.push_back(d.commanded_time_s);
   }
   for (auto& [task, times] : e.artifact.trained_times) std::sort(times.begin(), times.end());
   return e;
 }
 
-nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>& models, int shard, int shards,
-                         const std::string& out_dir, const nlohmann::json& finished,
+nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>& models, int shard,
+                         int shards, const std::string& out_dir, const nlohmann::json& finished,
                          const std::function<void(size_t, size_t, const nlohmann::json&)>& on_done) {
   std::vector<TrialSpec> mine;
   for (const TrialSpec& t : ExpandTrials(c, models.size()))
@@ -154,27 +161,31 @@ nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>&
     const ModelEntry& m = models[t.model];
     run::RolloutOptions o;
     o.perturbation = TrialPerturbation(c, t.task, t.commanded_time_s, t.trial);
-    run::RolloutResult r = m.baseline ? run::RolloutBaseline(*m.baseline, m.file, c.run, t.task, t.commanded_time_s, t.trial, o)
-                                      : run::Rollout(m.artifact, m.file, c.run, t.task, t.commanded_time_s, o);
+    run::RolloutResult r =
+        m.baseline ? run::RolloutBaseline(*m.baseline, m.file, c.run, t.task, t.commanded_time_s, t.trial, o)
+                   : run::Rollout(m.artifact, m.file, c.run, t.task, t.commanded_time_s, o);
     const bool timed = std::isfinite(r.verdict.completion_time_s);
-    trials.push_back({{"index", t.index},
-                      {"model", m.label},
-                      {"variant", m.baseline ? std::string("baseline") : model::VariantName(m.artifact.spec.variant)},
-                      {"task", t.task},
-                      {"commanded_time_s", t.commanded_time_s},
-                      {"trial", t.trial},
-                      {"kind", CommandKind(c, m.artifact, t.task, t.commanded_time_s)},
-                      {"success", r.verdict.success},
-                      {"reason", r.verdict.reason},
-                      {"detail", r.verdict.detail},
-                      {"completion_time_s", timed ? nlohmann::json(r.verdict.completion_time_s) : nlohmann::json()},
-                      {"relative_error", timed ? nlohmann::json((r.verdict.completion_time_s - t.commanded_time_s) / t.commanded_time_s)
-                                               : nlohmann::json()},
-                      {"safe_hold", r.held ? nlohmann::json{{"reason", r.hold_reason}, {"at_s", r.hold_at_s}} : nlohmann::json()},
-                      {"perturbation",
-                       {{"start_offset_rad", o.perturbation.start_offset_rad},
-                        {"friction_scale", o.perturbation.friction_scale},
-                        {"encoder_noise_rad", o.perturbation.encoder_noise_rad}}}});
+    trials.push_back(
+        {{"index", t.index},
+         {"model", m.label},
+         {"variant", m.baseline ? std::string("baseline") : model::VariantName(m.artifact.spec.variant)},
+         {"task", t.task},
+         {"commanded_time_s", t.commanded_time_s},
+         {"trial", t.trial},
+         {"kind", CommandKind(c, m.artifact, t.task, t.commanded_time_s)},
+         {"success", r.verdict.success},
+         {"reason", r.verdict.reason},
+         {"detail", r.verdict.detail},
+         {"completion_time_s", timed ? nlohmann::json(r.verdict.completion_time_s) : nlohmann::json()},
+         {"relative_error",
+          timed ? nlohmann::json((r.verdict.completion_time_s - t.commanded_time_s) / t.commanded_time_s)
+                : nlohmann::json()},
+         {"safe_hold",
+          r.held ? nlohmann::json{{"reason", r.hold_reason}, {"at_s", r.hold_at_s}} : nlohmann::json()},
+         {"perturbation",
+          {{"start_offset_rad", o.perturbation.start_offset_rad},
+           {"friction_scale", o.perturbation.friction_scale},
+           {"encoder_noise_rad", o.perturbation.encoder_noise_rad}}}});
     if (c.keep_rollouts && t.trial == 0) {
       const std::string dir = out_dir + "/rollouts/" + m.label;
       std::filesystem::create_directories(dir);
@@ -191,17 +202,23 @@ nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>&
   return trials;
 }
 
-nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, const nlohmann::json& trials, const std::string& where) {
+nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, const nlohmann::json& trials,
+                         const std::string& where) {
   const size_t expected = ExpandTrials(c, models.size()).size();
   std::vector<const nlohmann::json*> by_index(expected, nullptr);
   for (const auto& t : trials) {
     const size_t i = t.at("index").get<size_t>();
-    if (i >= expected) throw DataError(where, "/trials", "trial index " + std::to_string(i) + " outside the grid of " + std::to_string(expected));
+    if (i >= expected)
+      throw DataError(
+          where, "/trials",
+          "trial index " + std::to_string(i) + " outside the grid of " + std::to_string(expected));
     if (by_index[i]) throw DataError(where, "/trials", "trial " + std::to_string(i) + " appears twice");
     by_index[i] = &t;
   }
   for (size_t i = 0; i < expected; ++i)
-    if (!by_index[i]) throw DataError(where, "/trials", "trial " + std::to_string(i) + " of " + std::to_string(expected) + " is missing");
+    if (!by_index[i])
+      throw DataError(where, "/trials",
+                      "trial " + std::to_string(i) + " of " + std::to_string(expected) + " is missing");
 
   nlohmann::json out{{"config", EvaluateConfigToJson(c)}, {"models", nlohmann::json::array()}};
   const std::vector<double> times = AllTimes(c);
@@ -210,22 +227,27 @@ nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, 
     nlohmann::json cells = nlohmann::json::array();
     int grid_ok = 0, grid_n = 0, extra_ok = 0, extra_n = 0;
     std::map<std::string, std::pair<int, int>> by_kind;
-    std::map<std::pair<std::string, std::string>, std::vector<double>> errors, ok_errors;  // (task, kind) -> relative errors
+    std::map<std::pair<std::string, std::string>, std::vector<double>> errors,
+        ok_errors;  // (task, kind) -> relative errors
     for (const std::string& task : c.tasks)
       for (double t : times) {
         int ok = 0, n = 0;
         std::string kind;
         for (const auto* trial : by_index) {
-          if (trial->at("model") != label || trial->at("task") != task || trial->at("commanded_time_s").get<double>() != t) continue;
+          if (trial->at("model") != label || trial->at("task") != task ||
+              trial->at("commanded_time_s").get<double>() != t)
+            continue;
           ++n;
           ok += trial->at("success").get<bool>();
           kind = trial->at("kind");
           if (!trial->at("relative_error").is_null()) {
             errors[{task, kind}].push_back(trial->at("relative_error").get<double>());
-            if (trial->at("success").get<bool>()) ok_errors[{task, kind}].push_back(trial->at("relative_error").get<double>());
+            if (trial->at("success").get<bool>())
+              ok_errors[{task, kind}].push_back(trial->at("relative_error").get<double>());
           }
         }
-        cells.push_back({{"task", task}, {"commanded_time_s", t}, {"kind", kind}, {"successes", ok}, {"trials", n}});
+        cells.push_back(
+            {{"task", task}, {"commanded_time_s", t}, {"kind", kind}, {"successes", ok}, {"trials", n}});
         by_kind[kind].first += ok;
         by_kind[kind].second += n;
         if (kind == "extrapolated") {
@@ -242,17 +264,22 @@ nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, 
         sum += std::abs(x);
         worst = std::max(worst, std::abs(x));
       }
-      return e.empty() ? std::make_pair(nlohmann::json(), nlohmann::json())
-                       : std::make_pair(nlohmann::json(sum / static_cast<double>(e.size())), nlohmann::json(worst));
+      return e.empty()
+                 ? std::make_pair(nlohmann::json(), nlohmann::json())
+                 : std::make_pair(nlohmann::json(sum / static_cast<double>(e.size())), nlohmann::json(worst));
     };
     nlohmann::json completion = nlohmann::json::array();
     for (const auto& [key, e] : errors) {
       const auto [mean, worst] = stats(e);
       const std::vector<double>& ok = ok_errors[key];
       const auto [ok_mean, ok_worst] = stats(ok);
-      completion.push_back({{"task", key.first}, {"kind", key.second}, {"trials_timed", e.size()},
-                            {"mean_abs_relative_error", mean}, {"worst_relative_error", worst},
-                            {"successful_trials", ok.size()}, {"successful_mean_abs_relative_error", ok_mean},
+      completion.push_back({{"task", key.first},
+                            {"kind", key.second},
+                            {"trials_timed", e.size()},
+                            {"mean_abs_relative_error", mean},
+                            {"worst_relative_error", worst},
+                            {"successful_trials", ok.size()},
+                            {"successful_mean_abs_relative_error", ok_mean},
                             {"successful_worst_relative_error", ok_worst}});
     }
     nlohmann::json kinds;
@@ -280,7 +307,8 @@ std::string Table(const nlohmann::json& a, bool markdown) {
   if (models.empty()) return "";
   std::vector<std::pair<double, std::string>> columns;
   for (const auto& cell : models[0].at("cells")) {
-    const std::pair<double, std::string> col{cell.at("commanded_time_s").get<double>(), cell.at("kind") == "extrapolated" ? "x" : ""};
+    const std::pair<double, std::string> col{cell.at("commanded_time_s").get<double>(),
+                                             cell.at("kind") == "extrapolated" ? "x" : ""};
     if (std::find(columns.begin(), columns.end(), col) == columns.end()) columns.push_back(col);
   }
   const std::string sep = markdown ? " | " : ",";
@@ -307,7 +335,8 @@ std::string Table(const nlohmann::json& a, bool markdown) {
       s << (markdown ? "| " : "") << m.at("label").get<std::string>() << sep << task;
       for (const auto& cell : m.at("cells")) {
         if (cell.at("task") != task) continue;
-        const std::string v = std::to_string(cell.at("successes").get<int>()) + "/" + std::to_string(cell.at("trials").get<int>());
+        const std::string v = std::to_string(cell.at("successes").get<int>()) + "/" +
+                              std::to_string(cell.at("trials").get<int>());
         const bool trained = cell.at("kind") == "trained";
         s << sep << (trained ? (markdown ? "**" + v + "**" : v + "*") : v);
       }
@@ -325,13 +354,15 @@ std::string Table(const nlohmann::json& a, bool markdown) {
 
 std::string TableMarkdown(const nlohmann::json& a) {
   std::ostringstream s;
-  s << Table(a, true) << "\nCells: successes/trials; **bold**: a command the model was trained on; success: over the "
-                         "grid without extrapolation.\n\n| model | success over the grid | extrapolation |\n|---|---|---|\n";
+  s << Table(a, true)
+    << "\nCells: successes/trials; **bold**: a command the model was trained on; success: over the "
+       "grid without extrapolation.\n\n| model | success over the grid | extrapolation |\n|---|---|---|\n";
   for (const auto& m : a.at("models")) {
     std::ostringstream line;
     line.precision(3);
-    line << "| " << m.at("label").get<std::string>() << " | " << m.at("grid_successes").get<int>() << "/" << m.at("grid_trials").get<int>()
-         << " (" << 100.0 * m.at("grid_success_rate").get<double>() << "%) | " << m.at("extrapolation_successes").get<int>() << "/"
+    line << "| " << m.at("label").get<std::string>() << " | " << m.at("grid_successes").get<int>() << "/"
+         << m.at("grid_trials").get<int>() << " (" << 100.0 * m.at("grid_success_rate").get<double>()
+         << "%) | " << m.at("extrapolation_successes").get<int>() << "/"
          << m.at("extrapolation_trials").get<int>() << " |\n";
     s << line.str();
   }
@@ -350,16 +381,21 @@ std::string CompletionMarkdown(const nlohmann::json& a) {
     p << 100.0 * v.get<double>() << "%";
     return p.str();
   };
-  s << "| model | task | commands | successful trials | mean abs. relative error | worst | timed trials | mean abs. "
+  s << "| model | task | commands | successful trials | mean abs. relative error | worst | timed trials | "
+       "mean abs. "
        "relative error | worst |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& m : a.at("models"))
     for (const auto& e : m.at("completion_time"))
-      s << "| " << m.at("label").get<std::string>() << " | " << e.at("task").get<std::string>() << " | " << e.at("kind").get<std::string>()
-        << " | " << e.at("successful_trials").get<size_t>() << " | " << pct(e.at("successful_mean_abs_relative_error")) << " | "
-        << pct(e.at("successful_worst_relative_error")) << " | " << e.at("trials_timed").get<size_t>() << " | "
-        << pct(e.at("mean_abs_relative_error")) << " | " << pct(e.at("worst_relative_error")) << " |\n";
-  s << "\nRelative error of the measured completion time (motion onset to the end of the last stroke) against the "
-       "command: over the successful trials, and over every trial with at least one stroke, successful or not.\n";
+      s << "| " << m.at("label").get<std::string>() << " | " << e.at("task").get<std::string>() << " | "
+        << e.at("kind").get<std::string>() << " | " << e.at("successful_trials").get<size_t>() << " | "
+        << pct(e.at("successful_mean_abs_relative_error")) << " | "
+        << pct(e.at("successful_worst_relative_error")) << " | " << e.at("trials_timed").get<size_t>()
+        << " | " << pct(e.at("mean_abs_relative_error")) << " | " << pct(e.at("worst_relative_error"))
+        << " |\n";
+  s << "\nRelative error of the measured completion time (motion onset to the end of the last stroke) "
+       "against the "
+       "command: over the successful trials, and over every trial with at least one stroke, successful or "
+       "not.\n";
   return s.str();
 }
 

@@ -13,10 +13,9 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "core/json_reader.h"
 #include "data/recording.h"
@@ -26,9 +25,9 @@
 namespace tempo::eval {
 
 struct PerturbationRanges {
-  double start_pose_rad = 0.01;      // offset per joint, uniform in [-x, x]
-  double friction_fraction = 0.10;   // scale uniform in [1 - x, 1 + x]
-  double encoder_noise_rad = 2e-4;   // standard deviation uniform in [0, x]
+  double start_pose_rad = 0.01;     // offset per joint, uniform in [-x, x]
+  double friction_fraction = 0.10;  // scale uniform in [1 - x, 1 + x]
+  double encoder_noise_rad = 2e-4;  // standard deviation uniform in [0, x]
 };
 
 struct EvaluateConfig {
@@ -57,14 +56,17 @@ struct TrialSpec {
 
 // The full grid in order: models, tasks, commands (grid then extrapolation), trials.
 std::vector<TrialSpec> ExpandTrials(const EvaluateConfig& c, size_t models);
-run::Perturbation TrialPerturbation(const EvaluateConfig& c, const std::string& task, double time_s, int trial);
-std::string CommandKind(const EvaluateConfig& c, const model::ModelArtifact& m, const std::string& task, double time_s);
+run::Perturbation TrialPerturbation(const EvaluateConfig& c, const std::string& task, double time_s,
+                                    int trial);
+std::string CommandKind(const EvaluateConfig& c, const model::ModelArtifact& m, const std::string& task,
+                        double time_s);
 
 struct ModelEntry {
   std::string label;  // the variant, made unique; "baseline" for the baseline
   std::string file, sha256;
   model::ModelArtifact artifact;  // of a model; for the baseline only trained_times (the recorded commands)
-  std::shared_ptr<const data::Recording> baseline;  // set: the baseline without learning on these demonstrations
+  std::shared_ptr<const data::Recording>
+      baseline;  // set: the baseline without learning on these demonstrations
 };
 
 // The baseline's entry: demonstrations played back (run/rollout.h, RolloutBaseline).
@@ -74,14 +76,15 @@ ModelEntry BaselineEntry(const std::string& recording_file);
 // out_dir/rollouts/, and skipping those already in `finished` (trial objects of an interrupted run, which
 // are kept). Returns one JSON object per trial, in index order. `on_done(done, total, trials)` after each
 // trial, with the trials so far (to save them).
-nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>& models, int shard, int shards,
-                         const std::string& out_dir, const nlohmann::json& finished,
+nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>& models, int shard,
+                         int shards, const std::string& out_dir, const nlohmann::json& finished,
                          const std::function<void(size_t, size_t, const nlohmann::json&)>& on_done);
 
 // Aggregates of complete trial lists: success per model x task x command, success rates over the grid
 // (extrapolation apart), completion-time error per model x task x kind. Throws DataError when trials are
 // missing or repeated (`where` names the inputs).
-nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, const nlohmann::json& trials, const std::string& where);
+nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, const nlohmann::json& trials,
+                         const std::string& where);
 // The paper's Table II layout: one row per model and task, one column per command, "k/n" per cell, trained
 // commands marked (bold in Markdown, "*" in CSV), and the model's success over the grid.
 std::string TableMarkdown(const nlohmann::json& aggregate);

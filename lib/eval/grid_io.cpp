@@ -17,16 +17,21 @@ namespace {
 namespace fs = std::filesystem;
 
 // Aggregates first (a grid with missing trials is refused before anything is written), then writes.
-nlohmann::json WriteResults(const std::string& dir, const EvaluateConfig& config, const nlohmann::json& models,
-                            const nlohmann::json& trials, const std::string& shard, const std::string& where,
+nlohmann::json WriteResults(const std::string& dir, const EvaluateConfig& config,
+                            const nlohmann::json& models, const nlohmann::json& trials,
+                            const std::string& shard, const std::string& where,
                             const std::function<void()>& before_writing = nullptr) {
   const bool complete = shard == "complete";
   const nlohmann::json aggregate = complete ? Aggregate(config, models, trials, where) : nlohmann::json();
   fs::create_directories(dir);
   if (before_writing) before_writing();
-  WriteTextFileAtomically(dir + "/trials.json", nlohmann::json{{"tool", ToolVersion()}, {"config", EvaluateConfigToJson(config)},
-                                                               {"models", models}, {"shard", shard}, {"trials", trials}}
-                                                        .dump(1) + "\n");
+  WriteTextFileAtomically(dir + "/trials.json", nlohmann::json{{"tool", ToolVersion()},
+                                                               {"config", EvaluateConfigToJson(config)},
+                                                               {"models", models},
+                                                               {"shard", shard},
+                                                               {"trials", trials}}
+                                                        .dump(1) +
+                                                    "\n");
   if (!complete) return aggregate;
   WriteTextFileAtomically(dir + "/summary.json", aggregate.dump(2) + "\n");
   WriteTextFileAtomically(dir + "/table.md", TableMarkdown(aggregate));
@@ -54,7 +59,10 @@ std::vector<ModelEntry> LoadModels(const std::vector<std::string>& files, const 
   std::vector<ModelEntry> models;
   models_json = nlohmann::json::array();
   auto record = [&](ModelEntry e, const std::string& variant) {
-    models_json.push_back({{"label", e.label}, {"file", e.file}, {"variant", variant}, {"sha256", e.sha256},
+    models_json.push_back({{"label", e.label},
+                           {"file", e.file},
+                           {"variant", variant},
+                           {"sha256", e.sha256},
                            {"trained_times", e.artifact.trained_times}});
     models.push_back(std::move(e));
   };
@@ -77,26 +85,31 @@ std::vector<ModelEntry> LoadModels(const std::vector<std::string>& files, const 
   return models;
 }
 
-nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<ModelEntry>& models, const nlohmann::json& models_json,
-                            int shard, int shards, const std::string& out, bool quiet) {
-  const std::string shard_label = shards == 1 ? "complete" : std::to_string(shard) + "/" + std::to_string(shards);
+nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<ModelEntry>& models,
+                            const nlohmann::json& models_json, int shard, int shards, const std::string& out,
+                            bool quiet) {
+  const std::string shard_label =
+      shards == 1 ? "complete" : std::to_string(shard) + "/" + std::to_string(shards);
   nlohmann::json finished = nlohmann::json::array();
   const std::string previous = out + "/trials.json";
   if (fs::exists(previous)) {
     const nlohmann::json j = JsonReader::ParseFile(previous);
     const std::string shard_of = StringAt(j, "shard");
-    if (j.value("config", nlohmann::json()) != EvaluateConfigToJson(config) || j.value("models", nlohmann::json()) != models_json ||
+    if (j.value("config", nlohmann::json()) != EvaluateConfigToJson(config) ||
+        j.value("models", nlohmann::json()) != models_json ||
         (shard_of != shard_label && shard_of != shard_label + " (partial)"))
       throw DataError(previous, "/config",
-                      "--out holds the trials of another grid, other models or another shard; choose another --out or remove it");
+                      "--out holds the trials of another grid, other models or another shard; choose another "
+                      "--out or remove it");
     finished = j.value("trials", nlohmann::json::array());
   }
   const size_t total = ExpandTrials(config, models.size()).size();
-  const auto mine = static_cast<long>((total + static_cast<size_t>(shards - 1 - shard)) / static_cast<size_t>(shards));
+  const auto mine =
+      static_cast<long>((total + static_cast<size_t>(shards - 1 - shard)) / static_cast<size_t>(shards));
   Progress progress("tempo-evaluate", mine, quiet);
   auto last_save = std::chrono::steady_clock::now();
-  const nlohmann::json trials =
-      RunTrials(config, models, shard, shards, out, finished, [&](size_t done, size_t, const nlohmann::json& so_far) {
+  const nlohmann::json trials = RunTrials(
+      config, models, shard, shards, out, finished, [&](size_t done, size_t, const nlohmann::json& so_far) {
         progress.Update(static_cast<long>(done));
         if (std::chrono::steady_clock::now() - last_save > std::chrono::seconds(5)) {
           WriteResults(out, config, models_json, so_far, shard_label + " (partial)", out);
@@ -123,14 +136,18 @@ nlohmann::json MergeShards(const std::vector<std::string>& parts, const std::str
     }
     for (const auto& t : j["trials"]) trials.push_back(t);
   }
-  const EvaluateConfig config = ReadEvaluateConfig(JsonReader(first["config"], parts.front() + "/trials.json", "/config"));
-  std::sort(trials.begin(), trials.end(), [](const auto& a, const auto& b) { return a["index"] < b["index"]; });
+  const EvaluateConfig config =
+      ReadEvaluateConfig(JsonReader(first["config"], parts.front() + "/trials.json", "/config"));
+  std::sort(trials.begin(), trials.end(),
+            [](const auto& a, const auto& b) { return a["index"] < b["index"]; });
   auto copy_rollouts = [&] {
     for (const std::string& part : parts)
       if (fs::exists(part + "/rollouts"))
-        fs::copy(part + "/rollouts", out + "/rollouts", fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+        fs::copy(part + "/rollouts", out + "/rollouts",
+                 fs::copy_options::recursive | fs::copy_options::overwrite_existing);
   };
-  return WriteResults(out, config, first["models"], trials, "complete", "the parts " + parts.front() + " ...", copy_rollouts);
+  return WriteResults(out, config, first["models"], trials, "complete", "the parts " + parts.front() + " ...",
+                      copy_rollouts);
 }
 
 }  // namespace tempo::eval

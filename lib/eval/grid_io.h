@@ -3,15 +3,15 @@
 //
 // In the output folder:
 //   trials.json     {tool, config, models, shard, trials}: shard is "complete", "K/N", or either followed by
-//                   " (partial)" while the run is going (saved every few seconds, so that a killed run resumes)
+//                   " (partial)" while the run is going (saved every few seconds, so that a killed run
+//                   resumes)
 //   summary.json, table.md, table.csv, completion.md   only for a complete grid (grid.h's Aggregate)
 //   rollouts/<model>/<task>_<T>s.h5                    the first trial of every condition
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "eval/grid.h"
 
@@ -25,8 +25,9 @@ std::vector<ModelEntry> LoadModels(const std::vector<std::string>& files, const 
 // Runs shard `shard` of `shards` into `out_dir`, keeping the trials an interrupted run of the same grid,
 // models and shard left there (a DataError if the folder holds another grid's). Progress on stderr unless
 // quiet. Returns the aggregate of a complete grid, else null.
-nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<ModelEntry>& models, const nlohmann::json& models_json,
-                            int shard, int shards, const std::string& out_dir, bool quiet);
+nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<ModelEntry>& models,
+                            const nlohmann::json& models_json, int shard, int shards,
+                            const std::string& out_dir, bool quiet);
 
 // Combines the output folders of the shards of one grid into `out_dir` (the same result as one run). Refuses,
 // before writing anything, parts of other grids or models and a grid with missing or repeated trials.

@@ -3,9 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "operator/plan.h"
 
@@ -78,7 +77,8 @@ JudgeConfig ReadJudgeConfig(JsonReader r) {
   r.Read("time_limit_margin_s", c.time_limit_margin_s, Need::kOptional, Range::NonNegative());
   r.Read("letters_dir", c.letters_dir, Need::kOptional);
   if (c.size_ratio_min >= c.size_ratio_max)
-    r.Fail("size_ratio_max", "expected more than size_ratio_min (" + Fmt(c.size_ratio_min) + "), got " + Fmt(c.size_ratio_max));
+    r.Fail("size_ratio_max",
+           "expected more than size_ratio_min (" + Fmt(c.size_ratio_min) + "), got " + Fmt(c.size_ratio_max));
   r.Finish();
   return c;
 }
@@ -109,7 +109,8 @@ nlohmann::json VerdictToJson(const Verdict& v) {
   return {{"success", v.success},
           {"reason", v.reason},
           {"detail", v.detail},
-          {"completion_time_s", std::isfinite(v.completion_time_s) ? nlohmann::json(v.completion_time_s) : nlohmann::json()},
+          {"completion_time_s",
+           std::isfinite(v.completion_time_s) ? nlohmann::json(v.completion_time_s) : nlohmann::json()},
           {"strokes", v.strokes},
           {"nearest_letter", v.nearest_letter},
           {"shape_distance", v.shape_distance},
@@ -180,13 +181,15 @@ Judge::Normalised Judge::Normalise(const std::vector<Polyline>& strokes) {
   return n;
 }
 
-Judge::Judge(const JudgeConfig& config, const std::vector<writing::LetterTemplate>& letters) : config_(config) {
+Judge::Judge(const JudgeConfig& config, const std::vector<writing::LetterTemplate>& letters)
+    : config_(config) {
   for (const auto& t : letters) letters_[t.letter] = Normalise(t.strokes);
 }
 
 Judge::Judge(const JudgeConfig& config)
-    : Judge(config, {writing::LoadLetter(config.letters_dir, "A"), writing::LoadLetter(config.letters_dir, "B"),
-                     writing::LoadLetter(config.letters_dir, "C")}) {}
+    : Judge(config,
+            {writing::LoadLetter(config.letters_dir, "A"), writing::LoadLetter(config.letters_dir, "B"),
+             writing::LoadLetter(config.letters_dir, "C")}) {}
 
 double Judge::ShapeDistance(const std::vector<Polyline>& a, const std::vector<Polyline>& b) const {
   const Polyline ra = ResampleStrokes(a, config_.resample_points);
@@ -228,13 +231,14 @@ Verdict Judge::Evaluate(const PenTrace& tr, const std::string& task, double T) c
   v.contact_force_mean_N = force_sum / static_cast<double>(force_n);
   const double limit = c.time_limit_factor * T + c.time_limit_margin_s;
   if (v.completion_time_s > limit)
-    return fail("unfinished", "the last stroke ends " + Fmt(v.completion_time_s) + " s after onset, past the limit of " + Fmt(limit) + " s");
+    return fail("unfinished", "the last stroke ends " + Fmt(v.completion_time_s) +
+                                  " s after onset, past the limit of " + Fmt(limit) + " s");
 
   const Normalised trace = Normalise(paper);
   v.size_ratio = trace.size_mm / tmpl.size_mm;
   if (v.size_ratio < c.size_ratio_min || v.size_ratio > c.size_ratio_max)
-    return fail("not recognisable", "the letter is " + Fmt(trace.size_mm) + " mm, the template " + Fmt(tmpl.size_mm) +
-                                        " mm (ratio " + Fmt(v.size_ratio) + ")");
+    return fail("not recognisable", "the letter is " + Fmt(trace.size_mm) + " mm, the template " +
+                                        Fmt(tmpl.size_mm) + " mm (ratio " + Fmt(v.size_ratio) + ")");
 
   v.nearest_distance = std::numeric_limits<double>::infinity();
   for (const auto& [letter, t] : letters_) {
@@ -246,8 +250,9 @@ Verdict Judge::Evaluate(const PenTrace& tr, const std::string& task, double T) c
     }
   }
   if (v.nearest_letter != task && v.nearest_distance < c.shape_tolerance)
-    return fail("wrong letter", "the trace is nearest to " + v.nearest_letter + " (" + Fmt(v.nearest_distance) + " vs " +
-                                    Fmt(v.shape_distance) + " to " + task + ")");
+    return fail("wrong letter", "the trace is nearest to " + v.nearest_letter + " (" +
+                                    Fmt(v.nearest_distance) + " vs " + Fmt(v.shape_distance) + " to " + task +
+                                    ")");
 
   const size_t n = trace.strokes.size(), m = tmpl.strokes.size();
   if (n == m) {
@@ -284,13 +289,15 @@ Verdict Judge::Evaluate(const PenTrace& tr, const std::string& task, double T) c
       prefix = prefix && ShapeDistance({trace.strokes[i]}, {tmpl.strokes[i]}) < c.stroke_tolerance;
     if (prefix)
       return fail("unfinished", std::to_string(n) + " of " + std::to_string(m) + " strokes written");
-    return fail("not recognisable", std::to_string(n) + " strokes that do not match the letter's first strokes");
+    return fail("not recognisable",
+                std::to_string(n) + " strokes that do not match the letter's first strokes");
   }
   // The last stroke must be (nearly) complete.
   const double last_length = writing::PolylineLength(paper.back());
   const double last_template = tmpl.stroke_length_mm.back() * v.size_ratio;
   if (last_length < c.last_stroke_min_fraction * last_template)
-    return fail("unfinished", "the last stroke is " + Fmt(last_length) + " mm of " + Fmt(last_template) + " mm");
+    return fail("unfinished",
+                "the last stroke is " + Fmt(last_length) + " mm of " + Fmt(last_template) + " mm");
 
   // Stall: inside a stroke, away from its ends, the tip slower than the threshold for longer than allowed.
   const double planned_speed_mm_s = tmpl.length_mm / T;
@@ -305,7 +312,8 @@ Verdict Judge::Evaluate(const PenTrace& tr, const std::string& task, double T) c
       arc[k - st.begin] = arc[k - 1 - st.begin] + (tr.tip_m[k] - tr.tip_m[k - 1]).head<2>().norm();
     const double lo = c.stall_edge_fraction * arc.back(), hi = arc.back() - lo;
     double slow_since = -1.0;
-    for (size_t k = std::max(st.begin, static_cast<size_t>(w)); k < st.end && k + static_cast<size_t>(w) < tr.t_s.size(); ++k) {
+    for (size_t k = std::max(st.begin, static_cast<size_t>(w));
+         k < st.end && k + static_cast<size_t>(w) < tr.t_s.size(); ++k) {
       if (arc[k - st.begin] < lo || arc[k - st.begin] > hi) {
         slow_since = -1.0;
         continue;
@@ -320,12 +328,12 @@ Verdict Judge::Evaluate(const PenTrace& tr, const std::string& task, double T) c
     }
   }
   if (v.longest_slow_s > allowed)
-    return fail("stall", "inside a stroke the tip moved slower than " + Fmt(threshold) + " mm/s for " + Fmt(v.longest_slow_s) +
-                             " s (allowed " + Fmt(allowed) + " s)");
+    return fail("stall", "inside a stroke the tip moved slower than " + Fmt(threshold) + " mm/s for " +
+                             Fmt(v.longest_slow_s) + " s (allowed " + Fmt(allowed) + " s)");
 
   if (v.shape_distance > c.shape_tolerance)
-    return fail("not recognisable", "mean distance to " + task + " is " + Fmt(v.shape_distance) + " letter sizes (tolerance " +
-                                        Fmt(c.shape_tolerance) + ")");
+    return fail("not recognisable", "mean distance to " + task + " is " + Fmt(v.shape_distance) +
+                                        " letter sizes (tolerance " + Fmt(c.shape_tolerance) + ")");
   v.success = true;
   v.reason = "ok";
   return v;

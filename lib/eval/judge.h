@@ -19,12 +19,11 @@
 //    the pen moves; pauses there and between strokes show up as a late completion time instead.
 #pragma once
 
+#include <Eigen/Core>
 #include <map>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <nlohmann/json_fwd.hpp>
 
 #include "core/json_reader.h"
 #include "operator/letters.h"
@@ -38,17 +37,17 @@ struct JudgeConfig {
   double min_stroke_mm = 1.0;
   double onset_displacement_mm = 0.5;
   int resample_points = 96;
-  double shape_tolerance = 0.10;    // mean distance to the commanded letter, letter sizes
-  double stroke_tolerance = 0.15;   // per-stroke mean distance for the order check
-  double size_ratio_min = 0.6;      // letter size against the template's
+  double shape_tolerance = 0.10;   // mean distance to the commanded letter, letter sizes
+  double stroke_tolerance = 0.15;  // per-stroke mean distance for the order check
+  double size_ratio_min = 0.6;     // letter size against the template's
   double size_ratio_max = 1.6;
   double last_stroke_min_fraction = 0.75;  // of the template's last stroke length
   double stall_speed_fraction = 0.15;      // of the planned mean writing speed
   double stall_speed_floor_mm_s = 1.0;
   double stall_min_s = 0.4;
-  double stall_fraction_of_time = 0.08;    // allowed slow interval = max(stall_min_s, this x T)
-  double stall_edge_fraction = 0.10;       // of each stroke's length at both ends, not judged for stalls
-  double time_limit_factor = 2.0;          // the last stroke must end before factor x T + margin
+  double stall_fraction_of_time = 0.08;  // allowed slow interval = max(stall_min_s, this x T)
+  double stall_edge_fraction = 0.10;     // of each stroke's length at both ends, not judged for stalls
+  double time_limit_factor = 2.0;        // the last stroke must end before factor x T + margin
   double time_limit_margin_s = 2.0;
   std::string letters_dir = "letters";
 };
@@ -74,7 +73,7 @@ struct Verdict {
   double completion_time_s = 0.0;
   int strokes = 0;
   std::string nearest_letter;
-  double shape_distance = 0.0;      // to the commanded letter
+  double shape_distance = 0.0;  // to the commanded letter
   double nearest_distance = 0.0;
   double longest_slow_s = 0.0;
   double size_ratio = 0.0;
@@ -105,7 +104,8 @@ class Judge {
     std::vector<double> stroke_length_mm;
   };
   static Normalised Normalise(const std::vector<writing::Polyline>& strokes_mm);
-  double ShapeDistance(const std::vector<writing::Polyline>& a, const std::vector<writing::Polyline>& b) const;
+  double ShapeDistance(const std::vector<writing::Polyline>& a,
+                       const std::vector<writing::Polyline>& b) const;
 
   JudgeConfig config_;
   std::map<std::string, Normalised> letters_;

@@ -8,8 +8,8 @@
 
 namespace tempo::eval {
 
-OfflineResult PredictOffline(const model::ModelArtifact& m, const std::string& model_file, const data::Dataset& d,
-                             const std::string& dataset_file) {
+OfflineResult PredictOffline(const model::ModelArtifact& m, const std::string& model_file,
+                             const data::Dataset& d, const std::string& dataset_file) {
   model::CheckModelFitsDataset(m, model_file, d, dataset_file);
   OfflineResult r;
   model::LstmEngine engine(m);
@@ -27,7 +27,8 @@ OfflineResult PredictOffline(const model::ModelArtifact& m, const std::string& m
         const auto c = static_cast<Eigen::Index>(f);
         const double e = p(k, c) - s.targets(k, c);
         sq[f] += e * e;
-        const double en = m.normalisation.Target(static_cast<int>(f), p(k, c)) - m.normalisation.Target(static_cast<int>(f), s.targets(k, c));
+        const double en = m.normalisation.Target(static_cast<int>(f), p(k, c)) -
+                          m.normalisation.Target(static_cast<int>(f), s.targets(k, c));
         norm_sq += en * en;
       }
     }
@@ -41,10 +42,12 @@ OfflineResult PredictOffline(const model::ModelArtifact& m, const std::string& m
   return r;
 }
 
-void WritePredictions(const std::string& path, const OfflineResult& r, const data::Dataset& d, const nlohmann::json& provenance) {
+void WritePredictions(const std::string& path, const OfflineResult& r, const data::Dataset& d,
+                      const nlohmann::json& provenance) {
   h5::Writer w = h5::Writer::Create(path);
   h5::WriteHeader(w, "predictions", 1);
-  for (const auto& [key, value] : provenance.items()) w.SetAttr("/", key, value.is_string() ? value.get<std::string>() : value.dump());
+  for (const auto& [key, value] : provenance.items())
+    w.SetAttr("/", key, value.is_string() ? value.get<std::string>() : value.dump());
   w.SetAttr("/", "target_names", d.target_names);
   const int64_t F = static_cast<int64_t>(d.target_names.size());
   std::vector<double> pred, target, time;

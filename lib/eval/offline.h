@@ -11,10 +11,9 @@
 //   /rmse              attributes per_feature [F], q_rad [3], dq_radps [3], tau_res_Nm [3], normalised_mse
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "data/dataset.h"
 #include "model/artifact.h"
@@ -30,8 +29,8 @@ struct OfflineResult {
 
 // Throws DataError when the model does not fit the dataset (feature order, tasks, rates) or the dataset has
 // no validation sequence.
-OfflineResult PredictOffline(const model::ModelArtifact& model, const std::string& model_file, const data::Dataset& dataset,
-                             const std::string& dataset_file);
+OfflineResult PredictOffline(const model::ModelArtifact& model, const std::string& model_file,
+                             const data::Dataset& dataset, const std::string& dataset_file);
 
 void WritePredictions(const std::string& path, const OfflineResult& result, const data::Dataset& dataset,
                       const nlohmann::json& provenance);

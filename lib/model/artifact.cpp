@@ -2,7 +2,6 @@
 
 #include <cassert>
 #include <cmath>
-
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
@@ -83,7 +82,9 @@ ModelArtifact ReadModel(const std::string& path) {
   ModelArtifact m;
   const std::string variant = r.AttrString("/", "variant");
   const auto v = ParseVariant(variant);
-  if (!v) throw DataError(path, "/variant", "unknown variant '" + variant + "' (expected SI-TI, SL-TL, SI-TL or SL-TI)");
+  if (!v)
+    throw DataError(path, "/variant",
+                    "unknown variant '" + variant + "' (expected SI-TI, SL-TL, SI-TL or SL-TI)");
   m.spec.variant = *v;
   m.spec.layers = static_cast<int>(r.AttrInt("/", "layers"));
   m.spec.hidden = static_cast<int>(r.AttrInt("/", "hidden"));
@@ -93,34 +94,42 @@ ModelArtifact ReadModel(const std::string& path) {
   m.target_names = r.AttrStrings("/", "target_names");
   m.tasks = r.AttrStrings("/", "tasks");
   m.spec.tasks = static_cast<int>(m.tasks.size());
-  if (const std::string problem = m.spec.Problem(); !problem.empty()) throw DataError(path, "/layers", problem);
+  if (const std::string problem = m.spec.Problem(); !problem.empty())
+    throw DataError(path, "/layers", problem);
   if (static_cast<int>(m.input_names.size()) != m.spec.response_features)
-    throw DataError(path, "/input_names", "expected " + std::to_string(m.spec.response_features) + " names, got " +
-                                              std::to_string(m.input_names.size()));
+    throw DataError(path, "/input_names",
+                    "expected " + std::to_string(m.spec.response_features) + " names, got " +
+                        std::to_string(m.input_names.size()));
   if (static_cast<int>(m.target_names.size()) != m.spec.output_features)
-    throw DataError(path, "/target_names", "expected " + std::to_string(m.spec.output_features) + " names, got " +
-                                               std::to_string(m.target_names.size()));
+    throw DataError(path, "/target_names",
+                    "expected " + std::to_string(m.spec.output_features) + " names, got " +
+                        std::to_string(m.target_names.size()));
   m.rates.control_hz = static_cast<int>(r.AttrInt("/", "control_hz"));
   m.rates.model_hz = static_cast<int>(r.AttrInt("/", "model_hz"));
   m.rates.lookahead_steps = static_cast<int>(r.AttrInt("/", "lookahead_steps"));
   if (m.rates.ticks_per_step() <= 0 || m.rates.lookahead_steps < 1)
-    throw DataError(path, "/model_hz", "control_hz " + std::to_string(m.rates.control_hz) + " and model_hz " +
-                                           std::to_string(m.rates.model_hz) + " do not fit together");
+    throw DataError(path, "/model_hz",
+                    "control_hz " + std::to_string(m.rates.control_hz) + " and model_hz " +
+                        std::to_string(m.rates.model_hz) + " do not fit together");
   m.dataset = r.AttrString("/", "dataset");
   m.dataset_sha256 = r.AttrString("/", "dataset_sha256");
   m.config_json = r.AttrString("/", "config");
   m.training_json = r.AttrString("/", "training");
   if (r.HasAttr("/", "trained_times")) {
     try {
-      m.trained_times = nlohmann::json::parse(r.AttrString("/", "trained_times")).get<std::map<std::string, std::vector<double>>>();
+      m.trained_times = nlohmann::json::parse(r.AttrString("/", "trained_times"))
+                            .get<std::map<std::string, std::vector<double>>>();
     } catch (const nlohmann::json::exception& e) {
-      throw DataError(path, "/trained_times", std::string("expected {task: [times]} as JSON text: ") + e.what());
+      throw DataError(path, "/trained_times",
+                      std::string("expected {task: [times]} as JSON text: ") + e.what());
     }
   }
   for (const auto& [name, shape] : ExpectedWeights(m.spec)) {
     const std::string p = PathOf(name);
     if (!r.Exists(p))
-      throw DataError(path, p, "missing weight for variant " + variant + " with " + std::to_string(m.spec.layers) + " layers");
+      throw DataError(
+          path, p,
+          "missing weight for variant " + variant + " with " + std::to_string(m.spec.layers) + " layers");
     const std::vector<int64_t> found = r.Shape(p);
     if (found != shape) {
       auto text = [](const std::vector<int64_t>& dims) {
@@ -140,7 +149,8 @@ ModelArtifact ReadModel(const std::string& path) {
       t.data.assign(vec.begin(), vec.end());
     }
     for (size_t i = 0; i < t.data.size(); ++i)
-      if (!std::isfinite(t.data[i])) throw DataError(path, p, "non-finite weight at element " + std::to_string(i));
+      if (!std::isfinite(t.data[i]))
+        throw DataError(path, p, "non-finite weight at element " + std::to_string(i));
     m.weights[name] = std::move(t);
   }
   m.normalisation = data::ReadNormalisation(r, "/normalisation", m.input_names.size(), m.target_names.size());
@@ -151,18 +161,22 @@ void CheckModelFitsDataset(const ModelArtifact& m, const std::string& model_file
                            const std::string& dataset_file) {
   const std::string where = " (dataset " + dataset_file + ")";
   if (m.input_names != d.input_names)
-    throw DataError(model_file, "/input_names", "feature order " + Join(m.input_names) + " does not match the dataset's " +
-                                                    Join(d.input_names) + where);
+    throw DataError(model_file, "/input_names",
+                    "feature order " + Join(m.input_names) + " does not match the dataset's " +
+                        Join(d.input_names) + where);
   if (m.target_names != d.target_names)
-    throw DataError(model_file, "/target_names", "target order " + Join(m.target_names) + " does not match the dataset's " +
-                                                     Join(d.target_names) + where);
+    throw DataError(model_file, "/target_names",
+                    "target order " + Join(m.target_names) + " does not match the dataset's " +
+                        Join(d.target_names) + where);
   if (m.tasks != d.tasks)
-    throw DataError(model_file, "/tasks", "tasks " + Join(m.tasks) + " do not match the dataset's " + Join(d.tasks) + where);
+    throw DataError(model_file, "/tasks",
+                    "tasks " + Join(m.tasks) + " do not match the dataset's " + Join(d.tasks) + where);
   if (m.rates.model_hz != d.rates.model_hz || m.rates.lookahead_steps != d.rates.lookahead_steps)
-    throw DataError(model_file, "/model_hz", "model at " + std::to_string(m.rates.model_hz) + " Hz with look-ahead " +
-                                                 std::to_string(m.rates.lookahead_steps) + ", dataset at " +
-                                                 std::to_string(d.rates.model_hz) + " Hz with " +
-                                                 std::to_string(d.rates.lookahead_steps) + where);
+    throw DataError(model_file, "/model_hz",
+                    "model at " + std::to_string(m.rates.model_hz) + " Hz with look-ahead " +
+                        std::to_string(m.rates.lookahead_steps) + ", dataset at " +
+                        std::to_string(d.rates.model_hz) + " Hz with " +
+                        std::to_string(d.rates.lookahead_steps) + where);
 }
 
 }  // namespace tempo::model

@@ -5,14 +5,13 @@
 //                      model_hz, lookahead_steps, dataset, dataset_sha256, config (train config, JSON text),
 //                      training (JSON text: iterations, losses), trained_times (JSON text: the completion
 //                      times of the training split per task, {"A": [3, 6, 9], ...})
-//   /weights/lstm/     weight_ih_l0 [4H, in], weight_hh_l0 [4H, H], bias_ih_l0 [4H], bias_hh_l0 [4H], ... l(n-1)
-//   /weights/lstm_last/  the same for the last layer (l0), in variants with late commands
-//   /weights/fc/       weight [outputs, H], bias [outputs]
-//   /normalisation/    as in datasets (data/dataset.h)
+//   /weights/lstm/     weight_ih_l0 [4H, in], weight_hh_l0 [4H, H], bias_ih_l0 [4H], bias_hh_l0 [4H], ...
+//   l(n-1) /weights/lstm_last/  the same for the last layer (l0), in variants with late commands /weights/fc/
+//   weight [outputs, H], bias [outputs] /normalisation/    as in datasets (data/dataset.h)
 //
 // Weights are float32 (as trained and as the engine runs them), stored as float64 datasets, which hold them
-// exactly. Weight names and layouts are PyTorch's (torch.nn.LSTM, gates in the order i, f, g, o; torch.nn.Linear), so
-// `lstm.weight_ih_l0` loads into a torch.nn.LSTM's state_dict as it is.
+// exactly. Weight names and layouts are PyTorch's (torch.nn.LSTM, gates in the order i, f, g, o;
+// torch.nn.Linear), so `lstm.weight_ih_l0` loads into a torch.nn.LSTM's state_dict as it is.
 #pragma once
 
 #include <cstdint>
@@ -43,7 +42,7 @@ struct ModelArtifact {
   ModelRates rates;
   data::Normalisation normalisation;
   std::vector<std::string> input_names, target_names, tasks;
-  std::map<std::string, Tensor> weights;  // "lstm.weight_ih_l0", ..., "fc.bias"
+  std::map<std::string, Tensor> weights;                     // "lstm.weight_ih_l0", ..., "fc.bias"
   std::map<std::string, std::vector<double>> trained_times;  // per task, the commands trained on
   std::string dataset, dataset_sha256;
   std::string config_json = "{}";
@@ -61,7 +60,7 @@ ModelArtifact ReadModel(const std::string& path);
 
 // Throws DataError (naming `model_file`) unless the model fits the dataset: the same feature names and order,
 // tasks and model rate and look-ahead.
-void CheckModelFitsDataset(const ModelArtifact& model, const std::string& model_file, const data::Dataset& dataset,
-                           const std::string& dataset_file);
+void CheckModelFitsDataset(const ModelArtifact& model, const std::string& model_file,
+                           const data::Dataset& dataset, const std::string& dataset_file);
 
 }  // namespace tempo::model

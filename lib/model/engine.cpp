@@ -25,10 +25,13 @@ LstmEngine::LstmEngine(const ModelArtifact& m, const Kernels* kernels)
       for (int c = 0; c < layer.input; ++c)
         layer.w[static_cast<size_t>(c * rows + r)] = w_ih.data[static_cast<size_t>(r * layer.input + c)];
       for (int c = 0; c < H; ++c)
-        layer.w[static_cast<size_t>((layer.input + c) * rows + r)] = w_hh.data[static_cast<size_t>(r * H + c)];
+        layer.w[static_cast<size_t>((layer.input + c) * rows + r)] =
+            w_hh.data[static_cast<size_t>(r * H + c)];
     }
     layer.bias.resize(static_cast<size_t>(rows));
-    for (int r = 0; r < rows; ++r) layer.bias[static_cast<size_t>(r)] = b_ih.data[static_cast<size_t>(r)] + b_hh.data[static_cast<size_t>(r)];
+    for (int r = 0; r < rows; ++r)
+      layer.bias[static_cast<size_t>(r)] =
+          b_ih.data[static_cast<size_t>(r)] + b_hh.data[static_cast<size_t>(r)];
     layer.z.assign(static_cast<size_t>(K), 0.0f);
     layer.c.assign(static_cast<size_t>(H), 0.0f);
     layer.gates.assign(static_cast<size_t>(rows), 0.0f);
@@ -65,7 +68,8 @@ const float* LstmEngine::StepNormalised(const float* response, float time, const
   for (size_t l = 0; l < layers_.size(); ++l) {
     Layer& layer = layers_[l];
     if (l > 0) {
-      // The layer below's new h is this layer's input; the last layer of a split model appends the late commands.
+      // The layer below's new h is this layer's input; the last layer of a split model appends the late
+      // commands.
       std::copy_n(LayerOutput(static_cast<int>(l) - 1), H, layer.z.data());
       if (spec_.split() && l + 1 == layers_.size()) {
         int m = H;
@@ -76,9 +80,11 @@ const float* LstmEngine::StepNormalised(const float* response, float time, const
     }
     const LayerView view{layer.w.data(), layer.bias.data(), layer.input + H, H};
     // h is written into the recurrent part of z: the next step's input of this layer.
-    kernels_->lstm_step(view, layer.z.data(), layer.gates.data(), layer.c.data(), layer.z.data() + layer.input);
+    kernels_->lstm_step(view, layer.z.data(), layer.gates.data(), layer.c.data(),
+                        layer.z.data() + layer.input);
   }
-  kernels_->linear(fc_w_.data(), fc_b_.data(), spec_.output_features, H, LayerOutput(spec_.layers - 1), out_.data());
+  kernels_->linear(fc_w_.data(), fc_b_.data(), spec_.output_features, H, LayerOutput(spec_.layers - 1),
+                   out_.data());
   return out_.data();
 }
 
@@ -87,7 +93,8 @@ void LstmEngine::Step(const double* response, double time_command_s, int task_in
     response_[static_cast<size_t>(f)] = static_cast<float>(norm_.Input(f, response[f]));
   std::fill(task_.begin(), task_.end(), 0.0f);
   if (task_index >= 0 && task_index < spec_.tasks) task_[static_cast<size_t>(task_index)] = 1.0f;
-  const float* y = StepNormalised(response_.data(), static_cast<float>(norm_.Time(time_command_s)), task_.data());
+  const float* y =
+      StepNormalised(response_.data(), static_cast<float>(norm_.Time(time_command_s)), task_.data());
   for (int f = 0; f < spec_.output_features; ++f) out[f] = norm_.TargetUnits(f, static_cast<double>(y[f]));
 }
 

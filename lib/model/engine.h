@@ -42,7 +42,7 @@ class LstmEngine {
     std::vector<float> w, bias;  // [W_ih W_hh] by columns, b_ih + b_hh
     std::vector<float> z;        // the layer's input then its own h (the recurrent input)
     std::vector<float> c, gates;
-    int input = 0;               // width of the layer's input part of z
+    int input = 0;  // width of the layer's input part of z
   };
 
   ModelSpec spec_;

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 
-
 namespace tempo::model {
 
 const std::vector<std::string>& VariantNames() {
@@ -27,9 +26,11 @@ int ModelSpec::layer_input_size(int l) const {
 
 std::string ModelSpec::Problem() const {
   if (layers < 1 || hidden < 1 || response_features < 1 || output_features < 1 || tasks < 1)
-    return "model sizes must be positive (layers " + std::to_string(layers) + ", hidden " + std::to_string(hidden) + ")";
+    return "model sizes must be positive (layers " + std::to_string(layers) + ", hidden " +
+           std::to_string(hidden) + ")";
   if (split() && layers < 2)
-    return "variant " + VariantName(variant) + " feeds commands into the last LSTM layer and needs at least 2 layers, got " +
+    return "variant " + VariantName(variant) +
+           " feeds commands into the last LSTM layer and needs at least 2 layers, got " +
            std::to_string(layers);
   return "";
 }

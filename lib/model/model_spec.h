@@ -38,13 +38,16 @@ struct ModelSpec {
 
   bool time_first() const { return variant == Variant::kSITI || variant == Variant::kSITL; }
   bool task_first() const { return variant == Variant::kSITI || variant == Variant::kSLTI; }
-  int first_input_size() const { return response_features + (time_first() ? 1 : 0) + (task_first() ? tasks : 0); }
+  int first_input_size() const {
+    return response_features + (time_first() ? 1 : 0) + (task_first() ? tasks : 0);
+  }
   int late_command_size() const { return (time_first() ? 0 : 1) + (task_first() ? 0 : tasks); }
   bool split() const { return late_command_size() > 0; }
   int lower_layers() const { return split() ? layers - 1 : layers; }
   // Input width of LSTM layer l (0-based).
   int layer_input_size(int l) const;
-  // Empty when the sizes can make this variant, else what is wrong (e.g. fewer than 2 layers for an L variant).
+  // Empty when the sizes can make this variant, else what is wrong (e.g. fewer than 2 layers for an L
+  // variant).
   std::string Problem() const;
 };
 

@@ -63,8 +63,8 @@ LetterTemplate LoadLetterTemplate(const std::string& file) {
         a.Finish();
         const Point2 start = c + radius * Point2(std::cos(from * M_PI / 180), std::sin(from * M_PI / 180));
         if ((start - line.back()).norm() > 0.01)
-          a.Fail("from_deg", "the arc does not start where the stroke is (" + std::to_string(start.x()) + ", " +
-                                 std::to_string(start.y()) + ")");
+          a.Fail("from_deg", "the arc does not start where the stroke is (" + std::to_string(start.x()) +
+                                 ", " + std::to_string(start.y()) + ")");
         AppendArc(line, c, radius, from, to);
       } else {
         seg.Fail("line", "expected a \"line\" or an \"arc\" segment");

@@ -3,10 +3,9 @@
 // them into polylines no coarser than 0.25 mm.
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace tempo::writing {
 

@@ -67,7 +67,8 @@ WritingPlan PlanLetter(const LetterTemplate& letter, double T, const OperatorCon
   WritingPlan plan;
   plan.start_tip_ = start_tip;
   std::vector<PlanSegment> segs;
-  segs.push_back(MakeSegment({start_tip, Vec3(strokes[0][0].x(), strokes[0][0].y(), z_up), strokes[0][0]}, false));
+  segs.push_back(
+      MakeSegment({start_tip, Vec3(strokes[0][0].x(), strokes[0][0].y(), z_up), strokes[0][0]}, false));
   for (size_t i = 0; i < strokes.size(); ++i) {
     if (i > 0) {
       const Vec3 a = strokes[i - 1].back(), b = strokes[i][0];

@@ -8,10 +8,9 @@
 // overhead (a short move still takes time), scaled so that the durations add up to T.
 #pragma once
 
+#include <Eigen/Core>
 #include <random>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "operator/letters.h"
 
@@ -32,8 +31,8 @@ struct Variability {
 struct OperatorConfig {
   double hand_stiffness_Npm = 200.0;
   double hand_damping_Nspm = 4.0;
-  double press_depth_mm = 3.0;   // planned point below the paper during pen-down strokes
-  double lift_height_mm = 4.0;   // planned point above the paper during pen-up moves
+  double press_depth_mm = 3.0;  // planned point below the paper during pen-down strokes
+  double lift_height_mm = 4.0;  // planned point above the paper during pen-up moves
   double segment_overhead_mm = 6.0;
   double idle_before_s = 0.5;
   double tail_s = 1.0;
@@ -44,8 +43,8 @@ struct OperatorConfig {
 struct PlanSegment {
   double t0_s = 0.0, t1_s = 0.0;
   bool pen_down = false;
-  std::vector<Vec3> path;        // base frame, m
-  std::vector<double> arc_m;     // cumulative arc length along path
+  std::vector<Vec3> path;     // base frame, m
+  std::vector<double> arc_m;  // cumulative arc length along path
 };
 
 class WritingPlan {

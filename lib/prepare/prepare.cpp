@@ -56,15 +56,18 @@ PrepareConfig ReadPrepareConfig(JsonReader r) {
   c.seed = seed;
   r.Read("normalised_range", c.normalised_range, Need::kOptional, Range::Closed(-10.0, 10.0), 2);
   if (c.normalised_range.size() != 2)
-    r.Fail("normalised_range", "expected [lo, hi], got " + std::to_string(c.normalised_range.size()) + " values");
+    r.Fail("normalised_range",
+           "expected [lo, hi], got " + std::to_string(c.normalised_range.size()) + " values");
   if (!(c.normalised_range[1] > c.normalised_range[0]))
     r.Fail("normalised_range", "expected lo < hi, got [" + std::to_string(c.normalised_range[0]) + ", " +
                                    std::to_string(c.normalised_range[1]) + "]");
   if (const nlohmann::json* t = r.Raw("tasks", Need::kOptional)) {
-    if (!t->is_array() || t->empty()) r.Fail("tasks", "expected a non-empty array of task names, got " + Excerpt(*t));
+    if (!t->is_array() || t->empty())
+      r.Fail("tasks", "expected a non-empty array of task names, got " + Excerpt(*t));
     c.tasks.clear();
     for (const auto& e : *t) {
-      if (!e.is_string() || e.get<std::string>().empty()) r.Fail("tasks", "expected task names, got " + Excerpt(e));
+      if (!e.is_string() || e.get<std::string>().empty())
+        r.Fail("tasks", "expected task names, got " + Excerpt(e));
       if (std::find(c.tasks.begin(), c.tasks.end(), e.get<std::string>()) != c.tasks.end())
         r.Fail("tasks", "task " + e.get<std::string>() + " appears twice");
       c.tasks.push_back(e.get<std::string>());
@@ -99,14 +102,17 @@ data::Dataset Prepare(const data::Recording& rec, const PrepareConfig& c, const 
   out.rates.lookahead_steps = c.lookahead_steps;
   const int factor = out.rates.ticks_per_step();
   if (factor <= 0) {
-    throw DataError(file, "/rate_hz", "recorded at " + std::to_string(rec.rate_hz) + " Hz, which is not a multiple of model_hz " +
-                                          std::to_string(c.model_hz) + " Hz; resample the logs to a multiple first");
+    throw DataError(file, "/rate_hz",
+                    "recorded at " + std::to_string(rec.rate_hz) +
+                        " Hz, which is not a multiple of model_hz " + std::to_string(c.model_hz) +
+                        " Hz; resample the logs to a multiple first");
   }
   if (c.phase_offsets > factor) {
-    throw DataError(file, "/rate_hz", std::to_string(c.phase_offsets) + " phase offsets need a recording of at least " +
-                                          std::to_string(c.phase_offsets * c.model_hz) + " Hz for a " + std::to_string(c.model_hz) +
-                                          " Hz model, got " + std::to_string(rec.rate_hz) + " Hz; lower phase_offsets to " +
-                                          std::to_string(factor) + " or less");
+    throw DataError(file, "/rate_hz",
+                    std::to_string(c.phase_offsets) + " phase offsets need a recording of at least " +
+                        std::to_string(c.phase_offsets * c.model_hz) + " Hz for a " +
+                        std::to_string(c.model_hz) + " Hz model, got " + std::to_string(rec.rate_hz) +
+                        " Hz; lower phase_offsets to " + std::to_string(factor) + " or less");
   }
   out.input_names = data::ResponseFeatureNames("replica");
   out.target_names = data::ResponseFeatureNames("primary");
@@ -128,12 +134,14 @@ data::Dataset Prepare(const data::Recording& rec, const PrepareConfig& c, const 
   uint64_t rng = static_cast<uint64_t>(c.seed) * 0x2545F4914F6CDD1DULL + 1;
   for (auto& [key, demos] : conditions) {
     if (demos.size() < 2)
-      throw DataError(file, "/data", "condition " + ConditionName(key.first, key.second) + " has " +
-                                         std::to_string(demos.size()) +
-                                         " demonstration; each needs at least 2 to appear in both training and validation");
+      throw DataError(file, "/data",
+                      "condition " + ConditionName(key.first, key.second) + " has " +
+                          std::to_string(demos.size()) +
+                          " demonstration; each needs at least 2 to appear in both training and validation");
     Shuffle(demos, rng);
     const auto n = static_cast<double>(demos.size());
-    const size_t n_val = std::clamp<size_t>(static_cast<size_t>(std::lround(c.validation_fraction * n)), 1, demos.size() - 1);
+    const size_t n_val =
+        std::clamp<size_t>(static_cast<size_t>(std::lround(c.validation_fraction * n)), 1, demos.size() - 1);
     for (size_t k = 0; k < n_val; ++k) validation[demos[k]] = true;
   }
 
@@ -144,7 +152,8 @@ data::Dataset Prepare(const data::Recording& rec, const PrepareConfig& c, const 
     Eigen::Index onset = 0, end = n - 1;
     while (onset < n && !Moved(d, onset, 0, c.motion_threshold_rad)) ++onset;
     while (end > 0 && !Moved(d, end, n - 1, c.motion_threshold_rad)) --end;
-    if (onset >= n || end <= onset) throw DataError(file, group, "no motion (joint angles stay within motion_threshold_rad)");
+    if (onset >= n || end <= onset)
+      throw DataError(file, group, "no motion (joint angles stay within motion_threshold_rad)");
     const Eigen::Index first = std::max<Eigen::Index>(0, onset - lead);
     const Eigen::Index last = std::min<Eigen::Index>(n - 1 - lookahead, end + tail);  // last input sample
     for (int p = 0; p < c.phase_offsets; ++p) {
@@ -171,7 +180,8 @@ data::Dataset Prepare(const data::Recording& rec, const PrepareConfig& c, const 
       out.sequences.push_back(std::move(s));
     }
     if (out.sequences.empty() || out.sequences.back().demo_index != static_cast<int64_t>(i))
-      throw DataError(file, group, "too short for one model step after trimming (" + std::to_string(n) + " samples)");
+      throw DataError(file, group,
+                      "too short for one model step after trimming (" + std::to_string(n) + " samples)");
   }
 
   // Min-max statistics of the training split.

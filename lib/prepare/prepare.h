@@ -17,10 +17,9 @@
 #pragma once
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "core/json_reader.h"
 #include "core/rates.h"
@@ -49,6 +48,7 @@ nlohmann::json PrepareConfigToJson(const PrepareConfig& c);
 // Throws DataError (naming `recording_file`) when the recording does not fit: a rate that is not a multiple
 // of model_hz or too low for phase_offsets, a task outside config.tasks, a condition with fewer than two
 // demonstrations, a demonstration too short for one model step.
-data::Dataset Prepare(const data::Recording& recording, const PrepareConfig& config, const std::string& recording_file);
+data::Dataset Prepare(const data::Recording& recording, const PrepareConfig& config,
+                      const std::string& recording_file);
 
 }  // namespace tempo::prepare

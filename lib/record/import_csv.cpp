@@ -26,14 +26,16 @@ std::vector<std::string> SplitCsv(const std::string& line) {
   return out;
 }
 
-std::vector<std::string> TraceColumns(const std::string& prefix, const std::string& name, const std::string& unit) {
+std::vector<std::string> TraceColumns(const std::string& prefix, const std::string& name,
+                                      const std::string& unit) {
   return {prefix + name + "1_" + unit, prefix + name + "2_" + unit, prefix + name + "3_" + unit};
 }
 
 }  // namespace
 
-data::Demonstration ImportCsvDemonstration(const std::string& file, const std::string& task, double commanded_time_s,
-                                           int64_t trial, int64_t rate_hz, const robot::RobotModel& robot) {
+data::Demonstration ImportCsvDemonstration(const std::string& file, const std::string& task,
+                                           double commanded_time_s, int64_t trial, int64_t rate_hz,
+                                           const robot::RobotModel& robot) {
   std::ifstream in(file);
   if (!in) throw DataError(file, "", "cannot open the CSV file");
   std::string line;
@@ -51,13 +53,18 @@ data::Demonstration ImportCsvDemonstration(const std::string& file, const std::s
   };
   require("t_s");
   for (const char* robot_name : {"primary_", "replica_"})
-    for (const auto& [n, u] : {std::pair<const char*, const char*>{"q", "rad"}, {"dq", "radps"}, {"tau_res", "Nm"}, {"tau_ref", "Nm"}})
+    for (const auto& [n, u] : {std::pair<const char*, const char*>{"q", "rad"},
+                               {"dq", "radps"},
+                               {"tau_res", "Nm"},
+                               {"tau_ref", "Nm"}})
       for (const auto& c : TraceColumns(robot_name, n, u)) require(c);
   const std::vector<std::string> tip_cols{"pen_tip_x_m", "pen_tip_y_m", "pen_tip_z_m"};
   const std::vector<std::string> force_cols{"contact_force_x_N", "contact_force_y_N", "contact_force_z_N"};
   const bool has_tip = index.count(tip_cols[0]) > 0, has_force = index.count(force_cols[0]) > 0;
-  if (has_tip) for (const auto& c : tip_cols) require(c);
-  if (has_force) for (const auto& c : force_cols) require(c);
+  if (has_tip)
+    for (const auto& c : tip_cols) require(c);
+  if (has_force)
+    for (const auto& c : force_cols) require(c);
 
   std::vector<std::vector<double>> rows;
   int line_no = 1;
@@ -66,20 +73,23 @@ data::Demonstration ImportCsvDemonstration(const std::string& file, const std::s
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     const std::vector<std::string> cells = SplitCsv(line);
     if (cells.size() != header.size())
-      throw DataError(file, "line " + std::to_string(line_no),
-                      "expected " + std::to_string(header.size()) + " values, got " + std::to_string(cells.size()));
+      throw DataError(
+          file, "line " + std::to_string(line_no),
+          "expected " + std::to_string(header.size()) + " values, got " + std::to_string(cells.size()));
     std::vector<double> row(cells.size());
     for (size_t i = 0; i < cells.size(); ++i) {
       char* end = nullptr;
       errno = 0;
       row[i] = std::strtod(cells[i].c_str(), &end);
-      if (cells[i].empty() || end != cells[i].c_str() + cells[i].size() || errno == ERANGE || !std::isfinite(row[i]))
+      if (cells[i].empty() || end != cells[i].c_str() + cells[i].size() || errno == ERANGE ||
+          !std::isfinite(row[i]))
         throw DataError(file, "line " + std::to_string(line_no) + ", column " + header[i],
                         "expected a finite number, got '" + cells[i] + "'");
     }
     rows.push_back(std::move(row));
   }
-  if (rows.size() < 2) throw DataError(file, "", "expected at least 2 samples, got " + std::to_string(rows.size()));
+  if (rows.size() < 2)
+    throw DataError(file, "", "expected at least 2 samples, got " + std::to_string(rows.size()));
 
   const Eigen::Index n = static_cast<Eigen::Index>(rows.size());
   d.Resize(n);
@@ -90,7 +100,8 @@ data::Demonstration ImportCsvDemonstration(const std::string& file, const std::s
     for (Eigen::Index r = 0; r < n; ++r)
       for (int j = 0; j < 3; ++j) t(r, j) = rows[static_cast<size_t>(r)][index[cols[static_cast<size_t>(j)]]];
   };
-  for (Eigen::Index r = 0; r < n; ++r) d.t_s[static_cast<size_t>(r)] = rows[static_cast<size_t>(r)][index["t_s"]];
+  for (Eigen::Index r = 0; r < n; ++r)
+    d.t_s[static_cast<size_t>(r)] = rows[static_cast<size_t>(r)][index["t_s"]];
   fill(d.primary.q_rad, TraceColumns("primary_", "q", "rad"));
   fill(d.primary.dq_radps, TraceColumns("primary_", "dq", "radps"));
   fill(d.primary.tau_res_Nm, TraceColumns("primary_", "tau_res", "Nm"));
@@ -102,18 +113,21 @@ data::Demonstration ImportCsvDemonstration(const std::string& file, const std::s
   for (Eigen::Index r = 0; r < n; ++r) {
     const robot::Vec3 q = d.replica.q_rad.row(r).transpose();
     if (has_tip) {
-      for (int j = 0; j < 3; ++j) d.pen_tip_m(r, j) = rows[static_cast<size_t>(r)][index[tip_cols[static_cast<size_t>(j)]]];
+      for (int j = 0; j < 3; ++j)
+        d.pen_tip_m(r, j) = rows[static_cast<size_t>(r)][index[tip_cols[static_cast<size_t>(j)]]];
     } else {
       d.pen_tip_m.row(r) = robot.TipPosition(q).transpose();
     }
     if (has_force) {
-      for (int j = 0; j < 3; ++j) d.contact_force_N(r, j) = rows[static_cast<size_t>(r)][index[force_cols[static_cast<size_t>(j)]]];
+      for (int j = 0; j < 3; ++j)
+        d.contact_force_N(r, j) = rows[static_cast<size_t>(r)][index[force_cols[static_cast<size_t>(j)]]];
     } else {
       // tau_res estimates minus the external torque J^T F; near singular poses the estimate is unreliable.
       const robot::Mat3 J = robot.TipJacobian(q);
       const Eigen::FullPivLU<robot::Mat3> lu(J.transpose());
-      const robot::Vec3 f = lu.isInvertible() ? robot::Vec3(lu.solve(-robot::Vec3(d.replica.tau_res_Nm.row(r).transpose())))
-                                              : robot::Vec3::Zero();
+      const robot::Vec3 f = lu.isInvertible()
+                                ? robot::Vec3(lu.solve(-robot::Vec3(d.replica.tau_res_Nm.row(r).transpose())))
+                                : robot::Vec3::Zero();
       d.contact_force_N.row(r) = f.transpose();
     }
   }

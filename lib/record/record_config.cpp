@@ -59,7 +59,8 @@ RecordConfig ReadRecordConfig(JsonReader r) {
   r.Read("letters_dir", c.letters_dir, Need::kOptional);
   c.judge.letters_dir = c.letters_dir;
   if (const nlohmann::json* g = r.Raw("grid", Need::kOptional)) {
-    if (!g->is_array() || g->empty()) r.Fail("grid", "expected a non-empty array of {task, completion_times_s}");
+    if (!g->is_array() || g->empty())
+      r.Fail("grid", "expected a non-empty array of {task, completion_times_s}");
     c.grid.clear();
     for (size_t i = 0; i < g->size(); ++i) {
       JsonReader e((*g)[i], r.file(), r.PathOf("grid") + "/" + std::to_string(i));
@@ -73,7 +74,8 @@ RecordConfig ReadRecordConfig(JsonReader r) {
   r.Read("repetitions", c.repetitions, Need::kOptional, Range::Closed(1, 10000));
   double seed = static_cast<double>(c.seed);
   r.Read("seed", seed, Need::kOptional, Range::Closed(0.0, 9.0e15));
-  if (seed != std::floor(seed)) r.Fail("seed", "expected a non-negative integer, got " + std::to_string(seed));
+  if (seed != std::floor(seed))
+    r.Fail("seed", "expected a non-negative integer, got " + std::to_string(seed));
   c.seed = static_cast<int64_t>(seed);
   r.Finish();
   return c;
@@ -86,7 +88,8 @@ RecordConfig LoadRecordConfig(const std::string& file) {
 
 nlohmann::json RecordConfigToJson(const RecordConfig& c) {
   nlohmann::json grid = nlohmann::json::array();
-  for (const auto& g : c.grid) grid.push_back({{"task", g.task}, {"completion_times_s", g.completion_times_s}});
+  for (const auto& g : c.grid)
+    grid.push_back({{"task", g.task}, {"completion_times_s", g.completion_times_s}});
   nlohmann::json judge = eval::JudgeConfigToJson(c.judge);
   judge.erase("letters_dir");
   return {{"sim", sim::SimConfigToJson(c.sim)},

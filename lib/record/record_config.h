@@ -3,10 +3,9 @@
 // Table I, ten demonstrations each of A at 3, 6, 9 s, B at 4, 7, 10 s and C at 2, 5, 8 s.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "eval/judge.h"
 #include "operator/plan.h"

@@ -1,16 +1,14 @@
 #include "record/recorder.h"
 
-#include "core/random.h"
-
 #include <cmath>
 
 #include "core/error.h"
+#include "core/random.h"
 #include "sim/pair_log.h"
 
 namespace tempo::record {
 
 using robot::Vec3;
-
 
 int64_t DemoSeed(int64_t base, const std::string& task, double time_s, int64_t trial) {
   uint64_t h = SplitMix64(static_cast<uint64_t>(base));
@@ -42,8 +40,8 @@ eval::PenTrace PenTraceOf(const data::Demonstration& d) {
 
 Vec3 StartPose(const RecordConfig& c, const robot::RobotModel& truth, const writing::LetterTemplate& letter) {
   const writing::Point2 first = letter.strokes.front().front();
-  const Vec3 hover =
-      writing::PaperToBase(first, c.op.letter_center_m, c.sim.paper.height_m + 1e-3 * (c.op.lift_height_mm + 6.0));
+  const Vec3 hover = writing::PaperToBase(first, c.op.letter_center_m,
+                                          c.sim.paper.height_m + 1e-3 * (c.op.lift_height_mm + 6.0));
   Vec3 q0;
   if (!truth.InverseKinematics(hover, q0) || !truth.WithinLimits(q0))
     throw ConfigError("record config", "/operator/letter_center_m",
@@ -63,7 +61,8 @@ data::Demonstration RecordDemonstration(const RecordConfig& c, const robot::Robo
   sim::BilateralPair pair(truth, c.sim, static_cast<uint64_t>(spec.seed));
   pair.Reset(q0, q0);
   const Vec3 start_tip = truth.TipPosition(q0);
-  const writing::WritingPlan plan = writing::PlanLetter(letter, spec.commanded_time_s, c.op, paper, start_tip, rng);
+  const writing::WritingPlan plan =
+      writing::PlanLetter(letter, spec.commanded_time_s, c.op, paper, start_tip, rng);
   sim::ImpedanceHand<const writing::WritingPlan&> hand(plan, c.op.hand_stiffness_Npm, c.op.hand_damping_Nspm);
 
   const int64_t ticks = c.sim.rates.SecondsToTicks(plan.duration_s());
@@ -86,7 +85,8 @@ data::Demonstration RecordDemonstration(const RecordConfig& c, const robot::Robo
   return d;
 }
 
-data::Recording RecordGrid(const RecordConfig& c, const std::function<void(size_t, const data::Demonstration&)>& on_done) {
+data::Recording RecordGrid(const RecordConfig& c,
+                           const std::function<void(size_t, const data::Demonstration&)>& on_done) {
   const robot::RobotModel truth(sim::LoadRobotOf(c.sim));
   std::map<std::string, writing::LetterTemplate> letters;
   data::Recording rec;

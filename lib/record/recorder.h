@@ -27,14 +27,16 @@ int64_t DemoSeed(int64_t base_seed, const std::string& task, double time_s, int6
 
 // The pose a letter starts from, at rest: the stylus hovering (lift height + 6 mm) above the first point of
 // the letter's first stroke, placed as the operator config says. Throws ConfigError when it is out of reach.
-Eigen::Vector3d StartPose(const RecordConfig& c, const robot::RobotModel& truth, const writing::LetterTemplate& letter);
+Eigen::Vector3d StartPose(const RecordConfig& c, const robot::RobotModel& truth,
+                          const writing::LetterTemplate& letter);
 
 // Records one demonstration. `truth` must be the model of c.sim.
 data::Demonstration RecordDemonstration(const RecordConfig& c, const robot::RobotModel& truth,
                                         const writing::LetterTemplate& letter, const DemoSpec& spec);
 
 // Records the whole grid; `on_done(k, demo)` after each (for progress).
-data::Recording RecordGrid(const RecordConfig& c, const std::function<void(size_t, const data::Demonstration&)>& on_done);
+data::Recording RecordGrid(const RecordConfig& c,
+                           const std::function<void(size_t, const data::Demonstration&)>& on_done);
 
 // The pen trace of a demonstration, for the judge.
 eval::PenTrace PenTraceOf(const data::Demonstration& d);

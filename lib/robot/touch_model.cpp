@@ -1,7 +1,6 @@
 #include "robot/touch_model.h"
 
 #include <cmath>
-
 #include <nlohmann/json.hpp>
 
 #include "core/json_reader.h"
@@ -23,8 +22,9 @@ void ReadLink(JsonReader r, LinkParameters& l) {
 
 void ReadInterval(JsonReader& r, const char* key, std::array<double, 2>& out) {
   r.Read(key, out, Need::kRequired, Range::Closed(-3.2, 3.2));
-  if (!(out[0] < out[1])) r.Fail(key, "expected [low, high] with low < high, got [" + std::to_string(out[0]) +
-                                          ", " + std::to_string(out[1]) + "]");
+  if (!(out[0] < out[1]))
+    r.Fail(key, "expected [low, high] with low < high, got [" + std::to_string(out[0]) + ", " +
+                    std::to_string(out[1]) + "]");
 }
 
 nlohmann::json LinkJson(const LinkParameters& l) {
@@ -135,7 +135,11 @@ nlohmann::json RobotParametersToJson(const RobotParameters& p) {
 }
 
 ArmTrig::ArmTrig(const Vec3& q)
-    : s1(std::sin(q[0])), c1(std::cos(q[0])), s2(std::sin(q[1])), c2(std::cos(q[1])), s3(std::sin(q[2])),
+    : s1(std::sin(q[0])),
+      c1(std::cos(q[0])),
+      s2(std::sin(q[1])),
+      c2(std::cos(q[1])),
+      s3(std::sin(q[2])),
       c3(std::cos(q[2])) {
   s32 = s3 * c2 - c3 * s2;
   c32 = c3 * c2 + s3 * s2;
@@ -184,7 +188,7 @@ Mat3 RobotModel::TipJacobian(const ArmTrig& t) const {
   const double l1 = p_.l1_m, l2 = p_.l2_m;
   Mat3 J;
   J << -r * t.s1, -l1 * t.s2 * t.c1, l2 * t.c3 * t.c1,  //
-      r * t.c1, -l1 * t.s2 * t.s1, l2 * t.c3 * t.s1,   //
+      r * t.c1, -l1 * t.s2 * t.s1, l2 * t.c3 * t.s1,    //
       0.0, l1 * t.c2, l2 * t.s3;
   return J;
 }

@@ -10,11 +10,10 @@
 // motor angles q1, q2, q3 (the Touch drives q3 through a cable from the base, so its rotor sees absolute q3).
 #pragma once
 
-#include <array>
-#include <string>
-
 #include <Eigen/Core>
+#include <array>
 #include <nlohmann/json_fwd.hpp>
+#include <string>
 
 namespace tempo::robot {
 

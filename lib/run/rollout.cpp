@@ -20,7 +20,8 @@ using Vec3 = Eigen::Vector3d;
 RunConfig ReadRunConfig(JsonReader r) {
   RunConfig c;
   const std::string source = r.FileOrInline(
-      "record", "record config", [&](const std::string& f) { c.record = record::LoadRecordConfig(ResolveDataPath(f)); },
+      "record", "record config",
+      [&](const std::string& f) { c.record = record::LoadRecordConfig(ResolveDataPath(f)); },
       [&](JsonReader inline_config) { c.record = record::ReadRecordConfig(inline_config); });
   if (source.empty()) {
     c.record = record::LoadRecordConfig(ResolveDataPath(c.record_source));
@@ -31,7 +32,8 @@ RunConfig ReadRunConfig(JsonReader r) {
   s.Read("output_margin", c.safety.output_margin, Need::kOptional, Range::Closed(0.0, 100.0));
   s.Read("below_paper_m", c.safety.below_paper_m, Need::kOptional, Range::Closed(0.0, 0.2));
   s.Read("saturation_hold_s", c.safety.saturation_hold_s, Need::kOptional, Range{0.0, 60.0, true});
-  s.Read("deadline_overrun_periods", c.safety.deadline_overrun_periods, Need::kOptional, Range{0.0, 1000.0, true});
+  s.Read("deadline_overrun_periods", c.safety.deadline_overrun_periods, Need::kOptional,
+         Range{0.0, 1000.0, true});
   s.Finish();
   r.Read("duration_margin_s", c.duration_margin_s, Need::kOptional, Range::Closed(0.0, 60.0));
   r.Finish();
@@ -44,7 +46,8 @@ RunConfig LoadRunConfig(const std::string& file) {
 }
 
 nlohmann::json RunConfigToJson(const RunConfig& c) {
-  return {{"record", c.record_source == "inline" ? record::RecordConfigToJson(c.record) : nlohmann::json(c.record_source)},
+  return {{"record", c.record_source == "inline" ? record::RecordConfigToJson(c.record)
+                                                 : nlohmann::json(c.record_source)},
           {"safety",
            {{"output_margin", c.safety.output_margin},
             {"below_paper_m", c.safety.below_paper_m},
@@ -89,8 +92,8 @@ class ModelSource : public CommandSource {
   double lo_ = 0.0, hi_ = 1.0;
 };
 
-// The primary's response of a demonstration, time-scaled by `speed` (> 1 plays it faster): q(t) = q_d(speed t),
-// dq(t) = speed dq_d(speed t), tau(t) = tau_d(speed t), linearly interpolated, the last sample held.
+// The primary's response of a demonstration, time-scaled by `speed` (> 1 plays it faster): q(t) = q_d(speed
+// t), dq(t) = speed dq_d(speed t), tau(t) = tau_d(speed t), linearly interpolated, the last sample held.
 class PlaybackSource : public CommandSource {
  public:
   PlaybackSource(const data::Demonstration& d, double speed) : d_(d), speed_(speed) {}
@@ -115,8 +118,8 @@ class PlaybackSource : public CommandSource {
   double speed_;
 };
 
-RolloutResult RunLoop(CommandSource& source, int ticks_per_step, const RunConfig& c, const std::string& task, double T,
-                      const RolloutOptions& o) {
+RolloutResult RunLoop(CommandSource& source, int ticks_per_step, const RunConfig& c, const std::string& task,
+                      double T, const RolloutOptions& o) {
   sim::SimConfig sim = c.record.sim;
   const Perturbation& p = o.perturbation;
   if (p.encoder_noise_rad >= 0.0) sim.arm.encoder_noise_rad = p.encoder_noise_rad;
@@ -132,9 +135,11 @@ RolloutResult RunLoop(CommandSource& source, int ticks_per_step, const RunConfig
   replica.Reset(q0);
   const Vec3& inertia = replica.controller().nominal().inertia_kgm2;
   const eval::JudgeConfig& judge_config = c.record.judge;
-  const double duration = judge_config.time_limit_factor * T + judge_config.time_limit_margin_s + c.duration_margin_s;
+  const double duration =
+      judge_config.time_limit_factor * T + judge_config.time_limit_margin_s + c.duration_margin_s;
   const int64_t ticks = sim.rates.SecondsToTicks(duration);
-  const auto saturation_limit = static_cast<int64_t>(std::ceil(c.safety.saturation_hold_s * sim.rates.control_hz));
+  const auto saturation_limit =
+      static_cast<int64_t>(std::ceil(c.safety.saturation_hold_s * sim.rates.control_hz));
   const double period_s = sim.rates.control_period_s();
 
   RolloutResult r;
@@ -162,7 +167,8 @@ RolloutResult RunLoop(CommandSource& source, int ticks_per_step, const RunConfig
   const auto wall0 = std::chrono::steady_clock::now();
   for (int64_t k = 0; k < ticks; ++k) {
     const double t_s = sim.rates.TickToSeconds(k);
-    const auto deadline = wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(t_s));
+    const auto deadline = wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                      std::chrono::duration<double>(t_s));
     if (o.realtime) std::this_thread::sleep_until(deadline);
     const control::JointResponse& now = replica.Sense();
     if (k % ticks_per_step == 0 && !r.held) {
@@ -183,7 +189,8 @@ RolloutResult RunLoop(CommandSource& source, int ticks_per_step, const RunConfig
         hold("non-finite prediction", t_s, now.q);
       } else if (!in_range) {
         hold("prediction out of range", t_s, now.q);
-      } else if (!truth.WithinLimits(q_cmd) || truth.TipPosition(q_cmd).z() < sim.paper.height_m - c.safety.below_paper_m) {
+      } else if (!truth.WithinLimits(q_cmd) ||
+                 truth.TipPosition(q_cmd).z() < sim.paper.height_m - c.safety.below_paper_m) {
         hold("command outside the workspace", t_s, now.q);
       } else {
         command.q = q_cmd;
@@ -211,17 +218,20 @@ RolloutResult RunLoop(CommandSource& source, int ticks_per_step, const RunConfig
     d.contact_force_N.row(k) = s.contact_force_N.transpose();
     d.saturation_ticks += s.saturated_joints > 0;
     if (o.realtime) {
-      const double late_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - deadline).count();
+      const double late_us =
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - deadline).count();
       latencies_us.push_back(late_us);
       if (late_us > period_s * 1e6) ++r.realtime.missed_deadlines;
-      if (late_us > c.safety.deadline_overrun_periods * period_s * 1e6) hold("deadline overrun", t_s, s.response.q);
+      if (late_us > c.safety.deadline_overrun_periods * period_s * 1e6)
+        hold("deadline overrun", t_s, s.response.q);
     }
   }
   if (o.realtime && !latencies_us.empty()) {
     r.realtime.enabled = true;
     std::sort(latencies_us.begin(), latencies_us.end());
     r.realtime.max_latency_us = latencies_us.back();
-    r.realtime.p99_latency_us = latencies_us[static_cast<size_t>(0.99 * static_cast<double>(latencies_us.size() - 1))];
+    r.realtime.p99_latency_us =
+        latencies_us[static_cast<size_t>(0.99 * static_cast<double>(latencies_us.size() - 1))];
   }
   const eval::Judge judge(judge_config);
   const eval::PenTrace trace = record::PenTraceOf(d);
@@ -235,34 +245,40 @@ RolloutResult RunLoop(CommandSource& source, int ticks_per_step, const RunConfig
 RolloutResult Rollout(const model::ModelArtifact& m, const std::string& model_file, const RunConfig& c,
                       const std::string& task, double T, const RolloutOptions& o) {
   const auto task_it = std::find(m.tasks.begin(), m.tasks.end(), task);
-  if (task_it == m.tasks.end()) throw DataError(model_file, "/tasks", "the model was not trained for task '" + task + "'");
+  if (task_it == m.tasks.end())
+    throw DataError(model_file, "/tasks", "the model was not trained for task '" + task + "'");
   const int task_index = static_cast<int>(task_it - m.tasks.begin());
   if (!m.trained_times.empty() && !m.trained_times.count(task))
-    throw DataError(model_file, "/trained_times", "the model was not trained for task '" + task + "' (no training data for it)");
+    throw DataError(model_file, "/trained_times",
+                    "the model was not trained for task '" + task + "' (no training data for it)");
   if (m.spec.response_features != 9 || m.spec.output_features != 9)
-    throw DataError(model_file, "/response_features", "expected 9 response features (angle, velocity, torque of 3 joints)");
+    throw DataError(model_file, "/response_features",
+                    "expected 9 response features (angle, velocity, torque of 3 joints)");
   const int control_hz = c.record.sim.rates.control_hz;
   if (control_hz % m.rates.model_hz != 0)
-    throw DataError(model_file, "/model_hz", "a " + std::to_string(m.rates.model_hz) + " Hz model cannot run in a " +
-                                                 std::to_string(control_hz) + " Hz control loop");
+    throw DataError(model_file, "/model_hz",
+                    "a " + std::to_string(m.rates.model_hz) + " Hz model cannot run in a " +
+                        std::to_string(control_hz) + " Hz control loop");
   ModelSource source(m, T, task_index, c.safety.output_margin);
   return RunLoop(source, control_hz / m.rates.model_hz, c, task, T, o);
 }
 
-const data::Demonstration& BaselineDemonstration(const data::Recording& rec, const std::string& file, const std::string& task,
-                                                 double T, int trial) {
+const data::Demonstration& BaselineDemonstration(const data::Recording& rec, const std::string& file,
+                                                 const std::string& task, double T, int trial) {
   double nearest = std::numeric_limits<double>::infinity();
   for (const auto& d : rec.demos)
-    if (d.task == task && std::abs(d.commanded_time_s - T) < std::abs(nearest - T)) nearest = d.commanded_time_s;
+    if (d.task == task && std::abs(d.commanded_time_s - T) < std::abs(nearest - T))
+      nearest = d.commanded_time_s;
   std::vector<const data::Demonstration*> same;
   for (const auto& d : rec.demos)
     if (d.task == task && d.commanded_time_s == nearest) same.push_back(&d);
-  if (same.empty()) throw DataError(file, "/data", "no demonstration of task '" + task + "' for the baseline");
+  if (same.empty())
+    throw DataError(file, "/data", "no demonstration of task '" + task + "' for the baseline");
   return *same[static_cast<size_t>(trial) % same.size()];
 }
 
-RolloutResult RolloutBaseline(const data::Recording& rec, const std::string& file, const RunConfig& c, const std::string& task,
-                              double T, int trial, const RolloutOptions& o) {
+RolloutResult RolloutBaseline(const data::Recording& rec, const std::string& file, const RunConfig& c,
+                              const std::string& task, double T, int trial, const RolloutOptions& o) {
   const data::Demonstration& d = BaselineDemonstration(rec, file, task, T, trial);
   const int control_hz = c.record.sim.rates.control_hz;
   const ModelRates rates;  // the paper's model rate: the baseline's command is held as long as a model's
@@ -276,11 +292,14 @@ nlohmann::json RolloutSummary(const RolloutResult& r) {
                    {"verdict", eval::VerdictToJson(r.verdict)},
                    {"success", r.verdict.success},
                    {"reason", r.verdict.reason},
-                   {"completion_time_s", std::isfinite(r.verdict.completion_time_s) ? nlohmann::json(r.verdict.completion_time_s) : nlohmann::json()},
+                   {"completion_time_s", std::isfinite(r.verdict.completion_time_s)
+                                             ? nlohmann::json(r.verdict.completion_time_s)
+                                             : nlohmann::json()},
                    {"duration_s", r.duration_s},
                    {"model_steps", r.model_steps},
                    {"saturation_ticks", r.log.saturation_ticks},
-                   {"safe_hold", r.held ? nlohmann::json{{"reason", r.hold_reason}, {"at_s", r.hold_at_s}} : nlohmann::json()}};
+                   {"safe_hold", r.held ? nlohmann::json{{"reason", r.hold_reason}, {"at_s", r.hold_at_s}}
+                                        : nlohmann::json()}};
   if (r.realtime.enabled)
     j["realtime"] = {{"max_latency_us", r.realtime.max_latency_us},
                      {"p99_latency_us", r.realtime.p99_latency_us},

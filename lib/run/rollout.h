@@ -8,7 +8,8 @@
 // The loop owns safety (STYLE.md, habit 3). It holds the replica where it is (command: the angle at the
 // fault, zero velocity, zero torque) for the rest of the rollout, and logs why, when
 //  - a prediction is not finite ("non-finite prediction"),
-//  - a prediction lies beyond the training range by more than output_margin of it ("prediction out of range"),
+//  - a prediction lies beyond the training range by more than output_margin of it ("prediction out of
+//  range"),
 //  - the commanded angle leaves the joint limits or puts the pen deeper than below_paper_m under the paper
 //    ("command outside the workspace"),
 //  - a motor torque stays at its limit for saturation_hold_s ("torque limit"),
@@ -19,9 +20,8 @@
 
 #include <array>
 #include <cstdint>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "data/recording.h"
 #include "eval/judge.h"
@@ -31,9 +31,9 @@
 namespace tempo::run {
 
 struct SafetyConfig {
-  double output_margin = 0.5;       // of the normalised range, beyond it on either side
-  double below_paper_m = 0.02;      // commanded pen depth under the paper
-  double saturation_hold_s = 0.2;   // continuous torque saturation
+  double output_margin = 0.5;      // of the normalised range, beyond it on either side
+  double below_paper_m = 0.02;     // commanded pen depth under the paper
+  double saturation_hold_s = 0.2;  // continuous torque saturation
   double deadline_overrun_periods = 1.0;
 };
 
@@ -84,17 +84,20 @@ struct RolloutResult {
 // Throws ConfigError/DataError when the model cannot run here: a task it was not trained for (not among its
 // tasks, or, when the model records them, without training data), a model rate
 // that does not divide the control rate, a response size other than the robot's.
-RolloutResult Rollout(const model::ModelArtifact& model, const std::string& model_file, const RunConfig& config,
-                      const std::string& task, double commanded_time_s, const RolloutOptions& options);
+RolloutResult Rollout(const model::ModelArtifact& model, const std::string& model_file,
+                      const RunConfig& config, const std::string& task, double commanded_time_s,
+                      const RolloutOptions& options);
 
 // The baseline without learning (tempo-evaluate --baseline): the replica commanded with the primary's
 // response of a demonstration of the task at the nearest recorded completion time (trial k takes the k-th
 // demonstration of that condition, cyclically), time-scaled to the command T and held at the model rate,
-// in the same loop, with the same safety. Throws DataError when the recording has no demonstration of the task.
+// in the same loop, with the same safety. Throws DataError when the recording has no demonstration of the
+// task.
 const data::Demonstration& BaselineDemonstration(const data::Recording& recording, const std::string& file,
                                                  const std::string& task, double commanded_time_s, int trial);
-RolloutResult RolloutBaseline(const data::Recording& recording, const std::string& file, const RunConfig& config,
-                              const std::string& task, double commanded_time_s, int trial, const RolloutOptions& options);
+RolloutResult RolloutBaseline(const data::Recording& recording, const std::string& file,
+                              const RunConfig& config, const std::string& task, double commanded_time_s,
+                              int trial, const RolloutOptions& options);
 
 nlohmann::json RolloutSummary(const RolloutResult& r);
 

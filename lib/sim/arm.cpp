@@ -15,9 +15,10 @@ SimulatedArm::SimulatedArm(const robot::RobotModel& truth, const ArmConfig& conf
       config_(config),
       rates_(rates),
       paper_(paper),
-      controller_(control::Observers(control::MakeNominalModel(truth, config.mismatch, config.nominal_pose_rad),
-                                     config.cutoffs, rates.control_period_s()),
-                  truth.params().torque_limit_Nm),
+      controller_(
+          control::Observers(control::MakeNominalModel(truth, config.mismatch, config.nominal_pose_rad),
+                             config.cutoffs, rates.control_period_s()),
+          truth.params().torque_limit_Nm),
       rng_(noise_seed) {
   Reset(config.nominal_pose_rad);
 }
@@ -57,8 +58,10 @@ void SimulatedArm::Advance(double t_s, StylusForce* external) {
   for (int k = 0; k < rates_.plant_substeps; ++k) {
     if (k > 0) {
       const Vec3 delta = plant_.q - q_before;
-      if (delta.cwiseAbs().maxCoeff() < 0.01) trig.Advance(delta);
-      else trig = robot::ArmTrig(plant_.q);
+      if (delta.cwiseAbs().maxCoeff() < 0.01)
+        trig.Advance(delta);
+      else
+        trig = robot::ArmTrig(plant_.q);
     }
     q_before = plant_.q;
     Vec3 force = Vec3::Zero();

@@ -27,7 +27,7 @@ struct ArmConfig {
   control::ObserverCutoffs cutoffs;
   control::NominalMismatch mismatch;
   Vec3 nominal_pose_rad = Vec3(0.0, 0.35, 0.75);  // pose at which the nominal inertia J is taken
-  double encoder_noise_rad = 0.0;                  // Gaussian, before quantisation
+  double encoder_noise_rad = 0.0;                 // Gaussian, before quantisation
 };
 
 // What one arm did over the last control period, for logs and QA.

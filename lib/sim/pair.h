@@ -45,7 +45,9 @@ class ImpedanceHand : public StylusForce {
  public:
   ImpedanceHand(Target target, double stiffness_Npm, double damping_Nspm)
       : target_(std::move(target)), k_(stiffness_Npm), b_(damping_Nspm) {}
-  Vec3 Force(double t_s, const Vec3& tip, const Vec3& v) override { return k_ * (target_(t_s) - tip) - b_ * v; }
+  Vec3 Force(double t_s, const Vec3& tip, const Vec3& v) override {
+    return k_ * (target_(t_s) - tip) - b_ * v;
+  }
 
  private:
   Target target_;

@@ -4,8 +4,8 @@
 
 namespace tempo::sim {
 
-Eigen::Vector3d PaperContactForce(const PaperParameters& paper, PaperContactState& s, const Eigen::Vector3d& tip,
-                                  const Eigen::Vector3d& v) {
+Eigen::Vector3d PaperContactForce(const PaperParameters& paper, PaperContactState& s,
+                                  const Eigen::Vector3d& tip, const Eigen::Vector3d& v) {
   const double depth = paper.height_m - tip.z();
   if (depth <= 0.0) {
     s.in_contact = false;
@@ -19,7 +19,8 @@ Eigen::Vector3d PaperContactForce(const PaperParameters& paper, PaperContactStat
     s.anchor = p;
   }
   const double fn = std::max(0.0, paper.normal_stiffness_Npm * depth - paper.normal_damping_Nspm * v.z());
-  Eigen::Vector2d ft = -paper.tangential_stiffness_Npm * (p - s.anchor) - paper.tangential_damping_Nspm * v.head<2>();
+  Eigen::Vector2d ft =
+      -paper.tangential_stiffness_Npm * (p - s.anchor) - paper.tangential_damping_Nspm * v.head<2>();
   const double limit = (s.slipping ? paper.friction_kinetic : paper.friction_static) * fn;
   const double norm = ft.norm();
   if (norm > limit) {

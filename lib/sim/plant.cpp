@@ -52,8 +52,8 @@ void PlantSubstep(const robot::RobotModel& model, const robot::ArmTrig& trig, Pl
                   const Vec3& tau_motor, const Vec3& tau_ext, double dt) {
   const auto& fr = model.params().friction;
   const Mat3 M = model.MassMatrix(trig);
-  const Vec3 tau = tau_motor + tau_ext + model.JointLimitTorque(s.q, s.dq) - model.CoriolisCentrifugal(trig, s.dq) -
-                   model.Gravity(trig);
+  const Vec3 tau = tau_motor + tau_ext + model.JointLimitTorque(s.q, s.dq) -
+                   model.CoriolisCentrifugal(trig, s.dq) - model.Gravity(trig);
   Vec3 friction = Vec3::Zero();
   Vec3 breakaway;
   for (int i = 0; i < robot::kDof; ++i) {

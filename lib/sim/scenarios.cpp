@@ -5,8 +5,8 @@
 namespace tempo::sim {
 
 namespace {
-constexpr double kFreeStart = 0.5, kFreeEnd = 1.5;        // lateral move in the air
-constexpr double kPressStart = 2.5, kPressEnd = 4.5;      // stroke on the paper
+constexpr double kFreeStart = 0.5, kFreeEnd = 1.5;    // lateral move in the air
+constexpr double kPressStart = 2.5, kPressEnd = 4.5;  // stroke on the paper
 const Vec3 kStartPose(0.0, 0.35, 0.75);
 }  // namespace
 

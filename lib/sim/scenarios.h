@@ -21,14 +21,14 @@ WaypointPath PressAndStrokePath(const robot::RobotModel& model, const Vec3& q_st
                                 double press_depth_m = 0.003);
 
 struct BilateralMetrics {
-  double tracking_rms_free_rad = 0.0;     // RMS over joints and samples of q_p - q_r (true angles)
+  double tracking_rms_free_rad = 0.0;  // RMS over joints and samples of q_p - q_r (true angles)
   double tracking_rms_contact_rad = 0.0;
-  double force_sum_rms_free_Nm = 0.0;     // RMS of tau_res_p + tau_res_r
+  double force_sum_rms_free_Nm = 0.0;  // RMS of tau_res_p + tau_res_r
   double force_sum_rms_contact_Nm = 0.0;
   double replica_torque_rms_contact_Nm = 0.0;  // RMS of tau_res_r in contact, the scale of the mirror
-  double mirror_correlation = 0.0;        // correlation of tau_res_p with -tau_res_r in contact (all joints)
-  double contact_force_mean_N = 0.0;      // mean normal force during the pressed stroke
-  double contact_fraction = 0.0;          // of the pressed-stroke samples, the share in contact
+  double mirror_correlation = 0.0;    // correlation of tau_res_p with -tau_res_r in contact (all joints)
+  double contact_force_mean_N = 0.0;  // mean normal force during the pressed stroke
+  double contact_fraction = 0.0;      // of the pressed-stroke samples, the share in contact
   int saturated_ticks = 0;
   int free_samples = 0, contact_samples = 0;
 };

@@ -12,7 +12,8 @@ SimConfig ReadSimConfig(JsonReader r) {
   SimConfig c;
   r.Read("robot", c.robot_file, Need::kOptional);
   if (const nlohmann::json* o = r.Raw("robot_overrides", Need::kOptional)) {
-    if (!o->is_object()) r.Fail("robot_overrides", "expected an object (a JSON merge patch), got " + Excerpt(*o));
+    if (!o->is_object())
+      r.Fail("robot_overrides", "expected an object (a JSON merge patch), got " + Excerpt(*o));
     c.robot_overrides = *o;
   }
   r.Read("control_rate_hz", c.rates.control_hz, Need::kOptional, Range::Closed(100, 10000));
@@ -26,7 +27,8 @@ SimConfig ReadSimConfig(JsonReader r) {
   }
   {
     JsonReader o = r.Object("observers", Need::kOptional);
-    o.Read("velocity_cutoff_radps", c.arm.cutoffs.velocity_radps, Need::kOptional, Range::Closed(1.0, 5000.0));
+    o.Read("velocity_cutoff_radps", c.arm.cutoffs.velocity_radps, Need::kOptional,
+           Range::Closed(1.0, 5000.0));
     o.Read("dob_cutoff_radps", c.arm.cutoffs.dob_radps, Need::kOptional, Range::Closed(1.0, 5000.0));
     o.Read("rfob_cutoff_radps", c.arm.cutoffs.rfob_radps, Need::kOptional, Range::Closed(1.0, 5000.0));
     o.Finish();
@@ -52,8 +54,9 @@ SimConfig ReadSimConfig(JsonReader r) {
     p.Read("tangential_stiffness_Npm", c.paper.tangential_stiffness_Npm, Need::kOptional, Range::Positive());
     p.Read("tangential_damping_Nspm", c.paper.tangential_damping_Nspm, Need::kOptional, Range::NonNegative());
     if (c.paper.friction_kinetic > c.paper.friction_static)
-      p.Fail("friction_kinetic", "expected at most friction_static (" + std::to_string(c.paper.friction_static) +
-                                     "), got " + std::to_string(c.paper.friction_kinetic));
+      p.Fail("friction_kinetic", "expected at most friction_static (" +
+                                     std::to_string(c.paper.friction_static) + "), got " +
+                                     std::to_string(c.paper.friction_kinetic));
     p.Finish();
   }
   r.Finish();

@@ -1,10 +1,10 @@
 // The simulator's config: which robot parameter file (with overrides), rates, control gains and cut-offs,
-// the nominal model's mismatch, sensors and the paper. Loaded strictly; documented by schemas/sim.schema.json.
+// the nominal model's mismatch, sensors and the paper. Loaded strictly; documented by
+// schemas/sim.schema.json.
 #pragma once
 
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "control/bilateral.h"
 #include "core/json_reader.h"
@@ -15,7 +15,7 @@
 namespace tempo::sim {
 
 struct SimConfig {
-  std::string robot_file = "robots/touch.json";  // relative to data/ unless absolute
+  std::string robot_file = "robots/touch.json";               // relative to data/ unless absolute
   nlohmann::json robot_overrides = nlohmann::json::object();  // JSON merge patch on the parameter file
   Rates rates;
   control::BilateralGains gains;

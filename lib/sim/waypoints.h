@@ -2,9 +2,8 @@
 // of a hand in tests and benchmarks.
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 namespace tempo::sim {
 

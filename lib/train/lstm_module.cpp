@@ -5,11 +5,14 @@
 namespace tempo::train {
 
 VariantLstmImpl::VariantLstmImpl(const model::ModelSpec& spec) : spec_(spec) {
-  lstm_ = register_module(
-      "lstm", torch::nn::LSTM(torch::nn::LSTMOptions(spec.first_input_size(), spec.hidden).num_layers(spec.lower_layers()).batch_first(true)));
+  lstm_ = register_module("lstm", torch::nn::LSTM(torch::nn::LSTMOptions(spec.first_input_size(), spec.hidden)
+                                                      .num_layers(spec.lower_layers())
+                                                      .batch_first(true)));
   if (spec.split()) {
     lstm_last_ = register_module(
-        "lstm_last", torch::nn::LSTM(torch::nn::LSTMOptions(spec.hidden + spec.late_command_size(), spec.hidden).batch_first(true)));
+        "lstm_last",
+        torch::nn::LSTM(
+            torch::nn::LSTMOptions(spec.hidden + spec.late_command_size(), spec.hidden).batch_first(true)));
   }
   fc_ = register_module("fc", torch::nn::Linear(spec.hidden, spec.output_features));
 }
@@ -23,7 +26,8 @@ torch::Tensor Held(const torch::Tensor& command, int64_t steps) {
 
 }  // namespace
 
-torch::Tensor VariantLstmImpl::Lower(const torch::Tensor& response, const torch::Tensor& time, const torch::Tensor& task) {
+torch::Tensor VariantLstmImpl::Lower(const torch::Tensor& response, const torch::Tensor& time,
+                                     const torch::Tensor& task) {
   const int64_t steps = response.size(1);
   std::vector<torch::Tensor> first{response};
   if (spec_.time_first()) first.push_back(Held(time, steps));
@@ -31,7 +35,8 @@ torch::Tensor VariantLstmImpl::Lower(const torch::Tensor& response, const torch:
   return std::get<0>(lstm_->forward(torch::cat(first, 2)));
 }
 
-torch::Tensor VariantLstmImpl::forward(const torch::Tensor& response, const torch::Tensor& time, const torch::Tensor& task) {
+torch::Tensor VariantLstmImpl::forward(const torch::Tensor& response, const torch::Tensor& time,
+                                       const torch::Tensor& task) {
   torch::Tensor h = Lower(response, time, task);
   if (spec_.split()) {
     const int64_t steps = response.size(1);
@@ -56,12 +61,14 @@ std::map<std::string, model::Tensor> ExportWeights(VariantLstm& module) {
   return out;
 }
 
-void ImportWeights(VariantLstm& module, const std::map<std::string, model::Tensor>& weights, const std::string& file) {
+void ImportWeights(VariantLstm& module, const std::map<std::string, model::Tensor>& weights,
+                   const std::string& file) {
   torch::NoGradGuard no_grad;
   for (auto& p : module->named_parameters()) {
     const auto it = weights.find(p.key());
     if (it == weights.end()) throw DataError(file, p.key(), "missing weight");
-    if (it->second.shape != p.value().sizes().vec()) throw DataError(file, p.key(), "weight of another shape");
+    if (it->second.shape != p.value().sizes().vec())
+      throw DataError(file, p.key(), "weight of another shape");
     std::vector<float> data = it->second.data;
     p.value().copy_(torch::from_blob(data.data(), it->second.shape, torch::kFloat32));
   }

@@ -16,8 +16,8 @@ class VariantLstmImpl : public torch::nn::Module {
  public:
   explicit VariantLstmImpl(const model::ModelSpec& spec);
 
-  // response [B, T, response_features], time [B, 1], task [B, tasks] (one-hot); the commands are held over the
-  // T steps. From a zero state. Returns [B, T, output_features].
+  // response [B, T, response_features], time [B, 1], task [B, tasks] (one-hot); the commands are held over
+  // the T steps. From a zero state. Returns [B, T, output_features].
   torch::Tensor forward(const torch::Tensor& response, const torch::Tensor& time, const torch::Tensor& task);
   // The output of the lower stack (the first lower_layers() layers), [B, T, hidden].
   torch::Tensor Lower(const torch::Tensor& response, const torch::Tensor& time, const torch::Tensor& task);
@@ -34,6 +34,7 @@ TORCH_MODULE(VariantLstm);
 // Weights to and from the artifact's form (float32, PyTorch's names and layouts).
 std::map<std::string, model::Tensor> ExportWeights(VariantLstm& module);
 // Throws DataError (naming `file`) when a weight is missing or of another shape.
-void ImportWeights(VariantLstm& module, const std::map<std::string, model::Tensor>& weights, const std::string& file);
+void ImportWeights(VariantLstm& module, const std::map<std::string, model::Tensor>& weights,
+                   const std::string& file);
 
 }  // namespace tempo::train

@@ -14,9 +14,8 @@
 #pragma once
 
 #include <cstdint>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "core/json_reader.h"
 #include "model/model_spec.h"

@@ -1,12 +1,13 @@
 #include "train/trainer.h"
 
+#include <dlfcn.h>
+#include <malloc.h>
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstring>
-#include <dlfcn.h>
-#include <malloc.h>
 #include <filesystem>
 #include <sstream>
 
@@ -49,8 +50,10 @@ std::vector<Normalised> NormaliseSplit(const data::Dataset& d, bool validation) 
     z.x.resize(static_cast<size_t>(z.length * F));
     z.y.resize(static_cast<size_t>(z.length * O));
     for (int64_t k = 0; k < z.length; ++k) {
-      for (int f = 0; f < F; ++f) z.x[static_cast<size_t>(k * F + f)] = static_cast<float>(n.Input(f, s.inputs(k, f)));
-      for (int f = 0; f < O; ++f) z.y[static_cast<size_t>(k * O + f)] = static_cast<float>(n.Target(f, s.targets(k, f)));
+      for (int f = 0; f < F; ++f)
+        z.x[static_cast<size_t>(k * F + f)] = static_cast<float>(n.Input(f, s.inputs(k, f)));
+      for (int f = 0; f < O; ++f)
+        z.y[static_cast<size_t>(k * O + f)] = static_cast<float>(n.Target(f, s.targets(k, f)));
     }
     out.push_back(std::move(z));
   }
@@ -63,20 +66,23 @@ struct Batch {
 
 // Windows of the chosen sequences from the chosen starts, `steps` long; past a sequence's end the last sample
 // is held (pad "hold", learnt) or masked out (pad "mask").
-Batch MakeBatch(const std::vector<Normalised>& seqs, const std::vector<size_t>& which, const std::vector<int64_t>& starts,
-                int64_t steps, bool hold, const model::ModelSpec& spec) {
+Batch MakeBatch(const std::vector<Normalised>& seqs, const std::vector<size_t>& which,
+                const std::vector<int64_t>& starts, int64_t steps, bool hold, const model::ModelSpec& spec) {
   const auto B = static_cast<int64_t>(which.size());
   const int64_t F = spec.response_features, O = spec.output_features, K = spec.tasks;
   std::vector<float> x(static_cast<size_t>(B * steps * F)), y(static_cast<size_t>(B * steps * O)),
-      mask(static_cast<size_t>(B * steps)), time(static_cast<size_t>(B)), task(static_cast<size_t>(B * K), 0.0f);
+      mask(static_cast<size_t>(B * steps)), time(static_cast<size_t>(B)),
+      task(static_cast<size_t>(B * K), 0.0f);
   for (int64_t b = 0; b < B; ++b) {
     const Normalised& s = seqs[which[static_cast<size_t>(b)]];
     const int64_t start = starts[static_cast<size_t>(b)];
     for (int64_t t = 0; t < steps; ++t) {
       const int64_t k = std::min(start + t, s.length - 1);
       const bool real = start + t < s.length;
-      std::memcpy(&x[static_cast<size_t>((b * steps + t) * F)], &s.x[static_cast<size_t>(k * F)], sizeof(float) * F);
-      std::memcpy(&y[static_cast<size_t>((b * steps + t) * O)], &s.y[static_cast<size_t>(k * O)], sizeof(float) * O);
+      std::memcpy(&x[static_cast<size_t>((b * steps + t) * F)], &s.x[static_cast<size_t>(k * F)],
+                  sizeof(float) * F);
+      std::memcpy(&y[static_cast<size_t>((b * steps + t) * O)], &s.y[static_cast<size_t>(k * O)],
+                  sizeof(float) * O);
       mask[static_cast<size_t>(b * steps + t)] = (real || hold) ? 1.0f : 0.0f;
     }
     time[static_cast<size_t>(b)] = s.time;
@@ -106,7 +112,8 @@ double EvaluateLoss(VariantLstm& module, const std::vector<Normalised>& seqs, in
       which.push_back(i);
       steps = std::max(steps, seqs[i].length);
     }
-    const Batch b = MakeBatch(seqs, which, std::vector<int64_t>(which.size(), 0), steps, false, module->spec());
+    const Batch b =
+        MakeBatch(seqs, which, std::vector<int64_t>(which.size(), 0), steps, false, module->spec());
     const torch::Tensor out = module->forward(b.x, b.time, b.task);
     sum += ((out - b.y).pow(2) * b.mask).sum().item<double>();
     count += b.mask.sum().item<double>() * static_cast<double>(out.size(2));
@@ -168,7 +175,8 @@ void ReadTensor(const h5::Reader& r, const std::string& path, torch::Tensor& int
     v = r.ReadVector(path, into.numel());
   }
   if (static_cast<int64_t>(v.size()) != into.numel())
-    throw DataError(r.path(), path, "expected " + std::to_string(into.numel()) + " values, got " + std::to_string(v.size()));
+    throw DataError(r.path(), path,
+                    "expected " + std::to_string(into.numel()) + " values, got " + std::to_string(v.size()));
   torch::NoGradGuard no_grad;
   into.copy_(torch::from_blob(v.data(), into.sizes(), torch::kFloat64).to(torch::kFloat32));
 }
@@ -200,8 +208,10 @@ class Trainer {
     }
     train_ = NormaliseSplit(d, false);
     validation_ = NormaliseSplit(d, true);
-    if (train_.empty()) throw DataError(o.dataset_file, "/sequences/validation", "no training sequence in the dataset");
-    if (validation_.empty()) throw DataError(o.dataset_file, "/sequences/validation", "no validation sequence in the dataset");
+    if (train_.empty())
+      throw DataError(o.dataset_file, "/sequences/validation", "no training sequence in the dataset");
+    if (validation_.empty())
+      throw DataError(o.dataset_file, "/sequences/validation", "no validation sequence in the dataset");
     state_.rng = static_cast<uint64_t>(c.seed) * 0x9E3779B97F4A7C15ULL + 0x1234567ULL;
   }
 
@@ -210,7 +220,8 @@ class Trainer {
     if (options_.resume) Resume(Path("checkpoint_last.h5"));
     std::error_code ec;
     fs::create_directories(options_.out_dir, ec);
-    if (!fs::is_directory(options_.out_dir)) throw IoError(options_.out_dir + ": cannot create the output directory");
+    if (!fs::is_directory(options_.out_dir))
+      throw IoError(options_.out_dir + ": cannot create the output directory");
 
     g_stop_requested = false;
     auto old_int = std::signal(SIGINT, OnStopSignal);
@@ -229,17 +240,22 @@ class Trainer {
   }
 
  private:
-  std::string Path(const char* name) const { return (std::filesystem::path(options_.out_dir) / name).string(); }
+  std::string Path(const char* name) const {
+    return (std::filesystem::path(options_.out_dir) / name).string();
+  }
 
   TrainResult Loop() {
     const auto t0 = std::chrono::steady_clock::now();
     const int64_t first_step = state_.step;
-    Progress progress("tempo-train " + model::VariantName(config_.variant), config_.iterations, options_.quiet);
+    Progress progress("tempo-train " + model::VariantName(config_.variant), config_.iterations,
+                      options_.quiet);
     double interval_sum = 0.0;
     int64_t interval_count = 0;
     TrainResult r;
     double last_validation = state_.log.empty() ? std::nan("") : state_.log.back().validation_loss;
-    auto elapsed = [&] { return state_.elapsed_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+    auto elapsed = [&] {
+      return state_.elapsed_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    };
     double iteration_seconds = 0.0;
     while (state_.step < config_.iterations) {
       const auto i0 = std::chrono::steady_clock::now();
@@ -251,7 +267,8 @@ class Trainer {
       const bool last = state_.step == config_.iterations;
       if (state_.step % config_.validation_every == 0 || last) {
         last_validation = EvaluateLoss(module_, validation_, config_.batch_size);
-        state_.log.push_back({state_.step, interval_sum / static_cast<double>(interval_count), last_validation, elapsed()});
+        state_.log.push_back(
+            {state_.step, interval_sum / static_cast<double>(interval_count), last_validation, elapsed()});
         interval_sum = 0.0;
         interval_count = 0;
         WriteLog();
@@ -271,7 +288,8 @@ class Trainer {
       }
       progress.Update(static_cast<long>(state_.step), note.str());
       const bool stop = g_stop_requested || (options_.stop_after > 0 && state_.step >= options_.stop_after);
-      if (state_.step % config_.checkpoint_every == 0 || last || stop) WriteCheckpoint(Path("checkpoint_last.h5"), elapsed());
+      if (state_.step % config_.checkpoint_every == 0 || last || stop)
+        WriteCheckpoint(Path("checkpoint_last.h5"), elapsed());
       if (stop && !last) {
         r.interrupted = g_stop_requested;
         break;
@@ -286,7 +304,8 @@ class Trainer {
     }
     r.best_validation_loss = state_.best_validation;
     r.best_iteration = state_.best_iteration;
-    r.seconds_per_iteration = state_.step > first_step ? iteration_seconds / static_cast<double>(state_.step - first_step) : 0.0;
+    r.seconds_per_iteration =
+        state_.step > first_step ? iteration_seconds / static_cast<double>(state_.step - first_step) : 0.0;
     if (r.finished) {
       r.model_file = Path("model.h5");
       model::WriteModel(r.model_file, Artifact(r));
@@ -362,7 +381,9 @@ class Trainer {
       WriteTensor(w, WeightPath("/adam_v", names_[i]), v_[i]);
     }
     std::vector<double> log;
-    for (const LogRow& row : state_.log) log.insert(log.end(), {static_cast<double>(row.iteration), row.train_loss, row.validation_loss, row.elapsed_s});
+    for (const LogRow& row : state_.log)
+      log.insert(log.end(),
+                 {static_cast<double>(row.iteration), row.train_loss, row.validation_loss, row.elapsed_s});
     w.WriteMatrix("/log", log.data(), static_cast<int64_t>(state_.log.size()), 4);
     w.Commit();
   }
@@ -384,16 +405,20 @@ class Trainer {
     const h5::Reader r = OpenCheckpoint(path);
     const std::string identity = r.AttrString("/", "identity");
     if (identity != Identity(config_).dump())
-      throw ConfigError(path, "/identity", "the checkpoint was made with another config: " + identity + ", this config is " +
-                                               Identity(config_).dump() + " (only iterations, intervals and threads may change)");
+      throw ConfigError(path, "/identity",
+                        "the checkpoint was made with another config: " + identity + ", this config is " +
+                            Identity(config_).dump() +
+                            " (only iterations, intervals and threads may change)");
     const std::string sha = r.AttrString("/", "dataset_sha256");
     if (sha != options_.dataset_sha256)
-      throw DataError(path, "/dataset_sha256", "the checkpoint was trained on another dataset (sha256 " + sha + ", " +
-                                                   options_.dataset_file + " has " + options_.dataset_sha256 + ")");
+      throw DataError(path, "/dataset_sha256",
+                      "the checkpoint was trained on another dataset (sha256 " + sha + ", " +
+                          options_.dataset_file + " has " + options_.dataset_sha256 + ")");
     state_.step = r.AttrInt("/", "step");
     if (state_.step > config_.iterations)
-      throw ConfigError(path, "/step", "the checkpoint is at iteration " + std::to_string(state_.step) +
-                                           ", past the config's iterations " + std::to_string(config_.iterations));
+      throw ConfigError(path, "/step",
+                        "the checkpoint is at iteration " + std::to_string(state_.step) +
+                            ", past the config's iterations " + std::to_string(config_.iterations));
     const int64_t rng = r.AttrInt("/", "sampler_state");
     std::memcpy(&state_.rng, &rng, sizeof rng);
     state_.best_validation = r.AttrDouble("/", "best_validation_loss");
@@ -414,7 +439,9 @@ class Trainer {
     std::ostringstream s;
     s.precision(9);
     s << "iteration,train_loss,validation_loss,elapsed_s\n";
-    for (const LogRow& row : state_.log) s << row.iteration << "," << row.train_loss << "," << row.validation_loss << "," << row.elapsed_s << "\n";
+    for (const LogRow& row : state_.log)
+      s << row.iteration << "," << row.train_loss << "," << row.validation_loss << "," << row.elapsed_s
+        << "\n";
     WriteTextFileAtomically(Path("log.csv"), s.str());
   }
 
@@ -430,7 +457,8 @@ class Trainer {
     for (const data::Sequence& s : dataset_.sequences) {
       if (s.validation) continue;
       std::vector<double>& times = a.trained_times[dataset_.tasks[static_cast<size_t>(s.task_index)]];
-      if (std::find(times.begin(), times.end(), s.time_command_s) == times.end()) times.push_back(s.time_command_s);
+      if (std::find(times.begin(), times.end(), s.time_command_s) == times.end())
+        times.push_back(s.time_command_s);
     }
     for (auto& [task, times] : a.trained_times) std::sort(times.begin(), times.end());
     a.dataset = options_.dataset_file;
