@@ -15,3 +15,22 @@ expect_error() {
   [ "$(wc -l < "$tmp/err")" -eq 1 ] || fail "error of $* is not one line: $(cat "$tmp/err")"
   [ ! -e "$output" ] || fail "$* left $output"
 }
+
+# tiny_model BIN_DIR: a tiny trained model at $tmp/run/model.h5 from 4 demonstrations (A at 3 s, C at 2 s,
+# twice each; $tmp/demos.h5), their dataset ($tmp/dataset.h5, 2 phases) and 10 iterations of a 2 x 8 SI-TL
+# (config $tmp/train.json).
+tiny_model() {
+  local bin=$1
+  cat > "$tmp/record.json" <<'JSON'
+{"grid": [{"task": "A", "completion_times_s": [3.0]}, {"task": "C", "completion_times_s": [2.0]}], "repetitions": 2, "seed": 3}
+JSON
+  echo '{"phase_offsets": 2}' > "$tmp/prepare.json"
+  cat > "$tmp/train.json" <<'JSON'
+{"layers": 2, "hidden": 8, "iterations": 10, "batch_size": 4, "validation_every": 10, "checkpoint_every": 10, "threads": 1}
+JSON
+  "$bin/tempo-record" --config "$tmp/record.json" --out "$tmp/demos.h5" --quiet > /dev/null || fail "tempo-record"
+  "$bin/tempo-prepare" --config "$tmp/prepare.json" --in "$tmp/demos.h5" --out "$tmp/dataset.h5" > /dev/null \
+    || fail "tempo-prepare"
+  "$bin/tempo-train" --config "$tmp/train.json" --data "$tmp/dataset.h5" --out "$tmp/run" --quiet > /dev/null \
+    || fail "tempo-train"
+}

@@ -10,18 +10,7 @@ source "$(dirname "$0")/common.sh"
 
 "$bin/tempo-run" --help | grep -q -- "--realtime" || fail "tempo-run --help does not list --realtime"
 
-cat > "$tmp/record.json" <<'JSON'
-{"grid": [{"task": "A", "completion_times_s": [3.0]}, {"task": "C", "completion_times_s": [2.0]}], "repetitions": 2, "seed": 3}
-JSON
-echo '{"phase_offsets": 2}' > "$tmp/prepare.json"
-cat > "$tmp/train.json" <<'JSON'
-{"layers": 2, "hidden": 8, "iterations": 10, "batch_size": 4, "validation_every": 10, "checkpoint_every": 10, "threads": 1}
-JSON
-"$bin/tempo-record" --config "$tmp/record.json" --out "$tmp/demos.h5" --quiet > /dev/null || fail "tempo-record"
-"$bin/tempo-prepare" --config "$tmp/prepare.json" --in "$tmp/demos.h5" --out "$tmp/dataset.h5" > /dev/null \
-  || fail "tempo-prepare"
-"$bin/tempo-train" --config "$tmp/train.json" --data "$tmp/dataset.h5" --out "$tmp/run" --quiet > /dev/null \
-  || fail "tempo-train"
+tiny_model "$bin"
 
 "$bin/tempo-run" --model "$tmp/run/model.h5" --task A --time 2.0 --out "$tmp/rollout.h5" > "$tmp/run.out" \
   || fail "tempo-run exited non-zero: $(cat "$tmp/run.out")"
