@@ -8,7 +8,7 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 OUT ?= out
 BIN = $(BUILD)/apps
 
-.PHONY: all setup build test demo reproduce bench bench-train clean
+.PHONY: all setup build test test-sanitize demo reproduce bench bench-train clean
 
 all: build
 
@@ -23,6 +23,13 @@ build: setup $(BUILD)/build.ninja
 
 test: build
 	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure
+
+# The whole test suite under AddressSanitizer and UndefinedBehaviorSanitizer, in a build of its own.
+test-sanitize: setup
+	cmake -S . -B $(BUILD)-asan -G Ninja -DTEMPO_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTEMPO_BUILD_BENCH=OFF \
+	  -DTEMPO_PYTHON=$(PYTHON)
+	cmake --build $(BUILD)-asan -j $(JOBS)
+	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir $(BUILD)-asan -j $(JOBS) --output-on-failure
 
 # The main job: the pipeline on a small default config. Demonstrations recorded by simulated bilateral
 # teleoperation (A, B, C at a fast and a slow completion time, two each), judged and plotted; the pair's
@@ -97,4 +104,4 @@ bench-train: build $(OUT)/bench/dataset.h5
 	bash bench/bench_train.sh $(BIN) $(PYTHON) $(OUT)/bench/dataset.h5
 
 clean:
-	rm -rf $(BUILD) $(OUT)
+	rm -rf $(BUILD) $(BUILD)-asan $(OUT)
