@@ -55,3 +55,6 @@ add_test(NAME TempoEvaluateGridShardsMergeAndRejectsBadInput
 add_test(NAME TempoTrainKilledAtAnyMomentResumesToTheSameWeights
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tempo_train_killed.sh $<TARGET_FILE_DIR:tempo-train> ${TEMPO_PYTHON}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+add_test(NAME EveryToolRejectsBadInputWithOneLineAnExitCodeAndNoOutput
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_bad_inputs.sh $<TARGET_FILE_DIR:tempo-record> ${TEMPO_PYTHON} ${CMAKE_SOURCE_DIR}
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

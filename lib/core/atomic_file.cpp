@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -48,6 +49,12 @@ void WriteTextFileAtomically(const std::string& path, const std::string& text) {
     if (!f) throw IoError(path + ": write failed: " + ErrnoText());
   }
   out.Commit();
+}
+
+void CreateDirectories(const std::string& path) {
+  std::error_code ec;
+  std::filesystem::create_directories(path, ec);
+  if (ec) throw IoError(path + ": cannot create the directory: " + ec.message());
 }
 
 std::string ReadTextFile(const std::string& path) {

@@ -29,6 +29,10 @@ class AtomicOutput {
 // Writes `text` to `path` atomically. Throws IoError.
 void WriteTextFileAtomically(const std::string& path, const std::string& text);
 
+// Creates a directory and its missing parents (an existing one is fine). Throws IoError naming `path`, e.g.
+// when a part of it is a regular file.
+void CreateDirectories(const std::string& path);
+
 // Reads a whole text file. Throws InputError with `code` if it is missing, a directory or unreadable.
 std::string ReadTextFile(const std::string& path);
 

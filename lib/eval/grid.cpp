@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <map>
 #include <sstream>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/random.h"
 #include "core/version.h"
@@ -188,7 +188,7 @@ nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>&
            {"encoder_noise_rad", o.perturbation.encoder_noise_rad}}}});
     if (c.keep_rollouts && t.trial == 0) {
       const std::string dir = out_dir + "/rollouts/" + m.label;
-      std::filesystem::create_directories(dir);
+      CreateDirectories(dir);
       data::Recording rec;
       rec.rate_hz = c.run.record.sim.rates.control_hz;
       rec.source = "rollout";

@@ -23,7 +23,7 @@ nlohmann::json WriteResults(const std::string& dir, const EvaluateConfig& config
                             const std::function<void()>& before_writing = nullptr) {
   const bool complete = shard == "complete";
   const nlohmann::json aggregate = complete ? Aggregate(config, models, trials, where) : nlohmann::json();
-  fs::create_directories(dir);
+  CreateDirectories(dir);
   if (before_writing) before_writing();
   WriteTextFileAtomically(dir + "/trials.json", nlohmann::json{{"tool", ToolVersion()},
                                                                {"config", EvaluateConfigToJson(config)},
@@ -50,6 +50,27 @@ nlohmann::json Identity(const nlohmann::json& models) {
   nlohmann::json id = nlohmann::json::array();
   for (const auto& m : models) id.push_back({m.at("label"), m.at("variant"), m.at("sha256")});
   return id;
+}
+
+// The trials.json of a run to resume or of a shard to merge. It is tempo-evaluate's data, not a config: its
+// faults are bad data (exit code 4), and a trial without an index is refused here, before it is looked up.
+nlohmann::json ReadTrialsFile(const std::string& file) {
+  nlohmann::json j;
+  try {
+    j = JsonReader::ParseFile(file);
+  } catch (const InputError& e) {
+    throw Error(ExitCode::kBadData, e.what());
+  }
+  if (!j.contains("config") || !j.contains("models") || !j.contains("trials"))
+    throw DataError(file, "/", "not the trials.json of tempo-evaluate");
+  const nlohmann::json& trials = j["trials"];
+  if (!trials.is_array())
+    throw DataError(file, "/trials", "expected an array of trials, got " + Excerpt(trials));
+  for (size_t i = 0; i < trials.size(); ++i)
+    if (!trials[i].is_object() || !trials[i].contains("index") || !trials[i]["index"].is_number_unsigned())
+      throw DataError(file, "/trials/" + std::to_string(i),
+                      "expected a trial with its index, got " + Excerpt(trials[i]));
+  return j;
 }
 
 }  // namespace
@@ -93,7 +114,7 @@ nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<Mode
   nlohmann::json finished = nlohmann::json::array();
   const std::string previous = out + "/trials.json";
   if (fs::exists(previous)) {
-    const nlohmann::json j = JsonReader::ParseFile(previous);
+    const nlohmann::json j = ReadTrialsFile(previous);
     const std::string shard_of = StringAt(j, "shard");
     if (j.value("config", nlohmann::json()) != EvaluateConfigToJson(config) ||
         j.value("models", nlohmann::json()) != models_json ||
@@ -103,6 +124,8 @@ nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<Mode
                       "--out or remove it");
     finished = j.value("trials", nlohmann::json::array());
   }
+  // Before the first trial: an --out that cannot be made fails now, not after hours of trials.
+  CreateDirectories(out);
   const size_t total = ExpandTrials(config, models.size()).size();
   const auto mine =
       static_cast<long>((total + static_cast<size_t>(shards - 1 - shard)) / static_cast<size_t>(shards));
@@ -124,9 +147,7 @@ nlohmann::json MergeShards(const std::vector<std::string>& parts, const std::str
   nlohmann::json first, trials = nlohmann::json::array();
   for (const std::string& part : parts) {
     const std::string file = part + "/trials.json";
-    const nlohmann::json j = JsonReader::ParseFile(file);
-    if (!j.contains("config") || !j.contains("models") || !j.contains("trials"))
-      throw DataError(file, "/", "not the trials.json of tempo-evaluate");
+    const nlohmann::json j = ReadTrialsFile(file);
     if (first.is_null()) {
       first = j;
     } else if (j["config"] != first["config"]) {

@@ -1,0 +1,235 @@
+#!/usr/bin/env bash
+# Bad input for every tool, as a table: each case gives one line on stderr naming the file, the field and the
+# value, the documented exit code (lib/core/error.h, README "Exit codes") and writes nothing. Cases the tool
+# tests already hold (test_tempo_*.sh) are not repeated here; every bad config of tests/bad_configs, checked
+# against the loaders in test_configs.cpp, is run here through its tool.
+#   usage: test_bad_inputs.sh BIN_DIR PYTHON SOURCE_DIR
+set -u
+bin=$1
+py=$2
+src=$3
+source "$(dirname "$0")/common.sh"
+
+tiny_model "$bin"
+demos=$tmp/demos.h5 dataset=$tmp/dataset.h5 model=$tmp/run/model.h5
+mkdir -p "$tmp/bad"
+b=$tmp/bad
+
+# Broken copies of the good files, one fault each.
+: > "$b/empty.h5"
+echo '{"not": "hdf5"}' > "$b/text.h5"
+head -c 3000 "$demos" > "$b/truncated_demos.h5"
+head -c 3000 "$dataset" > "$b/truncated_dataset.h5"
+head -c 3000 "$model" > "$b/truncated_model.h5"
+"$py" - "$demos" "$dataset" "$model" "$b" <<'PY' || fail "could not write the broken files"
+import shutil, sys, h5py, numpy as np
+demos, dataset, model, b = sys.argv[1:5]
+def broken(src, name, edit):
+    shutil.copy(src, f"{b}/{name}.h5")
+    with h5py.File(f"{b}/{name}.h5", "r+") as f:
+        edit(f)
+def replace(f, path, value):
+    del f[path]
+    f[path] = value
+g = "data/demo_1"
+broken(demos, "rec_v9", lambda f: f.attrs.__setitem__("tempo_schema_version", 9))
+broken(demos, "rec_no_kind", lambda f: f.attrs.__delitem__("tempo_kind"))
+broken(demos, "rec_no_q", lambda f: f.__delitem__(f"{g}/replica/q_rad"))
+broken(demos, "rec_q4", lambda f: replace(f, f"{g}/replica/q_rad", np.zeros((f[f"{g}/t_s"].shape[0], 4))))
+broken(demos, "rec_short", lambda f: replace(f, f"{g}/primary/tau_res_Nm", f[f"{g}/primary/tau_res_Nm"][:-5]))
+def set_value(path, row, col, value):
+    def edit(f):
+        d = f[path][()]
+        if d.ndim == 1:
+            d[row] = value
+        else:
+            d[row, col] = value
+        replace(f, path, d)
+    return edit
+broken(demos, "rec_nan", set_value(f"{g}/replica/dq_radps", 10, 1, np.nan))
+broken(demos, "rec_inf", set_value(f"{g}/primary/tau_ref_Nm", 20, 2, np.inf))
+def backwards(f):
+    t = f[f"{g}/t_s"][()]
+    t[200] = t[150]
+    replace(f, f"{g}/t_s", t)
+broken(demos, "rec_backwards", backwards)
+broken(demos, "rec_no_demos", lambda f: [f["data"].__delitem__(n) for n in list(f["data"])])
+broken(demos, "rec_rate0", lambda f: f.attrs.__setitem__("rate_hz", 0))
+broken(demos, "rec_time0", lambda f: f[g].attrs.__setitem__("commanded_time_s", -3.0))
+broken(demos, "rec_task_d", lambda f: f[g].attrs.__setitem__("task", "D"))
+broken(demos, "rec_task_int", lambda f: f[g].attrs.__setitem__("task", 7))
+
+broken(dataset, "ds_v2", lambda f: f.attrs.__setitem__("tempo_schema_version", 2))
+broken(dataset, "ds_no_targets", lambda f: f.__delitem__("sequences/targets"))
+broken(dataset, "ds_targets8", lambda f: replace(f, "sequences/targets", f["sequences/targets"][:, :8]))
+broken(dataset, "ds_nan", set_value("sequences/inputs", 5, 3, np.nan))
+broken(dataset, "ds_rate0", lambda f: f.attrs.__setitem__("model_hz", 0))
+broken(dataset, "ds_rate40", lambda f: f.attrs.__setitem__("model_hz", 40))
+broken(dataset, "ds_length", set_value("sequences/length", 0, 0, 10**6))
+broken(dataset, "ds_no_validation", lambda f: replace(f, "sequences/validation", np.zeros_like(f["sequences/validation"][()])))
+broken(dataset, "ds_min_short", lambda f: f["normalisation"].attrs.__setitem__("input_min", [0.0] * 8))
+
+broken(model, "model_v3", lambda f: f.attrs.__setitem__("tempo_schema_version", 3))
+broken(model, "model_no_fc", lambda f: f.__delitem__("weights/fc/bias"))
+broken(model, "model_fc_shape", lambda f: replace(f, "weights/fc/weight", np.zeros((9, 7))))
+broken(model, "model_nan", set_value("weights/lstm/weight_hh_l0", 3, 2, np.nan))
+broken(model, "model_variant", lambda f: f.attrs.__setitem__("variant", "SX-TL"))
+broken(model, "model_names8", lambda f: f.attrs.__setitem__("input_names", list(f.attrs["input_names"])[:8]))
+broken(model, "model_rate30", lambda f: f.attrs.__setitem__("model_hz", 30))
+broken(model, "model_rate40", lambda f: f.attrs.__setitem__("model_hz", 40))
+broken(model, "model_rate400", lambda f: (f.attrs.__setitem__("control_hz", 2000), f.attrs.__setitem__("model_hz", 400)))
+broken(model, "model_tasks", lambda f: f.attrs.__setitem__("tasks", ["A", "C", "B"]))
+broken(model, "model_times", lambda f: f.attrs.__setitem__("trained_times", "[3, 2"))
+PY
+
+# Every bad config of tests/bad_configs, applied as a merge patch on the shipped default like
+# test_configs.cpp does, into $b/configs/KIND/NAME.
+"$py" - "$src" "$b/configs" <<'PY' || fail "could not write the bad configs"
+import json, os, sys
+src, out = sys.argv[1:3]
+def merge(base, patch):
+    if not isinstance(patch, dict):
+        return patch
+    base = dict(base) if isinstance(base, dict) else {}
+    for k, v in patch.items():
+        if v is None:
+            base.pop(k, None)
+        else:
+            base[k] = merge(base.get(k), v)
+    return base
+defaults = {"record": "configs/record.json", "sim": "configs/sim.json", "prepare": "configs/prepare.json",
+            "train": "configs/train.json", "run": "configs/run.json", "evaluate": "configs/evaluate.json",
+            "robot": "robots/touch.json"}
+for kind, base_file in defaults.items():
+    base = json.load(open(f"{src}/data/{base_file}"))
+    os.makedirs(f"{out}/{kind}")
+    for name in sorted(os.listdir(f"{src}/tests/bad_configs/{kind}")):
+        patch = json.load(open(f"{src}/tests/bad_configs/{kind}/{name}"))
+        json.dump(merge(base, patch), open(f"{out}/{kind}/{name}", "w"))
+PY
+
+out=$tmp/out  # no case may leave anything here
+# bad CODE PATTERN COMMAND...: the command fails with CODE and one line holding PATTERN; nothing at $out.
+bad() {
+  local code=$1 pattern=$2
+  shift 2
+  expect_error "$code" "$pattern" "$out" -- "$@"
+}
+record() { "$bin/tempo-record" --quiet --out "$out" "$@"; }
+import() { "$bin/tempo-record" import --task B --time 4 --out "$out" "$@"; }
+bilateral() { "$bin/tempo-bilateral" --out "$out" "$@"; }
+prepare() { "$bin/tempo-prepare" --out "$out" --in "$@"; }
+train() { "$bin/tempo-train" --quiet --out "$out" --data "$@"; }
+run() { "$bin/tempo-run" --task A --time 2 --out "$out" --model "$@"; }
+grid() { "$bin/tempo-evaluate" --quiet --out "$out" "$@"; }
+offline() { "$bin/tempo-evaluate" offline --out "$out" "$@"; }
+
+# Recordings: tempo-prepare --in, tempo-evaluate --baseline.
+bad 4 "missing.h5: no such file" prepare "$b/missing.h5"
+bad 4 "bad: is a directory" prepare "$b"
+bad 4 "empty.h5: empty file" prepare "$b/empty.h5"
+bad 4 "text.h5: not an HDF5 file" prepare "$b/text.h5"
+bad 4 "truncated_demos.h5: cannot open as HDF5 (truncated or corrupt?)" prepare "$b/truncated_demos.h5"
+bad 4 "model.h5: /tempo_kind: expected a tempo recording file, got 'model'" grid --baseline "$model"
+bad 4 "rec_no_kind.h5: /: not a tempo file" prepare "$b/rec_no_kind.h5"
+bad 4 "rec_v9.h5: /tempo_schema_version: schema version 9" prepare "$b/rec_v9.h5"
+bad 4 "rec_no_q.h5: /data/demo_1/replica/q_rad: no such dataset" prepare "$b/rec_no_q.h5"
+bad 4 "rec_q4.h5: /data/demo_1/replica/q_rad: expected shape \[N, 3\], got \[" prepare "$b/rec_q4.h5"
+bad 4 "rec_short.h5: /data/demo_1/primary/tau_res_Nm: expected [0-9]* rows (the length of t_s), got" prepare "$b/rec_short.h5"
+bad 4 "rec_nan.h5: /data/demo_1/replica/dq_radps: non-finite value nan at row 10, column 1" prepare "$b/rec_nan.h5"
+bad 4 "rec_inf.h5: /data/demo_1/primary/tau_ref_Nm: non-finite value inf at row 20, column 2" grid --baseline "$b/rec_inf.h5"
+bad 4 "rec_backwards.h5: /data/demo_1/t_s: time does not increase at row 200" prepare "$b/rec_backwards.h5"
+bad 4 "rec_no_demos.h5: /data: the recording holds no demonstrations" prepare "$b/rec_no_demos.h5"
+bad 4 "rec_rate0.h5: /rate_hz: expected a positive rate, got 0" prepare "$b/rec_rate0.h5"
+bad 4 "rec_time0.h5: /data/demo_1/commanded_time_s: expected a positive completion time, got -3" prepare "$b/rec_time0.h5"
+bad 4 "rec_task_d.h5: /data/demo_1/task: task 'D' is not one of the config's tasks" prepare "$b/rec_task_d.h5"
+bad 4 "rec_task_int.h5: /data/demo_1/task: expected a string" prepare "$b/rec_task_int.h5"
+
+# Datasets: tempo-train --data, tempo-evaluate offline --data.
+bad 4 "missing.h5: no such file" train "$b/missing.h5"
+bad 4 "bad: is a directory" train "$b"
+bad 4 "empty.h5: empty file" train "$b/empty.h5"
+bad 4 "text.h5: not an HDF5 file" offline --model "$model" --data "$b/text.h5"
+bad 4 "truncated_dataset.h5: cannot open as HDF5" train "$b/truncated_dataset.h5"
+bad 4 "demos.h5: /tempo_kind: expected a tempo dataset file, got 'recording'" train "$demos"
+bad 4 "ds_v2.h5: /tempo_schema_version: schema version 2" train "$b/ds_v2.h5"
+bad 4 "ds_no_targets.h5: /sequences/targets: no such dataset" train "$b/ds_no_targets.h5"
+bad 4 "ds_targets8.h5: /sequences/targets: expected shape \[N, 9\], got \[" train "$b/ds_targets8.h5"
+bad 4 "ds_nan.h5: /sequences/inputs: non-finite value nan at row 5, column 3" train "$b/ds_nan.h5"
+bad 4 "ds_rate0.h5: /model_hz: control_hz 1000, model_hz 0" train "$b/ds_rate0.h5"
+bad 4 "ds_length.h5: /sequences/length: sequence 0 (rows 0 + 1000000) lies outside" offline --model "$model" --data "$b/ds_length.h5"
+bad 4 "ds_min_short.h5: /normalisation/input_min: expected 9 values (one per feature), got 8" train "$b/ds_min_short.h5"
+bad 4 "ds_no_validation.h5: /sequences/validation: no validation sequence" offline --model "$model" --data "$b/ds_no_validation.h5"
+
+# Models: tempo-run --model, tempo-evaluate --model and offline --model; models that do not fit.
+bad 4 "bad: is a directory" run "$b"
+bad 4 "empty.h5: empty file" run "$b/empty.h5"
+bad 4 "text.h5: not an HDF5 file" grid --model "$b/text.h5"
+bad 4 "truncated_model.h5: cannot open as HDF5" run "$b/truncated_model.h5"
+bad 4 "demos.h5: /tempo_kind: expected a tempo model file, got 'recording'" run "$demos"
+bad 4 "model_v3.h5: /tempo_schema_version: schema version 3" run "$b/model_v3.h5"
+bad 4 "model_no_fc.h5: /weights/fc/bias: missing weight" grid --model "$b/model_no_fc.h5"
+bad 4 "model_fc_shape.h5: /weights/fc/weight: expected shape \[9, 8\], got \[9, 7\]" run "$b/model_fc_shape.h5"
+bad 4 "model_nan.h5: /weights/lstm/weight_hh_l0: non-finite weight at element" run "$b/model_nan.h5"
+bad 4 "model_variant.h5: /variant: unknown variant 'SX-TL'" offline --data "$dataset" --model "$b/model_variant.h5"
+bad 4 "model_names8.h5: /input_names: expected 9 names, got 8" run "$b/model_names8.h5"
+bad 4 "model_times.h5: /trained_times: expected {task: \[times\]} as JSON text" run "$b/model_times.h5"
+bad 4 "model_rate30.h5: /model_hz: control_hz 1000 and model_hz 30 do not fit together" run "$b/model_rate30.h5"
+bad 4 "model_rate400.h5: /model_hz: a 400 Hz model cannot run in a 1000 Hz control loop" run "$b/model_rate400.h5"
+bad 4 "model_rate40.h5: /model_hz: model at 40 Hz with look-ahead 1, dataset at 50 Hz" offline --data "$dataset" --model "$b/model_rate40.h5"
+bad 4 "model.h5: /model_hz: model at 50 Hz with look-ahead 1, dataset at 40 Hz" offline --data "$b/ds_rate40.h5" --model "$model"
+bad 4 "model_tasks.h5: /tasks: tasks \[A, C, B\] do not match the dataset.s \[A, B, C\]" offline --data "$dataset" --model "$b/model_tasks.h5"
+
+# CSV logs: tempo-record import (broken rows, columns, NaN, time and rate are in test_tempo_record_import.sh).
+"$py" "$src/tests/tools/make_csv.py" "$demos" demo_0 "$b/good.csv" || fail "make_csv"
+sed '1!s/^\([^,]*\),\([^,]*\),/\1,inf,/' "$b/good.csv" | head -50 > "$b/inf.csv"
+head -1 "$b/good.csv" > "$b/header.csv"
+head -c 2000 "$model" > "$b/binary.csv"
+bad 4 "inf.csv: line 2, column primary_q1_rad: expected a finite number, got 'inf'" import "$b/inf.csv"
+bad 4 "header.csv: expected at least 2 samples, got 0" import "$b/header.csv"
+bad 4 "binary.csv: line 1: missing column .t_s." import "$b/binary.csv"
+bad 2 "files: File does not exist" import "$b/missing.csv"
+
+# Configs of every tool: the file itself, then every bad config of tests/bad_configs through its tool.
+printf '\x89HDF\r\n\x1a\n\x00' > "$b/binary.json"
+echo '[1, 2]' > "$b/array.json"
+echo '{"grid": [{"task": "A", "completion_times_s": [3]}], "sim": "nonexistent-sim.json"}' > "$b/sim_ref.json"
+echo '{"iterations": 0}' > "$b/zero_iterations.json"
+echo '{"tasks": []}' > "$b/no_tasks.json"
+echo '{"completion_times_s": [0]}' > "$b/zero_time.json"
+echo '{"trials": "5"}' > "$b/trials_string.json"
+echo '{"tasks": ["A"], "completion_times_s": [2], "extrapolation_times_s": [], "trials": 1}' > "$b/one_trial.json"
+echo '{"grid": [{"task": "A", "completion_times_s": [2]}], "repetitions": 1}' > "$b/record_one.json"
+bad 3 "empty.h5: file is empty" record --config "$b/empty.h5"
+bad 3 "missing.json: no such file" prepare "$demos" --config "$b/missing.json"
+bad 3 "binary.json: malformed JSON" train "$dataset" --config "$b/binary.json"
+bad 3 "array.json: /: expected a JSON object at the top, got \[1,2\]" run "$model" --config "$b/array.json"
+bad 3 "nonexistent-sim.json: no such file" record --config "$b/sim_ref.json"
+bad 3 "zero_iterations.json: /iterations: expected an integer in \[1, 10000000\], got 0" train "$dataset" --config "$b/zero_iterations.json"
+bad 3 "no_tasks.json: /tasks: expected" grid --model "$model" --config "$b/no_tasks.json"
+bad 3 "zero_time.json: /completion_times_s/0: expected a number in (0, 60\], got 0" grid --model "$model" --config "$b/zero_time.json"
+bad 3 "trials_string.json: /trials: expected an integer" grid --model "$model" --config "$b/trials_string.json"
+bad 2 "--time: Value 0 not in range" run "$model" --time 0
+bad 2 "--iterations: Value 0 not in range" train "$dataset" --iterations 0
+c=$b/configs
+for f in "$c"/record/*.json; do bad 3 "$(basename "$f"): /" record --config "$f"; done
+for f in "$c"/sim/*.json; do bad 3 "$(basename "$f"): /" bilateral --config "$f"; done
+for f in "$c"/robot/*.json; do bad 3 "$(basename "$f"): /" import --robot "$f" "$b/good.csv"; done
+for f in "$c"/prepare/*.json; do bad 3 "$(basename "$f"): /" prepare "$demos" --config "$f"; done
+for f in "$c"/train/*.json; do bad 3 "$(basename "$f"): /" train "$dataset" --config "$f"; done
+for f in "$c"/run/*.json; do bad 3 "$(basename "$f"): /" run "$model" --config "$f"; done
+for f in "$c"/evaluate/*.json; do bad 3 "$(basename "$f"): /" grid --model "$model" --config "$f"; done
+
+# Outputs that cannot be written, and evaluation folders that are not tempo-evaluate's.
+touch "$b/file"
+bad 5 "file/x.h5: cannot create the HDF5 file" "$bin/tempo-record" --quiet --config "$b/record_one.json" --out "$b/file/x.h5"
+bad 5 "file/x: cannot create the directory: Not a directory" "$bin/tempo-evaluate" --quiet --model "$model" --config "$b/one_trial.json" --out "$b/file/x"
+mkdir -p "$b/part_none" "$b/part_bad" "$b/part_noindex" "$b/part_text"
+echo '{"config": {}, "models": [], "trials": 3}' > "$b/part_bad/trials.json"
+echo '{"config": {}, "models": [], "trials": [{"task": "A"}]}' > "$b/part_noindex/trials.json"
+head -c 100 "$model" > "$b/part_text/trials.json"
+bad 4 "part_none/trials.json: no such file" "$bin/tempo-evaluate" merge --out "$out" "$b/part_none"
+bad 4 "part_text/trials.json: malformed JSON" "$bin/tempo-evaluate" merge --out "$out" "$b/part_text"
+bad 4 "part_bad/trials.json: /trials: expected an array of trials, got 3" "$bin/tempo-evaluate" merge --out "$out" "$b/part_bad"
+bad 4 "part_noindex/trials.json: /trials/0: expected a trial with its index" "$bin/tempo-evaluate" merge --out "$out" "$b/part_noindex"
+echo "ok"
