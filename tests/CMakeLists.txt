@@ -58,3 +58,6 @@ add_test(NAME TempoTrainKilledAtAnyMomentResumesToTheSameWeights
 add_test(NAME EveryToolRejectsBadInputWithOneLineAnExitCodeAndNoOutput
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_bad_inputs.sh $<TARGET_FILE_DIR:tempo-record> ${TEMPO_PYTHON} ${CMAKE_SOURCE_DIR}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+add_test(NAME ToolsKilledAtAnyMomentLeaveNothingOrWholeFilesAndEvaluationResumes
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tools_killed.sh $<TARGET_FILE_DIR:tempo-record> ${TEMPO_PYTHON}
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
