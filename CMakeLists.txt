@@ -11,12 +11,23 @@ endif()
 option(TEMPO_BUILD_TESTS "Build the unit and end-to-end tests" ON)
 option(TEMPO_BUILD_BENCH "Build the Google Benchmark binaries" ON)
 option(TEMPO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# The libFuzzer targets of fuzz/ (make fuzz) instead of the tools, tests and benchmarks: clang only, and without
+# libtorch (compiled with gcc), so lib/train and everything linking it are left out.
+option(TEMPO_FUZZ "Build only the fuzz targets (clang; no libtorch)" OFF)
 
 # Warnings on and kept at zero in tempo's own code.
 set(TEMPO_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
     -Wunused -Woverloaded-virtual -Wnull-dereference -Wformat=2)
 if(TEMPO_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(TEMPO_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "TEMPO_FUZZ needs clang's libFuzzer: configure with CC=clang CXX=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -26,7 +37,9 @@ find_package(CLI11 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(Threads REQUIRED)
 # libtorch (Debian's libtorch-dev); only lib/train and the tests of it compile against its headers.
-find_package(Torch REQUIRED)
+if(NOT TEMPO_FUZZ)
+  find_package(Torch REQUIRED)
+endif()
 
 # The tempo version and the source directory are compiled in so that outputs record what made them.
 set(TEMPO_SOURCE_DIR "${CMAKE_SOURCE_DIR}")
@@ -41,6 +54,10 @@ function(tempo_library name)
 endfunction()
 
 add_subdirectory(lib)
+if(TEMPO_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
 add_subdirectory(apps)
 
 if(TEMPO_BUILD_TESTS)

@@ -8,7 +8,7 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 OUT ?= out
 BIN = $(BUILD)/apps
 
-.PHONY: all setup build test test-sanitize demo reproduce bench bench-train clean
+.PHONY: all setup build test test-sanitize fuzz demo reproduce bench bench-train clean
 
 all: build
 
@@ -30,6 +30,20 @@ test-sanitize: setup
 	  -DTEMPO_PYTHON=$(PYTHON)
 	cmake --build $(BUILD)-asan -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir $(BUILD)-asan -j $(JOBS) --output-on-failure
+
+# libFuzzer on the config loaders and the CSV import (fuzz/), under ASan and UBSan, FUZZ_SECONDS per target, in
+# a clang build of its own without libtorch. Seeds: the shipped and the bad configs, small CSV logs
+# (fuzz/seeds/csv, cut from tests/tools/make_csv.py's); what it finds goes to build-fuzz/.
+FUZZ_SECONDS ?= 120
+fuzz: setup
+	cmake -S . -B build-fuzz -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DTEMPO_FUZZ=ON \
+	  -DCMAKE_BUILD_TYPE=RelWithDebInfo
+	cmake --build build-fuzz -j $(JOBS)
+	@mkdir -p build-fuzz/corpus/config build-fuzz/corpus/csv
+	build-fuzz/fuzz/fuzz_config -max_total_time=$(FUZZ_SECONDS) -artifact_prefix=build-fuzz/ \
+	  build-fuzz/corpus/config data/configs data/robots $(wildcard tests/bad_configs/*)
+	build-fuzz/fuzz/fuzz_csv_import -max_total_time=$(FUZZ_SECONDS) -artifact_prefix=build-fuzz/ \
+	  build-fuzz/corpus/csv fuzz/seeds/csv
 
 # The main job: the pipeline on a small default config. Demonstrations recorded by simulated bilateral
 # teleoperation (A, B, C at a fast and a slow completion time, two each), judged and plotted; the pair's
@@ -104,4 +118,4 @@ bench-train: build $(OUT)/bench/dataset.h5
 	bash bench/bench_train.sh $(BIN) $(PYTHON) $(OUT)/bench/dataset.h5
 
 clean:
-	rm -rf $(BUILD) $(BUILD)-asan $(OUT)
+	rm -rf $(BUILD) $(BUILD)-asan build-fuzz $(OUT)

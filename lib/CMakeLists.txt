@@ -8,5 +8,7 @@ add_subdirectory(eval)
 add_subdirectory(record)
 add_subdirectory(prepare)
 add_subdirectory(model)
-add_subdirectory(train)
+if(NOT TEMPO_FUZZ)
+  add_subdirectory(train)  # libtorch
+endif()
 add_subdirectory(run)

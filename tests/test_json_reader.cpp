@@ -91,6 +91,24 @@ TEST(JsonReader, ReportsMalformedJsonWithItsPosition) {
   EXPECT_NE(e.find("line 1"), std::string::npos) << e;
 }
 
+// Found by fuzz/fuzz_config.cpp: nlohmann throws out_of_range, not parse_error, for a number beyond a double.
+TEST(JsonReader, RejectsANumberBeyondADoubleAsMalformed) {
+  const std::string e = ErrorOf(R"({"speed": 1e3333})");
+  EXPECT_NE(e.find("example.json: malformed JSON: number overflow parsing '1e3333'"), std::string::npos) << e;
+}
+
+TEST(JsonReader, RejectsAnIntegerBeyondInt64InsteadOfWrappingIt) {
+  const nlohmann::json j = JsonReader::Parse(R"({"n": 18446744073709551615})", "example.json");
+  JsonReader r(j, "example.json");
+  int n = 0;
+  try {
+    r.Read("n", n, Need::kRequired);
+    FAIL() << "accepted as " << n;
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/n: expected an integer"), std::string::npos) << e.what();
+  }
+}
+
 TEST(JsonReader, RejectsANonObjectRoot) {
   EXPECT_NE(ErrorOf("[1, 2]").find("expected a JSON object at the top"), std::string::npos);
 }

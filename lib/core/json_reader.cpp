@@ -42,8 +42,9 @@ nlohmann::json JsonReader::Parse(const std::string& text, const std::string& fil
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    // nlohmann's message starts with "[json.exception.parse_error.101] parse error at line 3, column 5: ...".
+  } catch (const nlohmann::json::exception& e) {
+    // nlohmann's message starts with "[json.exception.parse_error.101] parse error at line 3, column 5: ..."
+    // or, for a number beyond a double (1e400), "[json.exception.out_of_range.406] number overflow ...".
     std::string what = e.what();
     const auto pos = what.find("] ");
     throw ConfigError(file, "",
@@ -91,7 +92,11 @@ void JsonReader::Read(const char* key, int& out, Need need, Range range) {
   const nlohmann::json* v = Lookup(key, need);
   if (!v) return;
   if (!v->is_number_integer()) Fail(key, "expected an integer, got " + Excerpt(*v));
-  const long long x = v->get<long long>();
+  // An integer above the int64 range parses as uint64; get<long long> would wrap it to a negative value.
+  const bool huge =
+      v->is_number_unsigned() &&
+      v->get<unsigned long long>() > static_cast<unsigned long long>(std::numeric_limits<int>::max());
+  const long long x = huge ? std::numeric_limits<long long>::max() : v->get<long long>();
   if (x < std::numeric_limits<int>::min() || x > std::numeric_limits<int>::max() ||
       !range.Contains(static_cast<double>(x)))
     Fail(key, "expected an integer " + range.Describe() + ", got " + Excerpt(*v));
