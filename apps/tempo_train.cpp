@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
                                     {"best_validation_loss", r.best_validation_loss},
                                     {"best_iteration", r.best_iteration},
                                     {"seconds_per_iteration", r.seconds_per_iteration},
+                                    {"first_iteration_seconds", r.first_iteration_seconds},
                                     {"model", r.model_file}}
                          .dump(2)
                   << "\n";

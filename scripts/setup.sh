@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   cmake ninja-build g++ make pkg-config
   libeigen3-dev libcli11-dev nlohmann-json3-dev libhdf5-dev
-  libtorch-dev libopenblas0-pthread
+  libtorch-dev libopenblas0-pthread libblas-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libmujoco-dev libqhull-dev
   python3-numpy python3-matplotlib python3-h5py python3-jsonschema python3-torch

@@ -40,6 +40,7 @@ add_test(NAME TempoRecordImportKeepsDataAndRejectsBrokenLogs
 # Datasets, models and training (the torch-dependent tests link tempo_train).
 tempo_test(test_prepare SOURCES test_prepare.cpp DEPS tempo_prepare)
 tempo_test(test_model SOURCES test_model.cpp DEPS tempo_train)
+tempo_test(test_fused_lstm SOURCES test_fused_lstm.cpp DEPS tempo_train)
 tempo_test(test_train SOURCES test_train.cpp DEPS tempo_train tempo_prepare)
 add_test(NAME TempoTrainPipelineRunsInteroperatesWithPyTorchAndRejectsBadInput
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tempo_train.sh $<TARGET_FILE_DIR:tempo-train> ${TEMPO_PYTHON} ${CMAKE_SOURCE_DIR}

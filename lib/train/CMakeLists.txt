@@ -1,2 +1,7 @@
 # Training with libtorch, in a target of its own: only these sources include torch's headers.
-tempo_library(tempo_train SOURCES train_config.cpp lstm_module.cpp trainer.cpp DEPS tempo_model ${TORCH_LIBRARIES})
+# The fused LSTM layer calls BLAS (Debian's libblas, OpenBLAS through the alternatives) for its products.
+find_package(BLAS REQUIRED)
+tempo_library(tempo_train SOURCES train_config.cpp fused_lstm.cpp lstm_module.cpp trainer.cpp
+              DEPS tempo_model ${TORCH_LIBRARIES} ${BLAS_LIBRARIES})
+# No floating-point traps are used, and without them the gate loops (exp, sigmoid, tanh) vectorise.
+set_source_files_properties(fused_lstm.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")

@@ -4,17 +4,26 @@
 
 namespace tempo::train {
 
-VariantLstmImpl::VariantLstmImpl(const model::ModelSpec& spec) : spec_(spec) {
-  lstm_ = register_module("lstm", torch::nn::LSTM(torch::nn::LSTMOptions(spec.first_input_size(), spec.hidden)
-                                                      .num_layers(spec.lower_layers())
-                                                      .batch_first(true)));
-  if (spec.split()) {
-    lstm_last_ = register_module(
-        "lstm_last",
-        torch::nn::LSTM(
-            torch::nn::LSTMOptions(spec.hidden + spec.late_command_size(), spec.hidden).batch_first(true)));
+VariantLstmImpl::VariantLstmImpl(const model::ModelSpec& spec, LstmBackend backend) : spec_(spec) {
+  const int64_t last_input = spec.hidden + spec.late_command_size();
+  if (backend == LstmBackend::kFused) {
+    fused_ = register_module("lstm", FusedLstm(spec.first_input_size(), spec.hidden, spec.lower_layers()));
+    if (spec.split()) fused_last_ = register_module("lstm_last", FusedLstm(last_input, spec.hidden, 1));
+  } else {
+    lstm_ = register_module("lstm", torch::nn::LSTM(torch::nn::LSTMOptions(spec.first_input_size(), spec.hidden)
+                                                        .num_layers(spec.lower_layers())
+                                                        .batch_first(true)));
+    if (spec.split()) {
+      lstm_last_ = register_module(
+          "lstm_last", torch::nn::LSTM(torch::nn::LSTMOptions(last_input, spec.hidden).batch_first(true)));
+    }
   }
   fc_ = register_module("fc", torch::nn::Linear(spec.hidden, spec.output_features));
+}
+
+torch::Tensor VariantLstmImpl::Stack(int which, const torch::Tensor& x) {
+  if (fused_) return which == 0 ? fused_->forward(x) : fused_last_->forward(x);
+  return std::get<0>((which == 0 ? lstm_ : lstm_last_)->forward(x));
 }
 
 namespace {
@@ -32,7 +41,7 @@ torch::Tensor VariantLstmImpl::Lower(const torch::Tensor& response, const torch:
   std::vector<torch::Tensor> first{response};
   if (spec_.time_first()) first.push_back(Held(time, steps));
   if (spec_.task_first()) first.push_back(Held(task, steps));
-  return std::get<0>(lstm_->forward(torch::cat(first, 2)));
+  return Stack(0, torch::cat(first, 2));
 }
 
 torch::Tensor VariantLstmImpl::forward(const torch::Tensor& response, const torch::Tensor& time,
@@ -43,7 +52,7 @@ torch::Tensor VariantLstmImpl::forward(const torch::Tensor& response, const torc
     std::vector<torch::Tensor> last{h};
     if (!spec_.time_first()) last.push_back(Held(time, steps));
     if (!spec_.task_first()) last.push_back(Held(task, steps));
-    h = std::get<0>(lstm_last_->forward(torch::cat(last, 2)));
+    h = Stack(1, torch::cat(last, 2));
   }
   return fc_->forward(h);
 }

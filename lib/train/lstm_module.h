@@ -8,13 +8,18 @@
 #include <torch/torch.h>
 
 #include "model/artifact.h"
+#include "train/fused_lstm.h"
 #include "model/model_spec.h"
 
 namespace tempo::train {
 
+// Which implementation runs the LSTM stacks: tempo's fused layers (train/fused_lstm.h, the default) or
+// torch::nn::LSTM (the reference, for benchmarks and checks). Same parameters, names and initial weights.
+enum class LstmBackend { kFused, kLibtorch };
+
 class VariantLstmImpl : public torch::nn::Module {
  public:
-  explicit VariantLstmImpl(const model::ModelSpec& spec);
+  explicit VariantLstmImpl(const model::ModelSpec& spec, LstmBackend backend = LstmBackend::kFused);
 
   // response [B, T, response_features], time [B, 1], task [B, tasks] (one-hot); the commands are held over
   // the T steps. From a zero state. Returns [B, T, output_features].
@@ -25,7 +30,11 @@ class VariantLstmImpl : public torch::nn::Module {
   const model::ModelSpec& spec() const { return spec_; }
 
  private:
+  // x [B, T, I] through one of the stacks.
+  torch::Tensor Stack(int which, const torch::Tensor& x);
+
   model::ModelSpec spec_;
+  FusedLstm fused_{nullptr}, fused_last_{nullptr};
   torch::nn::LSTM lstm_{nullptr}, lstm_last_{nullptr};
   torch::nn::Linear fc_{nullptr};
 };

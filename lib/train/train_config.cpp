@@ -21,6 +21,7 @@ TrainConfig ReadTrainConfig(JsonReader r) {
   r.Read("seed", seed, Need::kOptional, Range::Closed(0, 2147483647));
   c.seed = seed;
   r.Read("threads", c.threads, Need::kOptional, Range::Closed(0, 256));
+  r.ReadChoice("lstm", c.lstm, Need::kOptional, {"fused", "libtorch"});
   model::ModelSpec spec;
   spec.variant = c.variant;
   spec.layers = c.layers;
@@ -49,7 +50,8 @@ nlohmann::json TrainConfigToJson(const TrainConfig& c) {
           {"validation_every", c.validation_every},
           {"checkpoint_every", c.checkpoint_every},
           {"seed", c.seed},
-          {"threads", c.threads}};
+          {"threads", c.threads},
+          {"lstm", c.lstm}};
 }
 
 }  // namespace tempo::train

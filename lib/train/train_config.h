@@ -11,6 +11,9 @@
 //   window_start "random" windows anywhere in their sequence, still from a zero state (the prototype's
 //                          random 2 s windows)
 //   pad "mask"            past a sequence's end nothing is learnt (excluded from the loss)
+//
+// lstm picks the implementation of the LSTM stacks: "fused" (train/fused_lstm.h, the default) or "libtorch"
+// (torch::nn::LSTM, the reference). Both compute the same function from the same initial weights.
 #pragma once
 
 #include <cstdint>
@@ -36,6 +39,7 @@ struct TrainConfig {
   int checkpoint_every = 500;
   int64_t seed = 1;
   int threads = 0;  // torch intra-op threads; 0 = torch's default
+  std::string lstm = "fused";  // or "libtorch"
 };
 
 TrainConfig ReadTrainConfig(JsonReader reader);

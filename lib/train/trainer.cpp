@@ -186,7 +186,9 @@ void ReadTensor(const h5::Reader& r, const std::string& path, torch::Tensor& int
 // activation tensors of every iteration (page faults were a third of the run time), and OpenBLAS runs
 // single-threaded under torch's own threads (two thread pools on two cores were 2.5x slower).
 void TuneForTraining() {
-  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  // No mmap at all (M_MMAP_THRESHOLD cannot go above 32 MB, and a layer's saved gates of whole sequences
+  // are larger), and freed memory stays with the process.
+  mallopt(M_MMAP_MAX, 0);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   using SetThreads = void (*)(int);
   if (auto* set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set(1);
@@ -199,7 +201,7 @@ class Trainer {
     TuneForTraining();
     if (c.threads > 0) torch::set_num_threads(c.threads);
     torch::manual_seed(static_cast<uint64_t>(c.seed));
-    module_ = VariantLstm(spec_);
+    module_ = VariantLstm(spec_, c.lstm == "libtorch" ? LstmBackend::kLibtorch : LstmBackend::kFused);
     for (const auto& p : module_->named_parameters()) {
       names_.push_back(p.key());
       params_.push_back(p.value());
@@ -256,11 +258,13 @@ class Trainer {
     auto elapsed = [&] {
       return state_.elapsed_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     };
-    double iteration_seconds = 0.0;
+    // The first iteration of a run is timed apart: it grows the heap to the working set (page faults).
+    double iteration_seconds = 0.0, first_iteration_seconds = 0.0;
     while (state_.step < config_.iterations) {
       const auto i0 = std::chrono::steady_clock::now();
       const double loss = Iteration();
-      iteration_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - i0).count();
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - i0).count();
+      (state_.step == first_step ? first_iteration_seconds : iteration_seconds) += seconds;
       ++state_.step;
       interval_sum += loss;
       ++interval_count;
@@ -304,8 +308,9 @@ class Trainer {
     }
     r.best_validation_loss = state_.best_validation;
     r.best_iteration = state_.best_iteration;
-    r.seconds_per_iteration =
-        state_.step > first_step ? iteration_seconds / static_cast<double>(state_.step - first_step) : 0.0;
+    const int64_t timed = state_.step - first_step;
+    r.first_iteration_seconds = first_iteration_seconds;
+    r.seconds_per_iteration = timed > 1 ? iteration_seconds / static_cast<double>(timed - 1) : first_iteration_seconds;
     if (r.finished) {
       r.model_file = Path("model.h5");
       model::WriteModel(r.model_file, Artifact(r));

@@ -39,13 +39,17 @@ struct TrainResult {
   double validation_loss = 0.0;
   double best_validation_loss = 0.0;
   int64_t best_iteration = 0;
-  double seconds_per_iteration = 0.0;  // batch, forward, backward and update, without validation and files
+  // Batch, forward, backward and update, without validation and files: the mean over this run's iterations
+  // after its first (which also grows the heap to the working set), and the first apart.
+  double seconds_per_iteration = 0.0;
+  double first_iteration_seconds = 0.0;
   std::string model_file;
 };
 
 // Throws ConfigError/DataError for a config that does not fit the dataset (no training or no validation
 // sequence, a resume whose checkpoint was made by another config or dataset), IoError for outputs.
 TrainResult Train(const TrainConfig& config, const data::Dataset& dataset, const TrainOptions& options);
+
 
 // The teacher-forced validation loss of a model artifact on a dataset's validation split (normalised MSE,
 // the training loss's units), from a zero state over whole sequences.

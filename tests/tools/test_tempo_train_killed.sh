@@ -10,7 +10,7 @@ source "$(dirname "$0")/common.sh"
 
 tiny_model "$bin"
 cat > "$tmp/long.json" <<'JSON'
-{"layers": 2, "hidden": 16, "iterations": 200, "batch_size": 8, "validation_every": 50, "checkpoint_every": 25, "threads": 1}
+{"layers": 2, "hidden": 16, "iterations": 1000, "batch_size": 8, "validation_every": 100, "checkpoint_every": 50, "threads": 1}
 JSON
 "$bin/tempo-train" --config "$tmp/long.json" --data "$tmp/dataset.h5" --out "$tmp/whole" --quiet > /dev/null \
   || fail "the uninterrupted training"
@@ -51,7 +51,8 @@ PY
 # SIGTERM: a checkpoint, exit code 130, and a resume to the same end.
 "$bin/tempo-train" --config "$tmp/long.json" --data "$tmp/dataset.h5" --out "$tmp/termed" --quiet > /dev/null 2> "$tmp/term.err" &
 pid=$!
-sleep 1
+# After its first checkpoint, so that the signal handler is surely installed (however slow the start).
+for _ in $(seq 1 600); do [ -e "$tmp/termed/checkpoint_last.h5" ] && break; sleep 0.05; done
 kill -TERM $pid
 wait $pid
 rc=$?
