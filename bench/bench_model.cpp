@@ -41,13 +41,15 @@ void Percentiles(benchmark::State& state, std::vector<double>& us) {
   state.counters["p99_us"] = us[static_cast<size_t>(0.99 * static_cast<double>(us.size() - 1))];
 }
 
-void BM_ModelStepTempoEngine(benchmark::State& state) {
+// The engine with the kernels PickKernels() chooses (the one tempo-run uses), and each build this CPU runs.
+void EngineSteps(benchmark::State& state, const model::Kernels* kernels) {
   const model::ModelArtifact a = PaperModel();
-  model::LstmEngine engine(a);
+  model::LstmEngine engine(a, kernels);
+  state.SetLabel(engine.kernels_name());
   const float response[9] = {0.5f, 0.4f, 0.6f, 0.5f, 0.5f, 0.5f, 0.3f, 0.7f, 0.5f};
   const float task[3] = {1.0f, 0.0f, 0.0f};
   std::vector<double> us;
-  us.reserve(1 << 20);
+  us.reserve(1 << 21);
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
     benchmark::DoNotOptimize(engine.StepNormalised(response, 0.4f, task));
@@ -56,7 +58,15 @@ void BM_ModelStepTempoEngine(benchmark::State& state) {
   }
   Percentiles(state, us);
 }
+
+void BM_ModelStepTempoEngine(benchmark::State& state) { EngineSteps(state, nullptr); }
 BENCHMARK(BM_ModelStepTempoEngine)->MinTime(1.0);
+
+void BM_ModelStepTempoEngineKernels(benchmark::State& state) {
+  const auto all = model::AvailableKernels();
+  EngineSteps(state, all[static_cast<size_t>(state.range(0)) % all.size()]);
+}
+BENCHMARK(BM_ModelStepTempoEngineKernels)->DenseRange(0, 2)->MinTime(0.5);
 
 // libtorch: the lower stack, the last layer and the linear layer, stepped one input at a time with their
 // (h, c) kept, as a C++ user of torch::nn::LSTM would run the model in a loop.

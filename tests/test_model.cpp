@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <memory>
 
 #include "core/error.h"
 #include "model/artifact.h"
@@ -75,14 +76,16 @@ TEST_P(EveryVariant, TheEngineComputesWhatLibtorchComputesAtThePapersSize) {
   torch::manual_seed(11);
   train::VariantLstm m(Spec(GetParam()));
   const model::ModelArtifact a = ArtifactOf(m);
-  model::LstmEngine fastest(a), generic(a, &model::GenericKernels());
+  std::vector<std::unique_ptr<model::LstmEngine>> engines;
+  for (const model::Kernels* k : model::AvailableKernels())
+    engines.push_back(std::make_unique<model::LstmEngine>(a, k));
   torch::NoGradGuard no_grad;
   const int steps = 120;
   const torch::Tensor x = torch::rand({1, steps, 9});
   const torch::Tensor time = torch::full({1, 1}, 0.37);
   const torch::Tensor expected = m->forward(x, time, Task(2)).contiguous();
   const float task[3] = {0.0f, 0.0f, 1.0f};
-  for (model::LstmEngine* engine : {&fastest, &generic}) {
+  for (const auto& engine : engines) {
     double worst = 0.0;
     for (int run = 0; run < 2; ++run) {  // Reset() restores the zero state
       engine->Reset();

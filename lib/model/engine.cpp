@@ -20,21 +20,12 @@ LstmEngine::LstmEngine(const ModelArtifact& m, const Kernels* kernels)
     Layer layer;
     layer.input = spec_.layer_input_size(l);
     const int K = layer.input + H;
-    layer.w.resize(static_cast<size_t>(K) * static_cast<size_t>(rows));
-    for (int r = 0; r < rows; ++r) {
-      for (int c = 0; c < layer.input; ++c)
-        layer.w[static_cast<size_t>(c * rows + r)] = w_ih.data[static_cast<size_t>(r * layer.input + c)];
-      for (int c = 0; c < H; ++c)
-        layer.w[static_cast<size_t>((layer.input + c) * rows + r)] =
-            w_hh.data[static_cast<size_t>(r * H + c)];
-    }
-    layer.bias.resize(static_cast<size_t>(rows));
-    for (int r = 0; r < rows; ++r)
-      layer.bias[static_cast<size_t>(r)] =
-          b_ih.data[static_cast<size_t>(r)] + b_hh.data[static_cast<size_t>(r)];
+    layer.plan = PlanBlocks(rows, kernels_->lanes, kernels_->max_block);
+    layer.w = BlockedWeights(layer.plan, H, layer.input, w_ih.data.data(), w_hh.data.data(), b_ih.data.data(),
+                             b_hh.data.data(), layer.bias);
     layer.z.assign(static_cast<size_t>(K), 0.0f);
     layer.c.assign(static_cast<size_t>(H), 0.0f);
-    layer.gates.assign(static_cast<size_t>(rows), 0.0f);
+    layer.gates.assign(static_cast<size_t>(layer.plan.rows()), 0.0f);
     layers_.push_back(std::move(layer));
   }
   fc_w_ = m.weights.at("fc.weight").data;
@@ -78,7 +69,7 @@ const float* LstmEngine::StepNormalised(const float* response, float time, const
           for (int i = 0; i < spec_.tasks; ++i) layer.z[static_cast<size_t>(m++)] = task_one_hot[i];
       }
     }
-    const LayerView view{layer.w.data(), layer.bias.data(), layer.input + H, H};
+    const LayerView view{layer.w.data(), layer.bias.data(), layer.input + H, H, layer.plan};
     // h is written into the recurrent part of z: the next step's input of this layer.
     kernels_->lstm_step(view, layer.z.data(), layer.gates.data(), layer.c.data(),
                         layer.z.data() + layer.input);

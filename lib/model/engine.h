@@ -5,7 +5,7 @@
 //   c = f * c + i * g,  h = o * tanh(c),    y = W_fc h_last + b_fc
 // with the commands entering where the variant says (model/model_spec.h). The state starts at zero, as in
 // training, and is kept from step to step until Reset(). The loops are model/lstm_kernel.h's: the fused
-// matrix [W_ih W_hh] stored by columns, vectorised for AVX2 and FMA where the CPU has them.
+// matrix [W_ih W_hh] in register-sized row blocks, vectorised for AVX-512 or AVX2 where the CPU has them.
 #pragma once
 
 #include <vector>
@@ -39,10 +39,11 @@ class LstmEngine {
 
  private:
   struct Layer {
-    std::vector<float> w, bias;  // [W_ih W_hh] by columns, b_ih + b_hh
+    std::vector<float> w, bias;  // [W_ih W_hh] blocked as `plan` says, b_ih + b_hh (padded)
     std::vector<float> z;        // the layer's input then its own h (the recurrent input)
     std::vector<float> c, gates;
     int input = 0;  // width of the layer's input part of z
+    BlockPlan plan;
   };
 
   ModelSpec spec_;

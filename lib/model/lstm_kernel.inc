@@ -1,6 +1,12 @@
-// The kernels of lstm_kernel.h, included by lstm_kernel_generic.cpp and lstm_kernel_avx2.cpp, which define
-// TEMPO_KERNEL_SUFFIX. Everything here has internal linkage or carries the suffix, so that the two compiled
-// versions never stand for one another at link time.
+// The kernels of lstm_kernel.h, included by lstm_kernel_generic.cpp, lstm_kernel_avx2.cpp and
+// lstm_kernel_avx512.cpp, which define TEMPO_KERNEL_SUFFIX, TEMPO_KERNEL_NAME, TEMPO_KERNEL_LANES and
+// TEMPO_KERNEL_MAX_BLOCK. Everything here has internal linkage or carries the suffix, so that the compiled
+// versions never stand for one another at link time. The vectors are GCC's vector extensions, so one source
+// serves every instruction set.
+#include <cstring>
+#include <array>
+#include <utility>
+
 #include "model/fast_math.h"
 #include "model/lstm_kernel.h"
 
@@ -10,29 +16,57 @@
 namespace tempo::model {
 namespace {
 
-using fast_math::Exp;
 using fast_math::Sigmoid;
 using fast_math::Tanh;
 
+constexpr int kLanes = TEMPO_KERNEL_LANES;
+constexpr int kMaxBlock = TEMPO_KERNEL_MAX_BLOCK;
+typedef float Vec __attribute__((vector_size(kLanes * sizeof(float))));
+
+inline Vec Load(const float* p) {
+  Vec v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void Store(float* p, const Vec& v) { std::memcpy(p, &v, sizeof v); }
+
+// out [M vectors] = bias + sum_k w_k z_k over one block's K runs of M vectors.
+template <int M>
+void BlockProduct(const float* __restrict w, const float* __restrict z, int K, const float* __restrict bias,
+                  float* __restrict out) {
+  Vec acc[M];
+  for (int m = 0; m < M; ++m) acc[m] = Load(bias + m * kLanes);
+  for (int k = 0; k < K; ++k) {
+    const Vec zk = Vec{} + z[k];
+    const float* col = w + static_cast<std::size_t>(k) * M * kLanes;
+    for (int m = 0; m < M; ++m) acc[m] += Load(col + m * kLanes) * zk;
+  }
+  for (int m = 0; m < M; ++m) Store(out + m * kLanes, acc[m]);
+}
+
+using BlockFn = void (*)(const float*, const float*, int, const float*, float*);
+template <std::size_t... M>
+constexpr auto BlockTable(std::index_sequence<M...>) {
+  return std::array<BlockFn, sizeof...(M)>{&BlockProduct<static_cast<int>(M) + 1>...};
+}
+constexpr auto kBlocks = BlockTable(std::make_index_sequence<kMaxBlock>{});
+
 void LstmStep(const LayerView& l, const float* __restrict z, float* __restrict gates, float* __restrict c,
               float* __restrict h) {
-  const int rows = 4 * l.hidden;
-  for (int r = 0; r < rows; ++r) gates[r] = l.bias[r];
-  for (int k = 0; k < l.inputs; ++k) {
-    const float zk = z[k];
-    const float* __restrict col = l.w + static_cast<std::size_t>(k) * static_cast<std::size_t>(rows);
-    for (int r = 0; r < rows; ++r) gates[r] += col[r] * zk;
+  const float* w = l.w;
+  int row = 0;
+  for (int b = 0; b < l.plan.blocks; ++b) {
+    const int m = l.plan.BlockVectors(b);
+    kBlocks[static_cast<std::size_t>(m - 1)](w, z, l.inputs, l.bias + row, gates + row);
+    w += static_cast<std::size_t>(l.inputs) * static_cast<std::size_t>(m * kLanes);
+    row += m * kLanes;
   }
   const int H = l.hidden;
   for (int j = 0; j < H; ++j) {
-    gates[j] = Sigmoid(gates[j]);                  // input
-    gates[H + j] = Sigmoid(gates[H + j]);          // forget
-    gates[2 * H + j] = Tanh(gates[2 * H + j]);     // cell
-    gates[3 * H + j] = Sigmoid(gates[3 * H + j]);  // output
-  }
-  for (int j = 0; j < H; ++j) {
-    c[j] = gates[H + j] * c[j] + gates[j] * gates[2 * H + j];
-    h[j] = gates[3 * H + j] * Tanh(c[j]);
+    const float i = Sigmoid(gates[j]), f = Sigmoid(gates[H + j]), g = Tanh(gates[2 * H + j]),
+                o = Sigmoid(gates[3 * H + j]);
+    c[j] = f * c[j] + i * g;
+    h[j] = o * Tanh(c[j]);
   }
 }
 
@@ -49,7 +83,7 @@ void Linear(const float* __restrict w, const float* __restrict bias, int n, int 
 }  // namespace
 
 const Kernels& TEMPO_CAT(KernelsFor, TEMPO_KERNEL_SUFFIX)() {
-  static const Kernels k{&LstmStep, &Linear, TEMPO_KERNEL_NAME};
+  static const Kernels k{&LstmStep, &Linear, TEMPO_KERNEL_NAME, kLanes, kMaxBlock};
   return k;
 }
 
