@@ -97,18 +97,24 @@ $(RESULTS)/models/%/model.h5: $(RESULTS)/dataset.h5
 	  $$([ -f $(@D)/checkpoint_last.h5 ] && echo --resume) > $(@D)/train.json.tmp && mv $(@D)/train.json.tmp $(@D)/train.json
 $(RESULTS)/evaluate/shard_%/trials.json: $(MODELS)
 	$(BIN)/tempo-evaluate --config data/configs/evaluate.json --model $(MODELS) --baseline $(RESULTS)/demos.h5 \
-	  --shard $*/$(JOBS) --out $(@D) --quiet
+	  --shard $*/$(JOBS) --jobs 1 --out $(@D) --quiet
 $(RESULTS)/evaluate/summary.json: $(foreach k,$(SHARDS),$(RESULTS)/evaluate/shard_$(k)/trials.json)
 	$(BIN)/tempo-evaluate merge --out $(@D) $(^D) > /dev/null
 
-bench: build
+# Every benchmark in one table (scripts/bench_table.py): tempo's figure, the reference's measured in the same
+# run, the ratio. Google Benchmark binaries (simulation, the plant against MuJoCo, the engine against
+# libtorch) and timed tool runs (training iterations against torch::nn::LSTM and PyTorch, the evaluation
+# grid against real time) on the 90 default demonstrations. About 6 minutes on 2 cores.
+BENCH_JSON = $(foreach b,sim plant model,$(OUT)/bench/bench_$(b).json)
+bench: build $(OUT)/bench/dataset.h5
 	@mkdir -p $(OUT)/bench
-	$(BUILD)/bench/bench_sim --benchmark_format=json --benchmark_out=$(OUT)/bench/bench_sim.json --benchmark_out_format=json > /dev/null
-	$(BUILD)/bench/bench_model --benchmark_format=json --benchmark_out=$(OUT)/bench/bench_model.json --benchmark_out_format=json > /dev/null
-	$(PYTHON) scripts/bench_table.py $(OUT)/bench/bench_sim.json $(OUT)/bench/bench_model.json
+	$(foreach b,sim plant model,$(BUILD)/bench/bench_$(b) --benchmark_out=$(OUT)/bench/bench_$(b).json --benchmark_out_format=json > /dev/null &&) true
+	bash bench/bench_grid.sh $(BIN) $(PYTHON) $(OUT)/bench/dataset.h5 $(OUT)/bench/grid.json
+	bash bench/bench_train.sh $(BIN) $(PYTHON) $(OUT)/bench/dataset.h5 3 $(OUT)/bench/train.json > $(OUT)/bench/train.md
+	$(PYTHON) scripts/bench_table.py $(BENCH_JSON) $(OUT)/bench/grid.json $(OUT)/bench/train.json | tee $(OUT)/bench/table.md
 
-# One training iteration of the paper's configuration in tempo-train and in PyTorch from Python, same
-# dataset (the 90 default demonstrations), same run (bench/bench_train.sh).
+# One training iteration of the paper's configuration in tempo-train (fused and torch::nn::LSTM) and in
+# PyTorch from Python, same dataset (the 90 default demonstrations), same run (bench/bench_train.sh).
 $(OUT)/bench/demos.h5: | build
 	@mkdir -p $(OUT)/bench
 	$(BIN)/tempo-record --quiet --out $@ > /dev/null

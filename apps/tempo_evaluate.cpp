@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> model_files, parts;
   std::string offline_model, data_file, offline_out, baseline_file;
   bool quiet = false;
+  int jobs = 0;
   CLI::App *offline = nullptr, *merge = nullptr;
   return tempo::ToolMain(
       argc, argv, "tempo-evaluate",
@@ -49,6 +50,9 @@ int main(int argc, char** argv) {
                        "run part K of N of the grid (K/N, K from 0), then `merge` the parts")
             ->capture_default_str();
         app.add_flag("--quiet", quiet, "no progress on stderr");
+        app.add_option("--jobs", jobs, "threads running trials (0: one per hardware thread); same results")
+            ->check(CLI::Range(0, 1024))
+            ->capture_default_str();
         merge = app.add_subcommand("merge", "combines the --out directories of the shards of one grid");
         merge->add_option("--out", out, "output directory")->required();
         merge->add_option("parts", parts, "the shards' output directories")
@@ -99,7 +103,7 @@ int main(int argc, char** argv) {
         nlohmann::json models_json;
         const std::vector<tempo::eval::ModelEntry> models =
             tempo::eval::LoadModels(model_files, baseline_file, models_json);
-        PrintTables(tempo::eval::EvaluateGrid(config, models, models_json, shard, shards, out, quiet));
+        PrintTables(tempo::eval::EvaluateGrid(config, models, models_json, shard, shards, out, quiet, jobs));
         return 0;
       });
 }

@@ -7,3 +7,10 @@ target_link_libraries(bench_sim PRIVATE tempo_sim benchmark::benchmark)
 add_executable(bench_model bench_model.cpp)
 target_compile_options(bench_model PRIVATE ${TEMPO_WARNINGS})
 target_link_libraries(bench_model PRIVATE tempo_train benchmark::benchmark)
+
+# The plant against MuJoCo stepping the same arm (tests/mujoco_arm.h, the cross-check's model).
+find_package(mujoco REQUIRED)
+add_executable(bench_plant bench_plant.cpp)
+target_compile_options(bench_plant PRIVATE ${TEMPO_WARNINGS})
+target_include_directories(bench_plant PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_link_libraries(bench_plant PRIVATE tempo_sim mujoco::mujoco benchmark::benchmark)

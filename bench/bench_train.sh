@@ -6,15 +6,18 @@
 # about 580 steps) and at a fixed window of 200 steps, on 1 and 2 threads. Each figure is the mean over
 # ITERATIONS iterations after one warm-up iteration. Also the machine's matrix-product throughput (OpenBLAS
 # sgemm, 1000 x 1000 x 1000, as numpy calls it) on 1 and 2 threads, and the fused run's share of it.
-#   usage: bench_train.sh BIN_DIR PYTHON DATASET [ITERATIONS]
+# Prints a markdown table; with OUT_JSON, also writes its rows for scripts/bench_table.py.
+#   usage: bench_train.sh BIN_DIR PYTHON DATASET [ITERATIONS] [OUT_JSON]
 set -eu
 bin=$1
 py=$2
 data=$3
 n=${4:-3}
+out_json=${5:-}
 here=$(cd "$(dirname "$0")" && pwd)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+echo '[]' > "$tmp/rows.json"
 field() { "$py" -c "import json,sys; print(json.load(sys.stdin)['$1'])"; }
 
 # GFLOP/s of one sgemm of 1000^3 on T threads.
@@ -65,6 +68,14 @@ for window in 0 200; do
     label=$([ "$window" -eq 0 ] && echo "whole sequences" || echo "$window steps")
     "$py" -c "
 fu, lt, py, f, peak = $(cat "$tmp/fused"), $(cat "$tmp/libtorch"), $(cat "$tmp/python"), $f, ${peak[$threads]}
-print(f'| $label | $threads | {fu:.3f} | {lt:.3f} | {py:.3f} | {lt/fu:.1f}x | {py/fu:.1f}x | {f/fu/1e9:.0f} ({f/fu/1e9/peak:.0%} of {peak:.0f}) |')"
+print(f'| $label | $threads | {fu:.3f} | {lt:.3f} | {py:.3f} | {lt/fu:.1f}x | {py/fu:.1f}x | {f/fu/1e9:.0f} ({f/fu/1e9/peak:.0%} of {peak:.0f}) |')
+import json
+rows = json.load(open('$tmp/rows.json'))
+what = f'training iteration, paper config, $label, $threads thread(s)'
+tempo = f'{fu:.3f} s ({f/fu/1e9:.0f} GFLOP/s, {f/fu/1e9/peak:.0%} of sgemm)'
+rows.append({'benchmark': what, 'tempo': tempo, 'tempo_s': fu, 'reference': f'{lt:.3f} s [torch::nn::LSTM, tempo-train]', 'reference_s': lt})
+rows.append({'benchmark': what, 'tempo': tempo, 'tempo_s': fu, 'reference': f'{py:.3f} s [PyTorch, Python]', 'reference_s': py})
+json.dump(rows, open('$tmp/rows.json', 'w'))"
   done
 done
+if [ -n "$out_json" ]; then "$py" -c "import json,sys; json.dump({'rows': json.load(open(sys.argv[1]))}, open(sys.argv[2], 'w'), indent=1)" "$tmp/rows.json" "$out_json"; fi

@@ -1,5 +1,7 @@
 #include "core/tool_main.h"
 
+#include <malloc.h>
+
 #include <CLI/CLI.hpp>
 #include <iostream>
 
@@ -8,8 +10,23 @@
 
 namespace tempo {
 
+namespace {
+
+// The tools allocate the same large buffers over and over (a rollout's 1 kHz log, a training iteration's
+// activations). glibc would map each above 128 kB to 32 MB afresh and unmap it when freed, and return freed
+// heap to the system, so that every run page-faults its buffers in again (a third of a training iteration,
+// a fifth of an evaluation grid, measured). Here nothing is mapped apart and freed memory stays with the
+// process, to be used again.
+void KeepFreedMemory() {
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+}
+
+}  // namespace
+
 int ToolMain(int argc, char** argv, const std::string& name, const std::string& description,
              const std::function<void(CLI::App&)>& configure, const std::function<int()>& body) {
+  KeepFreedMemory();
   CLI::App app(description, name);
   app.set_version_flag("--version", ToolVersion());
   try {

@@ -1,9 +1,13 @@
 #include "eval/grid.h"
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
 #include <cmath>
 #include <map>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -143,63 +147,111 @@ ModelEntry BaselineEntry(const std::string& file) {
   return e;
 }
 
+namespace {
+
+// One trial: its rollout, its JSON object and, if kept, its rollout file.
+nlohmann::json RunTrial(const EvaluateConfig& c, const std::vector<ModelEntry>& models, const TrialSpec& t,
+                        const std::string& out_dir) {
+  const ModelEntry& m = models[t.model];
+  run::RolloutOptions o;
+  o.perturbation = TrialPerturbation(c, t.task, t.commanded_time_s, t.trial);
+  run::RolloutResult r =
+      m.baseline ? run::RolloutBaseline(*m.baseline, m.file, c.run, t.task, t.commanded_time_s, t.trial, o)
+                 : run::Rollout(m.artifact, m.file, c.run, t.task, t.commanded_time_s, o);
+  const bool timed = std::isfinite(r.verdict.completion_time_s);
+  nlohmann::json trial = {
+      {"index", t.index},
+      {"model", m.label},
+      {"variant", m.baseline ? std::string("baseline") : model::VariantName(m.artifact.spec.variant)},
+      {"task", t.task},
+      {"commanded_time_s", t.commanded_time_s},
+      {"trial", t.trial},
+      {"kind", CommandKind(c, m.artifact, t.task, t.commanded_time_s)},
+      {"success", r.verdict.success},
+      {"reason", r.verdict.reason},
+      {"detail", r.verdict.detail},
+      {"completion_time_s", timed ? nlohmann::json(r.verdict.completion_time_s) : nlohmann::json()},
+      {"relative_error",
+       timed ? nlohmann::json((r.verdict.completion_time_s - t.commanded_time_s) / t.commanded_time_s)
+             : nlohmann::json()},
+      {"simulated_s", r.duration_s},
+      {"safe_hold", r.held ? nlohmann::json{{"reason", r.hold_reason}, {"at_s", r.hold_at_s}} : nlohmann::json()},
+      {"perturbation",
+       {{"start_offset_rad", o.perturbation.start_offset_rad},
+        {"friction_scale", o.perturbation.friction_scale},
+        {"encoder_noise_rad", o.perturbation.encoder_noise_rad}}}};
+  if (c.keep_rollouts && t.trial == 0) {
+    const std::string dir = out_dir + "/rollouts/" + m.label;
+    CreateDirectories(dir);
+    data::Recording rec;
+    rec.rate_hz = c.run.record.sim.rates.control_hz;
+    rec.source = "rollout";
+    rec.config_json = nlohmann::json{{"tool", "tempo-evaluate"}, {"trial", trial}}.dump();
+    rec.inputs = {m.file + " " + m.sha256};
+    rec.demos.push_back(std::move(r.log));
+    data::WriteRecording(dir + "/" + t.task + "_" + TimeLabel(t.commanded_time_s) + "s.h5", rec);
+  }
+  return trial;
+}
+
+}  // namespace
+
 nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>& models, int shard,
                          int shards, const std::string& out_dir, const nlohmann::json& finished,
-                         const std::function<void(size_t, size_t, const nlohmann::json&)>& on_done) {
+                         const std::function<void(size_t, size_t, const nlohmann::json&)>& on_done,
+                         int jobs) {
   std::vector<TrialSpec> mine;
   for (const TrialSpec& t : ExpandTrials(c, models.size()))
     if (static_cast<int>(t.index % static_cast<size_t>(shards)) == shard) mine.push_back(t);
   std::map<size_t, nlohmann::json> done;
   for (const auto& t : finished) done[t.at("index").get<size_t>()] = t;
-  nlohmann::json trials = nlohmann::json::array();
+
+  // Slot i holds trial mine[i] once it is known (finished before, or run now).
+  std::vector<nlohmann::json> slots(mine.size());
+  std::vector<size_t> todo;
   for (size_t i = 0; i < mine.size(); ++i) {
-    const TrialSpec& t = mine[i];
-    if (const auto it = done.find(t.index); it != done.end()) {
-      trials.push_back(it->second);
-      continue;
-    }
-    const ModelEntry& m = models[t.model];
-    run::RolloutOptions o;
-    o.perturbation = TrialPerturbation(c, t.task, t.commanded_time_s, t.trial);
-    run::RolloutResult r =
-        m.baseline ? run::RolloutBaseline(*m.baseline, m.file, c.run, t.task, t.commanded_time_s, t.trial, o)
-                   : run::Rollout(m.artifact, m.file, c.run, t.task, t.commanded_time_s, o);
-    const bool timed = std::isfinite(r.verdict.completion_time_s);
-    trials.push_back(
-        {{"index", t.index},
-         {"model", m.label},
-         {"variant", m.baseline ? std::string("baseline") : model::VariantName(m.artifact.spec.variant)},
-         {"task", t.task},
-         {"commanded_time_s", t.commanded_time_s},
-         {"trial", t.trial},
-         {"kind", CommandKind(c, m.artifact, t.task, t.commanded_time_s)},
-         {"success", r.verdict.success},
-         {"reason", r.verdict.reason},
-         {"detail", r.verdict.detail},
-         {"completion_time_s", timed ? nlohmann::json(r.verdict.completion_time_s) : nlohmann::json()},
-         {"relative_error",
-          timed ? nlohmann::json((r.verdict.completion_time_s - t.commanded_time_s) / t.commanded_time_s)
-                : nlohmann::json()},
-         {"safe_hold",
-          r.held ? nlohmann::json{{"reason", r.hold_reason}, {"at_s", r.hold_at_s}} : nlohmann::json()},
-         {"perturbation",
-          {{"start_offset_rad", o.perturbation.start_offset_rad},
-           {"friction_scale", o.perturbation.friction_scale},
-           {"encoder_noise_rad", o.perturbation.encoder_noise_rad}}}});
-    if (c.keep_rollouts && t.trial == 0) {
-      const std::string dir = out_dir + "/rollouts/" + m.label;
-      CreateDirectories(dir);
-      data::Recording rec;
-      rec.rate_hz = c.run.record.sim.rates.control_hz;
-      rec.source = "rollout";
-      rec.config_json = nlohmann::json{{"tool", "tempo-evaluate"}, {"trial", trials.back()}}.dump();
-      rec.inputs = {m.file + " " + m.sha256};
-      rec.demos.push_back(std::move(r.log));
-      data::WriteRecording(dir + "/" + t.task + "_" + TimeLabel(t.commanded_time_s) + "s.h5", rec);
-    }
-    if (on_done) on_done(i + 1, mine.size(), trials);
+    if (const auto it = done.find(mine[i].index); it != done.end())
+      slots[i] = it->second;
+    else
+      todo.push_back(i);
   }
-  return trials;
+  size_t known = mine.size() - todo.size();
+  auto so_far = [&] {
+    nlohmann::json trials = nlohmann::json::array();
+    for (const auto& t : slots)
+      if (!t.is_null()) trials.push_back(t);
+    return trials;
+  };
+
+  std::mutex mutex;  // slots, known, on_done, first_error
+  std::atomic<size_t> next{0};
+  std::exception_ptr first_error;
+  auto worker = [&] {
+    for (size_t k = next++; k < todo.size(); k = next++) {
+      nlohmann::json trial;
+      try {
+        trial = RunTrial(c, models, mine[todo[k]], out_dir);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(mutex);
+        if (!first_error) first_error = std::current_exception();
+        next = todo.size();  // the others stop after their trial
+        return;
+      }
+      const std::lock_guard<std::mutex> lock(mutex);
+      slots[todo[k]] = std::move(trial);
+      ++known;
+      if (on_done && !first_error) on_done(known, mine.size(), so_far());
+    }
+  };
+  const unsigned hardware = std::max(1U, std::thread::hardware_concurrency());
+  const size_t threads =
+      std::min<size_t>(todo.size(), jobs > 0 ? static_cast<size_t>(jobs) : static_cast<size_t>(hardware));
+  std::vector<std::thread> pool;
+  for (size_t i = 1; i < threads; ++i) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  if (first_error) std::rethrow_exception(first_error);
+  return so_far();
 }
 
 nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, const nlohmann::json& trials,

@@ -75,10 +75,13 @@ ModelEntry BaselineEntry(const std::string& recording_file);
 // Runs the trials of shard `shard` of `shards` (index % shards == shard), writing kept rollouts under
 // out_dir/rollouts/, and skipping those already in `finished` (trial objects of an interrupted run, which
 // are kept). Returns one JSON object per trial, in index order. `on_done(done, total, trials)` after each
-// trial, with the trials so far (to save them).
+// trial, with the trials so far in index order (to save them), one call at a time.
+// `jobs` threads run the trials (0: one per hardware thread); every trial has its own seeds, so the result
+// does not depend on it.
 nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>& models, int shard,
                          int shards, const std::string& out_dir, const nlohmann::json& finished,
-                         const std::function<void(size_t, size_t, const nlohmann::json&)>& on_done);
+                         const std::function<void(size_t, size_t, const nlohmann::json&)>& on_done,
+                         int jobs = 1);
 
 // Aggregates of complete trial lists: success per model x task x command, success rates over the grid
 // (extrapolation apart), completion-time error per model x task x kind. Throws DataError when trials are

@@ -108,7 +108,7 @@ std::vector<ModelEntry> LoadModels(const std::vector<std::string>& files, const 
 
 nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<ModelEntry>& models,
                             const nlohmann::json& models_json, int shard, int shards, const std::string& out,
-                            bool quiet) {
+                            bool quiet, int jobs) {
   const std::string shard_label =
       shards == 1 ? "complete" : std::to_string(shard) + "/" + std::to_string(shards);
   nlohmann::json finished = nlohmann::json::array();
@@ -138,7 +138,8 @@ nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<Mode
           WriteResults(out, config, models_json, so_far, shard_label + " (partial)", out);
           last_save = std::chrono::steady_clock::now();
         }
-      });
+      },
+      jobs);
   progress.Finish();
   return WriteResults(out, config, models_json, trials, shard_label, out);
 }

@@ -1,7 +1,6 @@
 #include "train/trainer.h"
 
 #include <dlfcn.h>
-#include <malloc.h>
 
 #include <atomic>
 #include <chrono>
@@ -181,15 +180,10 @@ void ReadTensor(const h5::Reader& r, const std::string& path, torch::Tensor& int
   into.copy_(torch::from_blob(v.data(), into.sizes(), torch::kFloat64).to(torch::kFloat32));
 }
 
-// Process settings that make libtorch's LSTM about twice as fast on this kind of machine (measured in the
-// README, "Training speed"): glibc's malloc keeps large blocks instead of mapping and unmapping the big
-// activation tensors of every iteration (page faults were a third of the run time), and OpenBLAS runs
-// single-threaded under torch's own threads (two thread pools on two cores were 2.5x slower).
+// OpenBLAS runs single-threaded under torch's own threads (two thread pools on two cores were 2.5x slower,
+// measured). The tools' allocator settings (core/tool_main.cpp) matter as much: without them the large
+// activations were page-faulted in again every iteration.
 void TuneForTraining() {
-  // No mmap at all (M_MMAP_THRESHOLD cannot go above 32 MB, and a layer's saved gates of whole sequences
-  // are larger), and freed memory stays with the process.
-  mallopt(M_MMAP_MAX, 0);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   using SetThreads = void (*)(int);
   if (auto* set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set(1);
 }
