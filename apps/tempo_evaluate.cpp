@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   std::string offline_model, data_file, offline_out, baseline_file;
   bool quiet = false;
   int jobs = 0;
+  double save_every_s = 5.0;
   CLI::App *offline = nullptr, *merge = nullptr;
   return tempo::ToolMain(
       argc, argv, "tempo-evaluate",
@@ -52,6 +53,10 @@ int main(int argc, char** argv) {
         app.add_flag("--quiet", quiet, "no progress on stderr");
         app.add_option("--jobs", jobs, "threads running trials (0: one per hardware thread); same results")
             ->check(CLI::Range(0, 1024))
+            ->capture_default_str();
+        app.add_option("--save-every", save_every_s,
+                       "seconds between saves of the finished trials to --out/trials.json (a rerun resumes)")
+            ->check(CLI::Range(0.0, 1e6))
             ->capture_default_str();
         merge = app.add_subcommand("merge", "combines the --out directories of the shards of one grid");
         merge->add_option("--out", out, "output directory")->required();
@@ -103,7 +108,7 @@ int main(int argc, char** argv) {
         nlohmann::json models_json;
         const std::vector<tempo::eval::ModelEntry> models =
             tempo::eval::LoadModels(model_files, baseline_file, models_json);
-        PrintTables(tempo::eval::EvaluateGrid(config, models, models_json, shard, shards, out, quiet, jobs));
+        PrintTables(tempo::eval::EvaluateGrid(config, models, models_json, shard, shards, out, quiet, jobs, save_every_s));
         return 0;
       });
 }

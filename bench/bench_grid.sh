@@ -2,8 +2,9 @@
 # Timed tool runs: the default evaluation grid (data/configs/evaluate.json: A, B, C x 2..10 s x 5 trials and
 # the extrapolated 1, 11, 12 s; 180 trials, each the replica simulated at 1 kHz with the model in the loop,
 # first-trial rollouts written) of one model of the paper's size, on 1 thread and on every hardware thread.
-# The model is trained for a few iterations only: its weights change what it draws, not what a trial costs,
-# unless it is safe-held early (the safe holds are printed). The reference is real time: the simulated
+# The model is trained briefly (300 iterations on 2 s windows, under a minute): its weights change what it
+# draws, not what a trial costs, unless it is safe-held (the model is then no longer stepped, so the safe
+# holds are printed; an untrained model is held at once, this one was not: 0 of 180). The reference is real time: the simulated
 # seconds of the grid. Writes rows for scripts/bench_table.py.
 #   usage: bench_grid.sh BIN_DIR PYTHON DATASET OUT_JSON
 set -eu
@@ -13,7 +14,7 @@ data=$3
 out_json=$4
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-echo '{"iterations": 20, "validation_every": 20, "checkpoint_every": 20, "window_steps": 100, "window_start": "random"}' > "$tmp/train.json"
+echo '{"iterations": 300, "validation_every": 300, "checkpoint_every": 300, "window_steps": 100, "window_start": "random"}' > "$tmp/train.json"
 "$bin/tempo-train" --config "$tmp/train.json" --data "$data" --out "$tmp/model" --quiet > /dev/null
 echo '[]' > "$tmp/rows.json"
 for jobs in 1 0; do

@@ -108,7 +108,7 @@ std::vector<ModelEntry> LoadModels(const std::vector<std::string>& files, const 
 
 nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<ModelEntry>& models,
                             const nlohmann::json& models_json, int shard, int shards, const std::string& out,
-                            bool quiet, int jobs) {
+                            bool quiet, int jobs, double save_every_s) {
   const std::string shard_label =
       shards == 1 ? "complete" : std::to_string(shard) + "/" + std::to_string(shards);
   nlohmann::json finished = nlohmann::json::array();
@@ -124,7 +124,10 @@ nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<Mode
                       "--out or remove it");
     finished = j.value("trials", nlohmann::json::array());
   }
-  // Before the first trial: an --out that cannot be made fails now, not after hours of trials.
+  // Before the first trial: a model that cannot run in the loop, or an --out that cannot be made, fails
+  // now, not after hours of trials.
+  for (const ModelEntry& m : models)
+    if (!m.baseline) run::CheckModelFitsLoop(m.artifact, m.file, config.run);
   CreateDirectories(out);
   const size_t total = ExpandTrials(config, models.size()).size();
   const auto mine =
@@ -134,7 +137,7 @@ nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<Mode
   const nlohmann::json trials = RunTrials(
       config, models, shard, shards, out, finished, [&](size_t done, size_t, const nlohmann::json& so_far) {
         progress.Update(static_cast<long>(done));
-        if (std::chrono::steady_clock::now() - last_save > std::chrono::seconds(5)) {
+        if (std::chrono::steady_clock::now() - last_save > std::chrono::duration<double>(save_every_s)) {
           WriteResults(out, config, models_json, so_far, shard_label + " (partial)", out);
           last_save = std::chrono::steady_clock::now();
         }

@@ -24,10 +24,11 @@ std::vector<ModelEntry> LoadModels(const std::vector<std::string>& files, const 
 
 // Runs shard `shard` of `shards` into `out_dir`, keeping the trials an interrupted run of the same grid,
 // models and shard left there (a DataError if the folder holds another grid's). Progress on stderr unless
-// quiet; `jobs` threads (RunTrials). Returns the aggregate of a complete grid, else null.
+// quiet; `jobs` threads (RunTrials); the finished trials saved every `save_every_s` seconds. Returns the
+// aggregate of a complete grid, else null.
 nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<ModelEntry>& models,
                             const nlohmann::json& models_json, int shard, int shards,
-                            const std::string& out_dir, bool quiet, int jobs = 0);
+                            const std::string& out_dir, bool quiet, int jobs = 0, double save_every_s = 5.0);
 
 // Combines the output folders of the shards of one grid into `out_dir` (the same result as one run). Refuses,
 // before writing anything, parts of other grids or models and a grid with missing or repeated trials.

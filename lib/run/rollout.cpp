@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <thread>
+#include <tuple>
 
 #include "core/error.h"
 #include "core/version.h"
@@ -242,6 +243,28 @@ RolloutResult RunLoop(CommandSource& source, int ticks_per_step, const RunConfig
 
 }  // namespace
 
+void CheckModelFitsLoop(const model::ModelArtifact& m, const std::string& model_file, const RunConfig& c) {
+  if (m.spec.response_features != 9 || m.spec.output_features != 9)
+    throw DataError(model_file, "/response_features",
+                    "expected 9 response features (angle, velocity, torque of 3 joints)");
+  // The loop feeds the replica's q, dq, tau_res and reads the primary's, in data::ResponseFeatureNames'
+  // order: a model trained on features in another order would get them crossed.
+  for (const auto& [names, robot, path] :
+       {std::tuple{&m.input_names, "replica", "/input_names"}, std::tuple{&m.target_names, "primary", "/target_names"}}) {
+    const std::vector<std::string>& expected = data::ResponseFeatureNames(robot);
+    for (size_t f = 0; f < expected.size(); ++f)
+      if (f >= names->size() || (*names)[f] != expected[f])
+        throw DataError(model_file, std::string(path) + "/" + std::to_string(f),
+                        "feature '" + (f < names->size() ? (*names)[f] : std::string("(none)")) +
+                            "' where the control loop has '" + expected[f] + "'");
+  }
+  const int control_hz = c.record.sim.rates.control_hz;
+  if (control_hz % m.rates.model_hz != 0)
+    throw DataError(model_file, "/model_hz",
+                    "a " + std::to_string(m.rates.model_hz) + " Hz model cannot run in a " +
+                        std::to_string(control_hz) + " Hz control loop");
+}
+
 RolloutResult Rollout(const model::ModelArtifact& m, const std::string& model_file, const RunConfig& c,
                       const std::string& task, double T, const RolloutOptions& o) {
   const auto task_it = std::find(m.tasks.begin(), m.tasks.end(), task);
@@ -251,14 +274,8 @@ RolloutResult Rollout(const model::ModelArtifact& m, const std::string& model_fi
   if (!m.trained_times.empty() && !m.trained_times.count(task))
     throw DataError(model_file, "/trained_times",
                     "the model was not trained for task '" + task + "' (no training data for it)");
-  if (m.spec.response_features != 9 || m.spec.output_features != 9)
-    throw DataError(model_file, "/response_features",
-                    "expected 9 response features (angle, velocity, torque of 3 joints)");
+  CheckModelFitsLoop(m, model_file, c);
   const int control_hz = c.record.sim.rates.control_hz;
-  if (control_hz % m.rates.model_hz != 0)
-    throw DataError(model_file, "/model_hz",
-                    "a " + std::to_string(m.rates.model_hz) + " Hz model cannot run in a " +
-                        std::to_string(control_hz) + " Hz control loop");
   ModelSource source(m, T, task_index, c.safety.output_margin);
   return RunLoop(source, control_hz / m.rates.model_hz, c, task, T, o);
 }

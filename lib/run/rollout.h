@@ -81,9 +81,13 @@ struct RolloutResult {
   RealtimeStats realtime;
 };
 
+// Throws DataError when the model cannot run in this loop: a response size other than the robot's, features
+// in another order than the loop feeds and reads (data::ResponseFeatureNames), a model rate that does not
+// divide the control rate.
+void CheckModelFitsLoop(const model::ModelArtifact& model, const std::string& model_file, const RunConfig& c);
+
 // Throws ConfigError/DataError when the model cannot run here: a task it was not trained for (not among its
-// tasks, or, when the model records them, without training data), a model rate
-// that does not divide the control rate, a response size other than the robot's.
+// tasks, or, when the model records them, without training data), or CheckModelFitsLoop's reasons.
 RolloutResult Rollout(const model::ModelArtifact& model, const std::string& model_file,
                       const RunConfig& config, const std::string& task, double commanded_time_s,
                       const RolloutOptions& options);

@@ -74,6 +74,7 @@ broken(model, "model_no_fc", lambda f: f.__delitem__("weights/fc/bias"))
 broken(model, "model_fc_shape", lambda f: replace(f, "weights/fc/weight", np.zeros((9, 7))))
 broken(model, "model_nan", set_value("weights/lstm/weight_hh_l0", 3, 2, np.nan))
 broken(model, "model_variant", lambda f: f.attrs.__setitem__("variant", "SX-TL"))
+broken(model, "model_swapped", lambda f: f.attrs.__setitem__("input_names", [n for n in reversed(list(f.attrs["input_names"])[:2])] + list(f.attrs["input_names"])[2:]))
 broken(model, "model_names8", lambda f: f.attrs.__setitem__("input_names", list(f.attrs["input_names"])[:8]))
 broken(model, "model_rate30", lambda f: f.attrs.__setitem__("model_hz", 30))
 broken(model, "model_rate40", lambda f: f.attrs.__setitem__("model_hz", 40))
@@ -173,6 +174,8 @@ bad 4 "model_fc_shape.h5: /weights/fc/weight: expected shape \[9, 8\], got \[9, 
 bad 4 "model_nan.h5: /weights/lstm/weight_hh_l0: non-finite weight at element" run "$b/model_nan.h5"
 bad 4 "model_variant.h5: /variant: unknown variant 'SX-TL'" offline --data "$dataset" --model "$b/model_variant.h5"
 bad 4 "model_names8.h5: /input_names: expected 9 names, got 8" run "$b/model_names8.h5"
+bad 4 "model_swapped.h5: /input_names/0: feature 'replica/q_rad/2' where the control loop has 'replica/q_rad/1'" run "$b/model_swapped.h5"
+bad 4 "model_swapped.h5: /input_names/0: feature 'replica/q_rad/2' where the control loop has 'replica/q_rad/1'" grid --model "$b/model_swapped.h5"
 bad 4 "model_times.h5: /trained_times: expected {task: \[times\]} as JSON text" run "$b/model_times.h5"
 bad 4 "model_rate30.h5: /model_hz: control_hz 1000 and model_hz 30 do not fit together" run "$b/model_rate30.h5"
 bad 4 "model_rate400.h5: /model_hz: a 400 Hz model cannot run in a 1000 Hz control loop" run "$b/model_rate400.h5"

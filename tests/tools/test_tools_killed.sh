@@ -69,14 +69,14 @@ echo '{"safety": {"below_paper_m": 0.2, "output_margin": 100}}' > "$tmp/relaxed.
 killed run "$tmp/rollout.h5" "$bin/tempo-run" --config "$tmp/relaxed.json" --model "$model" --task A --time 30 \
   --out "$tmp/rollout.h5"
 
-# tempo-evaluate saves the finished trials every 5 s: a grid of ~8 s, killed once before its first save and
-# once after it, then run to the end.
+# tempo-evaluate saves the finished trials every --save-every seconds: a grid of ~3 s on one thread, saved
+# every 2 s, killed once before its first save and once after it, then run to the end.
 cat > "$tmp/eval.json" <<JSON
 {"run": {"safety": {"below_paper_m": 0.2, "output_margin": 100}}, "tasks": ["A", "C"],
  "completion_times_s": [25, 30], "extrapolation_times_s": [], "trials": 20}
 JSON
 # Background runs are the tool itself (not a shell function), so that kill hits it.
-evaluate=("$bin/tempo-evaluate" --config "$tmp/eval.json" --model "$model" --quiet --out)
+evaluate=("$bin/tempo-evaluate" --config "$tmp/eval.json" --model "$model" --jobs 1 --save-every 2 --quiet --out)
 start=$(date +%s%N)
 "${evaluate[@]}" "$tmp/whole" > /dev/null || fail "the uninterrupted evaluation"
 echo "evaluate: $((($(date +%s%N) - start) / 1000000)) ms uninterrupted"
