@@ -103,5 +103,29 @@ TEST(FusedLstmLayer, InputGradientAndEdgeShapesMatchLibtorch) {
   torch::set_num_threads(1);
 }
 
+// A training step on several threads gives the same bits every time (so that --resume and reruns end at
+// the same weights there too).
+TEST(FusedLstmLayer, TwoThreadsGiveTheSameGradientsEveryTime) {
+  torch::set_num_threads(2);
+  torch::manual_seed(21);
+  torch::nn::LSTM ref(torch::nn::LSTMOptions(9, 50));
+  auto p = ref->named_parameters();
+  const torch::Tensor x = torch::randn({40, 100, 9}), weight = torch::randn({40, 100, 50});
+  std::vector<torch::Tensor> first;
+  for (int run = 0; run < 3; ++run) {
+    std::vector<torch::Tensor> w;
+    for (const char* name : {"weight_ih_l0", "weight_hh_l0", "bias_ih_l0", "bias_hh_l0"})
+      w.push_back(p[name].detach().clone().requires_grad_(true));
+    (train::FusedLstmLayer(x, w[0], w[1], w[2], w[3]) * weight).sum().backward();
+    for (size_t i = 0; i < w.size(); ++i) {
+      if (run == 0)
+        first.push_back(w[i].grad());
+      else
+        EXPECT_TRUE(torch::equal(w[i].grad(), first[i])) << "parameter " << i << ", run " << run;
+    }
+  }
+  torch::set_num_threads(1);
+}
+
 }  // namespace
 }  // namespace tempo

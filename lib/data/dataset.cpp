@@ -157,9 +157,9 @@ Dataset ReadDataset(const std::string& path) {
   Dataset d;
   d.config_json = r.AttrString("/", "config");
   if (r.HasAttr("/", "inputs")) d.inputs = r.AttrStrings("/", "inputs");
-  d.rates.control_hz = static_cast<int>(r.AttrInt("/", "control_hz"));
-  d.rates.model_hz = static_cast<int>(r.AttrInt("/", "model_hz"));
-  d.rates.lookahead_steps = static_cast<int>(r.AttrInt("/", "lookahead_steps"));
+  d.rates.control_hz = r.AttrInt32("/", "control_hz");
+  d.rates.model_hz = r.AttrInt32("/", "model_hz");
+  d.rates.lookahead_steps = r.AttrInt32("/", "lookahead_steps");
   if (d.rates.ticks_per_step() <= 0 || d.rates.lookahead_steps < 1)
     throw DataError(path, "/model_hz",
                     "control_hz " + std::to_string(d.rates.control_hz) + ", model_hz " +

@@ -852,6 +852,13 @@ std::int64_t Reader::AttrInt(const std::string& object, const std::string& name)
   return ReadIntegers(path_, src)[0];
 }
 
+int Reader::AttrInt32(const std::string& object, const std::string& name) const {
+  const std::int64_t v = AttrInt(object, name);
+  if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+    ThrowData(path_, AttrField(Normalize(object), name), std::to_string(v) + " is out of range");
+  return static_cast<int>(v);
+}
+
 std::string Reader::AttrString(const std::string& object, const std::string& name) const {
   Source src = OpenAttributeSource(file_.get(), path_, object, name);
   RequireSingle(path_, src);

@@ -158,6 +158,8 @@ class Reader {
   // Scalar attributes (a one-element [1] attribute is accepted as well).
   double AttrDouble(const std::string& object, const std::string& name) const;
   std::int64_t AttrInt(const std::string& object, const std::string& name) const;
+  // AttrInt within int's range (sizes, rates), else a DataError naming the attribute and the value.
+  int AttrInt32(const std::string& object, const std::string& name) const;
   std::string AttrString(const std::string& object, const std::string& name) const;
   // Scalar or 1-D attributes.
   std::vector<double> AttrDoubles(const std::string& object, const std::string& name) const;

@@ -86,10 +86,10 @@ ModelArtifact ReadModel(const std::string& path) {
     throw DataError(path, "/variant",
                     "unknown variant '" + variant + "' (expected SI-TI, SL-TL, SI-TL or SL-TI)");
   m.spec.variant = *v;
-  m.spec.layers = static_cast<int>(r.AttrInt("/", "layers"));
-  m.spec.hidden = static_cast<int>(r.AttrInt("/", "hidden"));
-  m.spec.response_features = static_cast<int>(r.AttrInt("/", "response_features"));
-  m.spec.output_features = static_cast<int>(r.AttrInt("/", "output_features"));
+  m.spec.layers = r.AttrInt32("/", "layers");
+  m.spec.hidden = r.AttrInt32("/", "hidden");
+  m.spec.response_features = r.AttrInt32("/", "response_features");
+  m.spec.output_features = r.AttrInt32("/", "output_features");
   m.input_names = r.AttrStrings("/", "input_names");
   m.target_names = r.AttrStrings("/", "target_names");
   m.tasks = r.AttrStrings("/", "tasks");
@@ -104,9 +104,9 @@ ModelArtifact ReadModel(const std::string& path) {
     throw DataError(path, "/target_names",
                     "expected " + std::to_string(m.spec.output_features) + " names, got " +
                         std::to_string(m.target_names.size()));
-  m.rates.control_hz = static_cast<int>(r.AttrInt("/", "control_hz"));
-  m.rates.model_hz = static_cast<int>(r.AttrInt("/", "model_hz"));
-  m.rates.lookahead_steps = static_cast<int>(r.AttrInt("/", "lookahead_steps"));
+  m.rates.control_hz = r.AttrInt32("/", "control_hz");
+  m.rates.model_hz = r.AttrInt32("/", "model_hz");
+  m.rates.lookahead_steps = r.AttrInt32("/", "lookahead_steps");
   if (m.rates.ticks_per_step() <= 0 || m.rates.lookahead_steps < 1)
     throw DataError(path, "/model_hz",
                     "control_hz " + std::to_string(m.rates.control_hz) + " and model_hz " +

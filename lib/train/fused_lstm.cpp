@@ -4,7 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <mutex>
+#include <vector>
 
 #include "model/fast_math.h"
 
@@ -26,16 +26,21 @@ void Gemm(bool ta, bool tb, int64_t m, int64_t n, int64_t k, const float* a, int
               static_cast<int>(ldb), beta, c, static_cast<int>(ldc));
 }
 
-// Runs f(r0, r1) over [0, rows) in at most one chunk per intra-op thread, each at least min_rows long.
+// The number of chunks ForChunks cuts `rows` into: one per intra-op thread, each at least min_rows long.
+int64_t Chunks(int64_t rows, int64_t min_rows) {
+  return std::max<int64_t>(1, std::min<int64_t>(at::get_num_threads(), rows / min_rows));
+}
+
+// Runs f(chunk, r0, r1) for the Chunks(rows, min_rows) chunks of [0, rows), in parallel.
 template <class F>
 void ForChunks(int64_t rows, int64_t min_rows, const F& f) {
-  const int64_t chunks = std::max<int64_t>(1, std::min<int64_t>(at::get_num_threads(), rows / min_rows));
+  const int64_t chunks = Chunks(rows, min_rows);
   if (chunks == 1) {
-    f(int64_t{0}, rows);
+    f(int64_t{0}, int64_t{0}, rows);
     return;
   }
   at::parallel_for(0, chunks, 1, [&](int64_t c0, int64_t c1) {
-    for (int64_t c = c0; c < c1; ++c) f(rows * c / chunks, rows * (c + 1) / chunks);
+    for (int64_t c = c0; c < c1; ++c) f(c, rows * c / chunks, rows * (c + 1) / chunks);
   });
 }
 
@@ -128,11 +133,11 @@ struct LayerFunction : public torch::autograd::Function<LayerFunction> {
     const float* pbias = bias.data_ptr<float>();
 
     // The input projections of all steps: gates = x W_ih^T (the bias joins in the gate loop).
-    ForChunks(T * B, kMinRowsPerThread, [&](int64_t r0, int64_t r1) {
+    ForChunks(T * B, kMinRowsPerThread, [&](int64_t, int64_t r0, int64_t r1) {
       Gemm(false, true, r1 - r0, G, I, px + r0 * I, I, pwih, I, 0.0f, pg + r0 * G, G);
     });
     const std::vector<float> zeros(static_cast<size_t>(H), 0.0f);  // c before the first step
-    ForChunks(B, kMinRowsPerThread, [&](int64_t r0, int64_t r1) {
+    ForChunks(B, kMinRowsPerThread, [&](int64_t, int64_t r0, int64_t r1) {
       const int64_t n = r1 - r0;
       for (int64_t t = 0; t < T; ++t) {
         float* g = pg + (t * B + r0) * G;
@@ -164,16 +169,16 @@ struct LayerFunction : public torch::autograd::Function<LayerFunction> {
     const float* pwhh = w_hh.data_ptr<float>();
     float* pdg = dgates.data_ptr<float>();
 
-    // Through time, in reverse: dh (from the next step) and dc are carried per row; each thread sums its
-    // rows' bias gradient and adds it to db at the end.
+    // Through time, in reverse: dh (from the next step) and dc are carried per row; each chunk of rows sums
+    // its bias gradient apart, and the chunks' sums are added in chunk order (so that a run on N threads
+    // gives the same bits every time).
     const std::vector<float> zeros(static_cast<size_t>(H), 0.0f);
-    torch::Tensor db = torch::zeros({G}, x.options());
-    float* pdb = db.data_ptr<float>();
-    std::mutex db_mutex;
-    ForChunks(B, kMinRowsPerThread, [&](int64_t r0, int64_t r1) {
+    std::vector<std::vector<float>> db_chunks(static_cast<size_t>(Chunks(B, kMinRowsPerThread)),
+                                              std::vector<float>(static_cast<size_t>(G), 0.0f));
+    ForChunks(B, kMinRowsPerThread, [&](int64_t chunk, int64_t r0, int64_t r1) {
       const int64_t n = r1 - r0;
       std::vector<float> dh(static_cast<size_t>(n * H), 0.0f), dc(static_cast<size_t>(n * H), 0.0f);
-      std::vector<float> db_rows(static_cast<size_t>(G), 0.0f);
+      std::vector<float>& db_rows = db_chunks[static_cast<size_t>(chunk)];
       for (int64_t t = T - 1; t >= 0; --t) {
         float* dg = pdg + (t * B + r0) * G;
         for (int64_t b = 0; b < n; ++b) {
@@ -184,16 +189,18 @@ struct LayerFunction : public torch::autograd::Function<LayerFunction> {
         // dh of the previous step: dgates W_hh.
         if (t > 0) Gemm(false, false, n, H, G, dg, G, pwhh, H, 0.0f, dh.data(), H);
       }
-      const std::lock_guard<std::mutex> lock(db_mutex);
-      for (int64_t j = 0; j < G; ++j) pdb[j] += db_rows[static_cast<size_t>(j)];
     });
+    torch::Tensor db = torch::zeros({G}, x.options());
+    float* pdb = db.data_ptr<float>();
+    for (const std::vector<float>& part : db_chunks)
+      for (int64_t j = 0; j < G; ++j) pdb[j] += part[static_cast<size_t>(j)];
 
     // Weight gradients of all steps at once, split over the gate rows: dW_ih = dgates^T x,
     // dW_hh = dgates[1:]^T h[:-1].
     torch::Tensor dw_ih = torch::empty_like(w_ih), dw_hh = torch::empty_like(w_hh);
     float* pdwih = dw_ih.data_ptr<float>();
     float* pdwhh = dw_hh.data_ptr<float>();
-    ForChunks(G, 8, [&](int64_t r0, int64_t r1) {
+    ForChunks(G, 8, [&](int64_t, int64_t r0, int64_t r1) {
       Gemm(true, false, r1 - r0, I, T * B, pdg + r0, G, px, I, 0.0f, pdwih + r0 * I, I);
       if (T > 1)
         Gemm(true, false, r1 - r0, H, (T - 1) * B, pdg + B * G + r0, G, ph, H, 0.0f, pdwhh + r0 * H, H);
@@ -204,7 +211,7 @@ struct LayerFunction : public torch::autograd::Function<LayerFunction> {
     if (ctx->needs_input_grad(0)) {
       dx = torch::empty_like(x);
       float* pdx = dx.data_ptr<float>();
-      ForChunks(T * B, kMinRowsPerThread, [&](int64_t r0, int64_t r1) {
+      ForChunks(T * B, kMinRowsPerThread, [&](int64_t, int64_t r0, int64_t r1) {
         Gemm(false, false, r1 - r0, I, G, pdg + r0 * G, G, pwih, I, 0.0f, pdx + r0 * I, I);
       });
     }

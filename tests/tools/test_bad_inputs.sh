@@ -76,6 +76,7 @@ broken(model, "model_nan", set_value("weights/lstm/weight_hh_l0", 3, 2, np.nan))
 broken(model, "model_variant", lambda f: f.attrs.__setitem__("variant", "SX-TL"))
 broken(model, "model_swapped", lambda f: f.attrs.__setitem__("input_names", [n for n in reversed(list(f.attrs["input_names"])[:2])] + list(f.attrs["input_names"])[2:]))
 broken(model, "model_names8", lambda f: f.attrs.__setitem__("input_names", list(f.attrs["input_names"])[:8]))
+broken(model, "model_rate_huge", lambda f: f.attrs.__setitem__("model_hz", 2**32 + 50))
 broken(model, "model_rate30", lambda f: f.attrs.__setitem__("model_hz", 30))
 broken(model, "model_rate40", lambda f: f.attrs.__setitem__("model_hz", 40))
 broken(model, "model_rate400", lambda f: (f.attrs.__setitem__("control_hz", 2000), f.attrs.__setitem__("model_hz", 400)))
@@ -178,6 +179,7 @@ bad 4 "model_swapped.h5: /input_names/0: feature 'replica/q_rad/2' where the con
 bad 4 "model_swapped.h5: /input_names/0: feature 'replica/q_rad/2' where the control loop has 'replica/q_rad/1'" grid --model "$b/model_swapped.h5"
 bad 4 "model_times.h5: /trained_times: expected {task: \[times\]} as JSON text" run "$b/model_times.h5"
 bad 4 "model_rate30.h5: /model_hz: control_hz 1000 and model_hz 30 do not fit together" run "$b/model_rate30.h5"
+bad 4 "model_rate_huge.h5: /model_hz: 4294967346 is out of range" run "$b/model_rate_huge.h5"
 bad 4 "model_rate400.h5: /model_hz: a 400 Hz model cannot run in a 1000 Hz control loop" run "$b/model_rate400.h5"
 bad 4 "model_rate40.h5: /model_hz: model at 40 Hz with look-ahead 1, dataset at 50 Hz" offline --data "$dataset" --model "$b/model_rate40.h5"
 bad 4 "model.h5: /model_hz: model at 50 Hz with look-ahead 1, dataset at 40 Hz" offline --data "$b/ds_rate40.h5" --model "$model"
