@@ -104,7 +104,8 @@ $(RESULTS)/evaluate/summary.json: $(foreach k,$(SHARDS),$(RESULTS)/evaluate/shar
 # Every benchmark in one table (scripts/bench_table.py): tempo's figure, the reference's measured in the same
 # run, the ratio. Google Benchmark binaries (simulation, the plant against MuJoCo, the engine against
 # libtorch) and timed tool runs (training iterations against torch::nn::LSTM and PyTorch, the evaluation
-# grid against real time) on the 90 default demonstrations. About 6 minutes on 2 cores.
+# grid against real time) on the 90 default demonstrations. About 4 minutes on 2 cores (plus recording and
+# preparing the demonstrations the first time).
 BENCH_JSON = $(foreach b,sim plant model,$(OUT)/bench/bench_$(b).json)
 bench: build $(OUT)/bench/dataset.h5
 	@mkdir -p $(OUT)/bench
