@@ -35,7 +35,8 @@ test-sanitize: setup
 # a clang build of its own without libtorch. Seeds: the shipped and the bad configs, small CSV logs
 # (fuzz/seeds/csv, cut from tests/tools/make_csv.py's); what it finds goes to build-fuzz/.
 FUZZ_SECONDS ?= 120
-fuzz: setup
+fuzz:
+	@scripts/setup.sh clang libclang-rt-dev
 	cmake -S . -B build-fuzz -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DTEMPO_FUZZ=ON \
 	  -DCMAKE_BUILD_TYPE=RelWithDebInfo
 	cmake --build build-fuzz -j $(JOBS)

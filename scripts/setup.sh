@@ -12,6 +12,8 @@ packages=(
   python3-numpy python3-matplotlib python3-h5py python3-jsonschema python3-torch
 )
 # libqhull-dev: Debian 12's mujoco CMake config names /usr/include/libqhull_r, which only it provides.
+# Arguments add packages for one target (make fuzz: clang and its libFuzzer runtime).
+packages+=("$@")
 
 missing=()
 for p in "${packages[@]}"; do
