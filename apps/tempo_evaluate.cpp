@@ -108,7 +108,8 @@ int main(int argc, char** argv) {
         nlohmann::json models_json;
         const std::vector<tempo::eval::ModelEntry> models =
             tempo::eval::LoadModels(model_files, baseline_file, models_json);
-        PrintTables(tempo::eval::EvaluateGrid(config, models, models_json, shard, shards, out, quiet, jobs, save_every_s));
+        PrintTables(tempo::eval::EvaluateGrid(config, models, models_json, shard, shards, out, quiet, jobs,
+                                              save_every_s));
         return 0;
       });
 }

@@ -87,8 +87,8 @@ TEST(FusedLstmLayer, InputGradientAndEdgeShapesMatchLibtorch) {
       const torch::Tensor b_hh = p["bias_hh_l0"].detach().clone().requires_grad_(true);
       const torch::Tensor yf = train::FusedLstmLayer(xf, w_ih, w_hh, b_ih, b_hh);
       const torch::Tensor yr = std::get<0>(ref->forward(xr));
-      const std::string where = "T=" + std::to_string(T) + " B=" + std::to_string(B) +
-                                " threads=" + std::to_string(threads);
+      const std::string where =
+          "T=" + std::to_string(T) + " B=" + std::to_string(B) + " threads=" + std::to_string(threads);
       EXPECT_LT(RelativeDifference(yf, yr), 1e-5) << where;
       const torch::Tensor weight = torch::randn({T, B, 12});
       (yf * weight).sum().backward();

@@ -199,6 +199,31 @@ TEST(RunTrials, ReportsProgressAfterEachTrial) {
   EXPECT_EQ(calls, (std::vector<std::pair<size_t, size_t>>{{1, 2}, {2, 2}}));
 }
 
+// On several threads: the same trials as on one, progress counted once per trial, and an error of the
+// progress callback (a partial save that cannot be written) reaches the caller instead of ending the process.
+TEST(RunTrials, OnSeveralThreadsGivesTheSameTrialsAndPassesErrorsOn) {
+  const eval::EvaluateConfig c = SmallConfig();
+  const auto models = Models(c);
+  const nlohmann::json one =
+      eval::RunTrials(c, models, 0, 1, ::testing::TempDir(), nlohmann::json::array(), {}, 1);
+  size_t calls = 0, last = 0;
+  const nlohmann::json three = eval::RunTrials(
+      c, models, 0, 1, ::testing::TempDir(), nlohmann::json::array(),
+      [&](size_t done, size_t, const nlohmann::json& so_far) {
+        ++calls;
+        last = std::max(last, done);
+        EXPECT_EQ(so_far.size(), done);
+      },
+      3);
+  EXPECT_EQ(three, one);
+  EXPECT_EQ(calls, one.size());
+  EXPECT_EQ(last, one.size());
+  EXPECT_THROW(eval::RunTrials(
+                   c, models, 0, 1, ::testing::TempDir(), nlohmann::json::array(),
+                   [](size_t, size_t, const nlohmann::json&) { throw IoError("disk full"); }, 2),
+               IoError);
+}
+
 TEST(Aggregate, RefusesAMissingOrRepeatedTrial) {
   const eval::EvaluateConfig c = SmallConfig();
   const nlohmann::json models = ModelsJson(Models(c));

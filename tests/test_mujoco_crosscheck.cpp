@@ -20,9 +20,9 @@
 #include <vector>
 
 #include "core/version.h"
+#include "mujoco_arm.h"
 #include "robot/touch_model.h"
 #include "sim/plant.h"
-#include "mujoco_arm.h"
 
 namespace tempo {
 namespace {

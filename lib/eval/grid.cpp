@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <atomic>
-#include <exception>
 #include <cmath>
+#include <exception>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -175,7 +175,8 @@ nlohmann::json RunTrial(const EvaluateConfig& c, const std::vector<ModelEntry>& 
        timed ? nlohmann::json((r.verdict.completion_time_s - t.commanded_time_s) / t.commanded_time_s)
              : nlohmann::json()},
       {"simulated_s", r.duration_s},
-      {"safe_hold", r.held ? nlohmann::json{{"reason", r.hold_reason}, {"at_s", r.hold_at_s}} : nlohmann::json()},
+      {"safe_hold",
+       r.held ? nlohmann::json{{"reason", r.hold_reason}, {"at_s", r.hold_at_s}} : nlohmann::json()},
       {"perturbation",
        {{"start_offset_rad", o.perturbation.start_offset_rad},
         {"friction_scale", o.perturbation.friction_scale},
@@ -226,6 +227,12 @@ nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>&
   std::mutex mutex;  // slots, known, on_done, first_error
   std::atomic<size_t> next{0};
   std::exception_ptr first_error;
+  // Under the lock: keep the first error (of a trial or of on_done, e.g. a partial save that cannot be
+  // written) for the caller's thread, and let the others stop after their trial.
+  auto fail = [&] {
+    if (!first_error) first_error = std::current_exception();
+    next = todo.size();
+  };
   auto worker = [&] {
     for (size_t k = next++; k < todo.size(); k = next++) {
       nlohmann::json trial;
@@ -233,14 +240,19 @@ nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>&
         trial = RunTrial(c, models, mine[todo[k]], out_dir);
       } catch (...) {
         const std::lock_guard<std::mutex> lock(mutex);
-        if (!first_error) first_error = std::current_exception();
-        next = todo.size();  // the others stop after their trial
+        fail();
         return;
       }
       const std::lock_guard<std::mutex> lock(mutex);
       slots[todo[k]] = std::move(trial);
       ++known;
-      if (on_done && !first_error) on_done(known, mine.size(), so_far());
+      if (!on_done || first_error) continue;
+      try {
+        on_done(known, mine.size(), so_far());
+      } catch (...) {
+        fail();
+        return;
+      }
     }
   };
   const unsigned hardware = std::max(1U, std::thread::hardware_concurrency());

@@ -135,7 +135,8 @@ nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<Mode
   Progress progress("tempo-evaluate", mine, quiet);
   auto last_save = std::chrono::steady_clock::now();
   const nlohmann::json trials = RunTrials(
-      config, models, shard, shards, out, finished, [&](size_t done, size_t, const nlohmann::json& so_far) {
+      config, models, shard, shards, out, finished,
+      [&](size_t done, size_t, const nlohmann::json& so_far) {
         progress.Update(static_cast<long>(done));
         if (std::chrono::steady_clock::now() - last_save > std::chrono::duration<double>(save_every_s)) {
           WriteResults(out, config, models_json, so_far, shard_label + " (partial)", out);

@@ -3,8 +3,8 @@
 // TEMPO_KERNEL_MAX_BLOCK. Everything here has internal linkage or carries the suffix, so that the compiled
 // versions never stand for one another at link time. The vectors are GCC's vector extensions, so one source
 // serves every instruction set.
-#include <cstring>
 #include <array>
+#include <cstring>
 #include <utility>
 
 #include "model/fast_math.h"

@@ -249,8 +249,8 @@ void CheckModelFitsLoop(const model::ModelArtifact& m, const std::string& model_
                     "expected 9 response features (angle, velocity, torque of 3 joints)");
   // The loop feeds the replica's q, dq, tau_res and reads the primary's, in data::ResponseFeatureNames'
   // order: a model trained on features in another order would get them crossed.
-  for (const auto& [names, robot, path] :
-       {std::tuple{&m.input_names, "replica", "/input_names"}, std::tuple{&m.target_names, "primary", "/target_names"}}) {
+  for (const auto& [names, robot, path] : {std::tuple{&m.input_names, "replica", "/input_names"},
+                                           std::tuple{&m.target_names, "primary", "/target_names"}}) {
     const std::vector<std::string>& expected = data::ResponseFeatureNames(robot);
     for (size_t f = 0; f < expected.size(); ++f)
       if (f >= names->size() || (*names)[f] != expected[f])

@@ -22,8 +22,8 @@ void Gemm(bool ta, bool tb, int64_t m, int64_t n, int64_t k, const float* a, int
           int64_t ldb, float beta, float* c, int64_t ldc) {
   if (m == 0 || n == 0) return;
   cblas_sgemm(CblasRowMajor, ta ? CblasTrans : CblasNoTrans, tb ? CblasTrans : CblasNoTrans,
-              static_cast<int>(m), static_cast<int>(n), static_cast<int>(k), 1.0f, a, static_cast<int>(lda), b,
-              static_cast<int>(ldb), beta, c, static_cast<int>(ldc));
+              static_cast<int>(m), static_cast<int>(n), static_cast<int>(k), 1.0f, a, static_cast<int>(lda),
+              b, static_cast<int>(ldb), beta, c, static_cast<int>(ldc));
 }
 
 // The number of chunks ForChunks cuts `rows` into: one per intra-op thread, each at least min_rows long.
@@ -113,7 +113,8 @@ struct LayerFunction : public torch::autograd::Function<LayerFunction> {
   static torch::Tensor forward(AutogradContext* ctx, const torch::Tensor& x_in, const torch::Tensor& w_ih_in,
                                const torch::Tensor& w_hh_in, const torch::Tensor& b_ih,
                                const torch::Tensor& b_hh) {
-    TORCH_CHECK(x_in.dim() == 3 && x_in.scalar_type() == torch::kFloat32, "FusedLstmLayer: x [T, B, I] float32");
+    TORCH_CHECK(x_in.dim() == 3 && x_in.scalar_type() == torch::kFloat32,
+                "FusedLstmLayer: x [T, B, I] float32");
     const torch::Tensor x = x_in.contiguous(), w_ih = w_ih_in.contiguous(), w_hh = w_hh_in.contiguous();
     const int64_t T = x.size(0), B = x.size(1), I = x.size(2), H = w_hh.size(1), G = 4 * H;
     TORCH_CHECK(w_ih.size(0) == G && w_ih.size(1) == I && w_hh.size(0) == G, "FusedLstmLayer: weight shapes");
@@ -144,7 +145,8 @@ struct LayerFunction : public torch::autograd::Function<LayerFunction> {
         if (t > 0) Gemm(false, true, n, G, H, ph + ((t - 1) * B + r0) * H, H, pwhh, H, 1.0f, g, G);
         for (int64_t b = 0; b < n; ++b) {
           const int64_t row = (t * B + r0 + b) * H;
-          GatesForward(H, g + b * G, pbias, t > 0 ? pc + row - B * H : zeros.data(), pc + row, ptc + row, ph + row);
+          GatesForward(H, g + b * G, pbias, t > 0 ? pc + row - B * H : zeros.data(), pc + row, ptc + row,
+                       ph + row);
         }
       }
     });

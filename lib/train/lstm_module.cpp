@@ -10,9 +10,10 @@ VariantLstmImpl::VariantLstmImpl(const model::ModelSpec& spec, LstmBackend backe
     fused_ = register_module("lstm", FusedLstm(spec.first_input_size(), spec.hidden, spec.lower_layers()));
     if (spec.split()) fused_last_ = register_module("lstm_last", FusedLstm(last_input, spec.hidden, 1));
   } else {
-    lstm_ = register_module("lstm", torch::nn::LSTM(torch::nn::LSTMOptions(spec.first_input_size(), spec.hidden)
-                                                        .num_layers(spec.lower_layers())
-                                                        .batch_first(true)));
+    lstm_ =
+        register_module("lstm", torch::nn::LSTM(torch::nn::LSTMOptions(spec.first_input_size(), spec.hidden)
+                                                    .num_layers(spec.lower_layers())
+                                                    .batch_first(true)));
     if (spec.split()) {
       lstm_last_ = register_module(
           "lstm_last", torch::nn::LSTM(torch::nn::LSTMOptions(last_input, spec.hidden).batch_first(true)));

@@ -8,8 +8,8 @@
 #include <torch/torch.h>
 
 #include "model/artifact.h"
-#include "train/fused_lstm.h"
 #include "model/model_spec.h"
+#include "train/fused_lstm.h"
 
 namespace tempo::train {
 

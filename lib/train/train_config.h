@@ -38,7 +38,7 @@ struct TrainConfig {
   int validation_every = 200;
   int checkpoint_every = 500;
   int64_t seed = 1;
-  int threads = 0;  // torch intra-op threads; 0 = torch's default
+  int threads = 0;             // torch intra-op threads; 0 = torch's default
   std::string lstm = "fused";  // or "libtorch"
 };
 

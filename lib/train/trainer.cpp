@@ -304,7 +304,8 @@ class Trainer {
     r.best_iteration = state_.best_iteration;
     const int64_t timed = state_.step - first_step;
     r.first_iteration_seconds = first_iteration_seconds;
-    r.seconds_per_iteration = timed > 1 ? iteration_seconds / static_cast<double>(timed - 1) : first_iteration_seconds;
+    r.seconds_per_iteration =
+        timed > 1 ? iteration_seconds / static_cast<double>(timed - 1) : first_iteration_seconds;
     if (r.finished) {
       r.model_file = Path("model.h5");
       model::WriteModel(r.model_file, Artifact(r));

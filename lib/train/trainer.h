@@ -50,7 +50,6 @@ struct TrainResult {
 // sequence, a resume whose checkpoint was made by another config or dataset), IoError for outputs.
 TrainResult Train(const TrainConfig& config, const data::Dataset& dataset, const TrainOptions& options);
 
-
 // The teacher-forced validation loss of a model artifact on a dataset's validation split (normalised MSE,
 // the training loss's units), from a zero state over whole sequences.
 double ValidationLoss(const model::ModelArtifact& model, const data::Dataset& dataset);
