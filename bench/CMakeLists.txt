@@ -6,6 +6,7 @@ target_link_libraries(bench_sim PRIVATE tempo_sim benchmark::benchmark)
 # One model step: the real-time engine against libtorch (links torch: the libtorch side of the comparison).
 add_executable(bench_model bench_model.cpp)
 target_compile_options(bench_model PRIVATE ${TEMPO_WARNINGS})
+target_include_directories(bench_model PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(bench_model PRIVATE tempo_train benchmark::benchmark)
 
 # The plant against MuJoCo stepping the same arm (tests/mujoco_arm.h, the cross-check's model).

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <vector>
 
+#include "artifact_of.h"
 #include "model/engine.h"
 #include "train/lstm_module.h"
 
@@ -22,17 +23,7 @@ model::ModelSpec PaperSpec() {
 model::ModelArtifact PaperModel() {
   torch::manual_seed(1);
   train::VariantLstm m(PaperSpec());
-  model::ModelArtifact a;
-  a.spec = m->spec();
-  a.weights = train::ExportWeights(m);
-  a.input_names.assign(9, "x");
-  a.target_names.assign(9, "y");
-  a.tasks = {"A", "B", "C"};
-  a.normalisation.input_min.assign(9, 0.0);
-  a.normalisation.input_max.assign(9, 1.0);
-  a.normalisation.target_min.assign(9, 0.0);
-  a.normalisation.target_max.assign(9, 1.0);
-  return a;
+  return ArtifactOf(m);
 }
 
 void Percentiles(benchmark::State& state, std::vector<double>& us) {

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "artifact_of.h"
 #include "core/error.h"
 #include "model/artifact.h"
 #include "model/engine.h"
@@ -19,20 +20,6 @@ model::ModelSpec Spec(model::Variant v, int layers = 8, int hidden = 50) {
   s.layers = layers;
   s.hidden = hidden;
   return s;
-}
-
-model::ModelArtifact ArtifactOf(train::VariantLstm& module) {
-  model::ModelArtifact a;
-  a.spec = module->spec();
-  a.weights = train::ExportWeights(module);
-  a.input_names.assign(9, "x");
-  a.target_names.assign(9, "y");
-  a.tasks = {"A", "B", "C"};
-  a.normalisation.input_min.assign(9, 0.0);
-  a.normalisation.input_max.assign(9, 1.0);
-  a.normalisation.target_min.assign(9, 0.0);
-  a.normalisation.target_max.assign(9, 1.0);
-  return a;
 }
 
 torch::Tensor Task(int k) {
