@@ -17,7 +17,7 @@ namespace tempo::model {
 
 class LstmEngine {
  public:
-  // `kernels`: nullptr picks the fastest the CPU runs (tests pass GenericKernels() to check both).
+  // `kernels`: nullptr picks the fastest the CPU runs (tests pass each of AvailableKernels()).
   explicit LstmEngine(const ModelArtifact& model, const Kernels* kernels = nullptr);
 
   // Zero hidden and cell state of every layer.

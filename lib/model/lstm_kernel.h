@@ -46,8 +46,7 @@ struct Kernels {
 };
 
 const Kernels& PickKernels();
-const Kernels& GenericKernels();
-// Every build this CPU runs, the generic one first.
+// Every build this CPU runs, the generic one first (PickKernels() is the last).
 std::vector<const Kernels*> AvailableKernels();
 
 // Lays out one layer for `plan` (see LayerView): w_ih [4H, I] and w_hh [4H, H] row-major as PyTorch keeps

@@ -11,8 +11,6 @@ namespace tempo::model {
 const Kernels& KernelsForAvx2();
 const Kernels& KernelsForAvx512();
 
-const Kernels& GenericKernels() { return KernelsForGeneric(); }
-
 std::vector<const Kernels*> AvailableKernels() {
   std::vector<const Kernels*> all{&KernelsForGeneric()};
 #if defined(__x86_64__) && defined(TEMPO_HAVE_SIMD_KERNELS)
