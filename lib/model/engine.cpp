@@ -21,8 +21,11 @@ LstmEngine::LstmEngine(const ModelArtifact& m, const Kernels* kernels)
     layer.input = spec_.layer_input_size(l);
     const int K = layer.input + H;
     layer.plan = PlanBlocks(rows, kernels_->lanes, kernels_->max_block);
-    layer.w = BlockedWeights(layer.plan, H, layer.input, w_ih.data.data(), w_hh.data.data(), b_ih.data.data(),
-                             b_hh.data.data(), layer.bias);
+    const std::vector<float> w =
+        BlockedWeights(layer.plan, H, layer.input, w_ih.data.data(), w_hh.data.data(), b_ih.data.data(),
+                       b_hh.data.data(), layer.bias);
+    layer.w_at = weights_.size();
+    weights_.insert(weights_.end(), w.begin(), w.end());
     layer.z.assign(static_cast<size_t>(K), 0.0f);
     layer.c.assign(static_cast<size_t>(H), 0.0f);
     layer.gates.assign(static_cast<size_t>(layer.plan.rows()), 0.0f);
@@ -69,7 +72,7 @@ const float* LstmEngine::StepNormalised(const float* response, float time, const
           for (int i = 0; i < spec_.tasks; ++i) layer.z[static_cast<size_t>(m++)] = task_one_hot[i];
       }
     }
-    const LayerView view{layer.w.data(), layer.bias.data(), layer.input + H, H, layer.plan};
+    const LayerView view{weights_.data() + layer.w_at, layer.bias.data(), layer.input + H, H, layer.plan};
     // h is written into the recurrent part of z: the next step's input of this layer.
     kernels_->lstm_step(view, layer.z.data(), layer.gates.data(), layer.c.data(),
                         layer.z.data() + layer.input);

@@ -8,12 +8,35 @@
 // matrix [W_ih W_hh] in register-sized row blocks, vectorised for AVX-512 or AVX2 where the CPU has them.
 #pragma once
 
+#include <cstddef>
+#include <new>
 #include <vector>
 
 #include "model/artifact.h"
 #include "model/lstm_kernel.h"
 
 namespace tempo::model {
+
+// Allocates on 64-byte (cache-line) boundaries, so that the kernels' vector loads of the weights never
+// straddle two lines.
+template <typename T>
+struct CacheLineAllocator {
+  using value_type = T;
+  static constexpr std::align_val_t kAlign{64};
+  CacheLineAllocator() = default;
+  template <typename U>
+  CacheLineAllocator(const CacheLineAllocator<U>&) {}  // NOLINT(google-explicit-constructor)
+  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kAlign)); }
+  void deallocate(T* p, std::size_t) { ::operator delete(p, kAlign); }
+  template <typename U>
+  bool operator==(const CacheLineAllocator<U>&) const {
+    return true;
+  }
+  template <typename U>
+  bool operator!=(const CacheLineAllocator<U>&) const {
+    return false;
+  }
+};
 
 class LstmEngine {
  public:
@@ -39,8 +62,9 @@ class LstmEngine {
 
  private:
   struct Layer {
-    std::vector<float> w, bias;  // [W_ih W_hh] blocked as `plan` says, b_ih + b_hh (padded)
-    std::vector<float> z;        // the layer's input then its own h (the recurrent input)
+    std::size_t w_at = 0;     // where [W_ih W_hh], blocked as `plan` says, starts in weights_
+    std::vector<float> bias;  // b_ih + b_hh (padded)
+    std::vector<float> z;     // the layer's input then its own h (the recurrent input)
     std::vector<float> c, gates;
     int input = 0;  // width of the layer's input part of z
     BlockPlan plan;
@@ -50,6 +74,9 @@ class LstmEngine {
   data::Normalisation norm_;
   const Kernels* kernels_;
   std::vector<Layer> layers_;
+  // Every layer's weights, one after the other in the order a step reads them, so that the step streams one
+  // run of memory (the hardware prefetcher is not restarted at each layer).
+  std::vector<float, CacheLineAllocator<float>> weights_;
   std::vector<float> fc_w_, fc_b_, out_, response_, task_;
 };
 

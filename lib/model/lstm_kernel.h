@@ -26,7 +26,9 @@ BlockPlan PlanBlocks(int rows, int lanes, int max_block);
 // One layer's weights, laid out for the step. With z = [x; h_prev] (K values) and the plan's blocks in
 // order, block b's weights are K runs of BlockVectors(b) * lanes rows (column k of the fused matrix
 // [W_ih W_hh] restricted to the block's rows, gates i, f, g, o as PyTorch orders them); padded rows are 0.
-// bias = b_ih + b_hh, padded to plan.rows().
+// bias = b_ih + b_hh, padded to plan.rows(). The rows of g (the cell candidate) hold twice their weights and
+// bias, so that the step computes 2 g and gets tanh(g) = 2 sigmoid(2 g) - 1 from the one sigmoid it takes
+// over all rows. Doubling is exact in floating point, so the gates are the same floats as without it.
 struct LayerView {
   const float* w;
   const float* bias;

@@ -37,9 +37,10 @@ std::vector<float> BlockedWeights(const BlockPlan& plan, int hidden, int input, 
                                   const float* w_hh, const float* b_ih, const float* b_hh,
                                   std::vector<float>& bias) {
   const int rows = 4 * hidden, K = input + hidden;
+  auto scale = [&](int r) { return r >= 2 * hidden && r < 3 * hidden ? 2.0f : 1.0f; };  // g rows doubled
   auto weight = [&](int r, int k) {  // fused [W_ih W_hh], 0 in the padding
     if (r >= rows) return 0.0f;
-    return k < input ? w_ih[r * input + k] : w_hh[r * hidden + (k - input)];
+    return scale(r) * (k < input ? w_ih[r * input + k] : w_hh[r * hidden + (k - input)]);
   };
   std::vector<float> w(static_cast<std::size_t>(plan.rows()) * static_cast<std::size_t>(K));
   std::size_t at = 0;
@@ -51,7 +52,7 @@ std::vector<float> BlockedWeights(const BlockPlan& plan, int hidden, int input, 
     row0 += n;
   }
   bias.assign(static_cast<std::size_t>(plan.rows()), 0.0f);
-  for (int r = 0; r < rows; ++r) bias[static_cast<std::size_t>(r)] = b_ih[r] + b_hh[r];
+  for (int r = 0; r < rows; ++r) bias[static_cast<std::size_t>(r)] = scale(r) * (b_ih[r] + b_hh[r]);
   return w;
 }
 
