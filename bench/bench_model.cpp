@@ -1,10 +1,16 @@
 // One model step of the paper's model (SI-TL, eight LSTM layers of 50 units and the fully connected layer,
 // batch 1, the state kept from step to step): tempo's real-time engine (model/engine.h) against libtorch
-// stepping the same weights with torch::nn::LSTM, in one binary. Counters: median and p99 of a step, us.
+// stepping the same weights with torch::nn::LSTM, in one binary, and the memory bound of a step (reading
+// its weights once). Counters: median and p99 of a step, us.
 #include <benchmark/benchmark.h>
+
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 #include <algorithm>
 #include <chrono>
+#include <string>
 #include <vector>
 
 #include "artifact_of.h"
@@ -58,6 +64,43 @@ void BM_ModelStepTempoEngineKernels(benchmark::State& state) {
   EngineSteps(state, all[static_cast<size_t>(state.range(0)) % all.size()]);
 }
 BENCHMARK(BM_ModelStepTempoEngineKernels)->DenseRange(0, 2)->MinTime(0.5);
+
+#if defined(__x86_64__)
+__attribute__((target("avx512f"))) float SumAvx512(const float* w, std::size_t n) {
+  __m512 s[16];
+  for (__m512& v : s) v = _mm512_set1_ps(0.0f);
+  for (std::size_t i = 0; i + 256 <= n; i += 256)
+    for (int j = 0; j < 16; ++j) s[j] = _mm512_add_ps(s[j], _mm512_load_ps(w + i + 16 * j));
+  for (int j = 1; j < 16; ++j) s[0] = _mm512_add_ps(s[0], s[j]);
+  alignas(64) float lanes[16];
+  _mm512_store_ps(lanes, s[0]);
+  float total = 0.0f;
+  for (float x : lanes) total += x;
+  return total;
+}
+
+// The memory bound of a step: reading the engine's weights once with independent vector sums (no product,
+// no gates), from a buffer of the same size and alignment. A step cannot beat it while the weights do not
+// fit in L1.
+void BM_ModelWeightsRead(benchmark::State& state) {
+  if (!__builtin_cpu_supports("avx512f")) {
+    state.SkipWithError("needs AVX-512");
+    return;
+  }
+  const std::size_t n = model::LstmEngine(PaperModel()).weight_bytes() / sizeof(float);
+  std::vector<float, model::CacheLineAllocator<float>> w(n, 1e-3f);
+  state.SetLabel(std::to_string(n * sizeof(float) / 1024) + " kB, AVX-512");
+  std::vector<double> us;
+  us.reserve(1 << 21);
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(SumAvx512(w.data(), n));
+    us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+  }
+  Percentiles(state, us);
+}
+BENCHMARK(BM_ModelWeightsRead)->MinTime(1.0);
+#endif
 
 // libtorch: the lower stack, the last layer and the linear layer, stepped one input at a time with their
 // (h, c) kept, as a C++ user of torch::nn::LSTM would run the model in a loop.

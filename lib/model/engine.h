@@ -57,6 +57,8 @@ class LstmEngine {
   const ModelSpec& spec() const { return spec_; }
   const data::Normalisation& normalisation() const { return norm_; }
   const char* kernels_name() const { return kernels_->name; }
+  // Bytes of weights a step reads (the blocked [W_ih W_hh] of every layer).
+  std::size_t weight_bytes() const { return weights_.size() * sizeof(float); }
   // The hidden state (output) of LSTM layer `l` after the last step, spec.hidden values.
   const float* LayerOutput(int l) const;
 
