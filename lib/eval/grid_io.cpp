@@ -52,8 +52,25 @@ nlohmann::json Identity(const nlohmann::json& models) {
   return id;
 }
 
+// The fields of a trial that the summary reads (grid.cpp), with what each must be.
+struct TrialField {
+  const char* name;
+  const char* expected;
+  bool (*ok)(const nlohmann::json&);
+};
+const TrialField kTrialFields[] = {
+    {"model", "a string", [](const nlohmann::json& v) { return v.is_string(); }},
+    {"task", "a string", [](const nlohmann::json& v) { return v.is_string(); }},
+    {"kind", "a string", [](const nlohmann::json& v) { return v.is_string(); }},
+    {"commanded_time_s", "a number", [](const nlohmann::json& v) { return v.is_number(); }},
+    {"success", "true or false", [](const nlohmann::json& v) { return v.is_boolean(); }},
+    {"relative_error", "a number or null",
+     [](const nlohmann::json& v) { return v.is_number() || v.is_null(); }},
+};
+
 // The trials.json of a run to resume or of a shard to merge. It is tempo-evaluate's data, not a config: its
-// faults are bad data (exit code 4), and a trial without an index is refused here, before it is looked up.
+// faults are bad data (exit code 4). A trial without its index or without a field the summary reads is
+// refused here, before it is looked up.
 nlohmann::json ReadTrialsFile(const std::string& file) {
   nlohmann::json j;
   try {
@@ -66,10 +83,18 @@ nlohmann::json ReadTrialsFile(const std::string& file) {
   const nlohmann::json& trials = j["trials"];
   if (!trials.is_array())
     throw DataError(file, "/trials", "expected an array of trials, got " + Excerpt(trials));
-  for (size_t i = 0; i < trials.size(); ++i)
-    if (!trials[i].is_object() || !trials[i].contains("index") || !trials[i]["index"].is_number_unsigned())
-      throw DataError(file, "/trials/" + std::to_string(i),
-                      "expected a trial with its index, got " + Excerpt(trials[i]));
+  for (size_t i = 0; i < trials.size(); ++i) {
+    const nlohmann::json& t = trials[i];
+    const std::string where = "/trials/" + std::to_string(i);
+    if (!t.is_object() || !t.contains("index") || !t["index"].is_number_unsigned())
+      throw DataError(file, where, "expected a trial with its index, got " + Excerpt(t));
+    for (const TrialField& f : kTrialFields) {
+      if (!t.contains(f.name)) throw DataError(file, where + "/" + f.name, "missing");
+      if (!f.ok(t[f.name]))
+        throw DataError(file, where + "/" + f.name,
+                        std::string("expected ") + f.expected + ", got " + Excerpt(t[f.name]));
+    }
+  }
   return j;
 }
 
