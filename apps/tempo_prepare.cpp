@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "core/atomic_file.h"
 #include "core/sha256.h"
 #include "core/tool_main.h"
 #include "core/version.h"
@@ -28,6 +29,7 @@ int main(int argc, char** argv) {
       [&] {
         const tempo::prepare::PrepareConfig config = tempo::prepare::LoadPrepareConfig(config_file);
         const tempo::data::Recording recording = tempo::data::ReadRecording(in);
+        tempo::CheckCanCreate(out);
         tempo::data::Dataset dataset = tempo::prepare::Prepare(recording, config, in);
         dataset.config_json = nlohmann::json{{"tool", "tempo-prepare"},
                                              {"config_file", config_file},

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "core/atomic_file.h"
 #include "core/progress.h"
 #include "core/sha256.h"
 #include "core/tool_main.h"
@@ -92,6 +93,7 @@ int main(int argc, char** argv) {
           return 0;
         }
         const tempo::record::RecordConfig config = tempo::record::LoadRecordConfig(config_file);
+        tempo::CheckCanCreate(out);  // now, not after the whole grid
         const size_t total = tempo::record::ExpandGrid(config).size();
         tempo::Progress progress("tempo-record", static_cast<long>(total), quiet);
         tempo::data::Recording rec =

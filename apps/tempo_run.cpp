@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "core/atomic_file.h"
 #include "core/sha256.h"
 #include "core/tool_main.h"
 #include "core/version.h"
@@ -37,6 +38,7 @@ int main(int argc, char** argv) {
       [&] {
         const tempo::run::RunConfig config = tempo::run::LoadRunConfig(config_file);
         const tempo::model::ModelArtifact model = tempo::model::ReadModel(model_file);
+        tempo::CheckCanCreate(out);
         tempo::run::RolloutResult r = tempo::run::Rollout(model, model_file, config, task, time_s, options);
         nlohmann::json summary = tempo::run::RolloutSummary(r);
         summary["out"] = out;

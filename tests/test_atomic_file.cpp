@@ -52,6 +52,29 @@ TEST(WriteTextFileAtomically, FailsClearlyInAMissingDirectory) {
   EXPECT_THROW(WriteTextFileAtomically("/nonexistent-dir-tempo/x.txt", "x"), IoError);
 }
 
+TEST(CheckCanCreate, LeavesNothingBehindAndKeepsAnExistingTarget) {
+  const std::string target = TempPath("check.txt");
+  std::remove(target.c_str());
+  CheckCanCreate(target);
+  EXPECT_FALSE(Exists(target));
+  EXPECT_FALSE(Exists(AtomicOutput(target).temp_path()));
+  WriteTextFileAtomically(target, "kept");
+  CheckCanCreate(target);
+  EXPECT_EQ(ReadTextFile(target), "kept");
+}
+
+TEST(CheckCanCreate, RefusesADirectoryAndAMissingDirectoryNamingThePath) {
+  EXPECT_THROW(CheckCanCreate(::testing::TempDir()), IoError);
+  try {
+    CheckCanCreate("/nonexistent-dir-tempo/x.h5");
+    FAIL() << "no error";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent-dir-tempo/x.h5: cannot create the file"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace tempo
 

@@ -39,6 +39,16 @@ void AtomicOutput::Commit() {
   committed_ = true;
 }
 
+void CheckCanCreate(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+    throw IoError(path + ": is a directory, expected a file to write");
+  const AtomicOutput probe(path);
+  const int fd = ::open(probe.temp_path().c_str(), O_CREAT | O_EXCL | O_WRONLY, 0644);
+  if (fd < 0) throw IoError(path + ": cannot create the file: " + ErrnoText());
+  ::close(fd);  // the probe's destructor removes it
+}
+
 void WriteTextFileAtomically(const std::string& path, const std::string& text) {
   AtomicOutput out(path);
   {

@@ -26,6 +26,11 @@ class AtomicOutput {
   bool committed_ = false;
 };
 
+// Checks, before long work, that an output can be created at `path`: creates and removes the temporary file
+// the writer would use. Throws IoError naming `path` (exit code 5) if it is a directory or its directory
+// is missing, not a directory or not writable.
+void CheckCanCreate(const std::string& path);
+
 // Writes `text` to `path` atomically. Throws IoError.
 void WriteTextFileAtomically(const std::string& path, const std::string& text);
 

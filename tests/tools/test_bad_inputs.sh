@@ -229,7 +229,9 @@ for f in "$c"/evaluate/*.json; do bad 3 "$(basename "$f"): /" grid --model "$mod
 
 # Outputs that cannot be written, and evaluation folders that are not tempo-evaluate's.
 touch "$b/file"
-bad 5 "file/x.h5: cannot create the HDF5 file" "$bin/tempo-record" --quiet --config "$b/record_one.json" --out "$b/file/x.h5"
+bad 5 "file/x.h5: cannot create the file: Not a directory" "$bin/tempo-record" --quiet --config "$b/record_one.json" --out "$b/file/x.h5"
+bad 5 "nodir/x.h5: cannot create the file: No such file or directory" "$bin/tempo-prepare" --in "$demos" --out "$b/nodir/x.h5"
+bad 5 "$b: is a directory, expected a file to write" "$bin/tempo-run" --task A --time 2 --model "$model" --out "$b"
 bad 5 "file/x: cannot create the directory: Not a directory" "$bin/tempo-evaluate" --quiet --model "$model" --config "$b/one_trial.json" --out "$b/file/x"
 mkdir -p "$b/part_none" "$b/part_bad" "$b/part_noindex" "$b/part_text" "$b/part_nosuccess" "$b/part_time"
 echo '{"config": {}, "models": [], "trials": 3}' > "$b/part_bad/trials.json"
