@@ -1,6 +1,7 @@
 // tempo-prepare's library: trimming, downsampling at phase offsets, the 20 ms pairing, the split by
 // demonstration and the normalisation, on synthetic recordings whose values say where they came from.
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
 #include <cmath>
 #include <filesystem>
@@ -149,6 +150,35 @@ TEST(Prepare, RefusesAConditionWithOneDemonstrationAndUnknownTasks) {
         std::string(e.what()).find("abc.h5: /data/demo_4/task: task 'C' is not one of the config's tasks"),
         std::string::npos)
         << e.what();
+  }
+}
+
+// A recording from another writer need not number its groups demo_0, demo_1, ...: errors and the
+// sequences' provenance name the group the demonstration was read from, not its position.
+TEST(Prepare, NamesDemonstrationsByTheirGroupInTheRecording) {
+  const std::string path = ::testing::TempDir() + "tempo_prepare_groups.h5";
+  data::WriteRecording(path, SyntheticRecording(2));
+  {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    ASSERT_GE(H5Lmove(f, "/data/demo_4", f, "/data/take_C1", H5P_DEFAULT, H5P_DEFAULT), 0);
+    ASSERT_GE(H5Lmove(f, "/data/demo_5", f, "/data/take_C2", H5P_DEFAULT, H5P_DEFAULT), 0);
+    H5Fclose(f);
+  }
+  const data::Recording rec = data::ReadRecording(path);
+  prepare::PrepareConfig c;
+  c.phase_offsets = 1;
+  std::set<std::string> demos;
+  for (const data::Sequence& s : prepare::Prepare(rec, c, path).sequences) demos.insert(s.demo);
+  EXPECT_EQ(demos.count("take_C1"), 1u);
+  EXPECT_EQ(demos.count("take_C2"), 1u);
+  EXPECT_EQ(demos.count("demo_4") + demos.count("demo_5"), 0u);
+  c.tasks = {"A", "B"};
+  try {
+    prepare::Prepare(rec, c, path);
+    FAIL();
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("/data/take_C1/task: task 'C'"), std::string::npos) << e.what();
   }
 }
 

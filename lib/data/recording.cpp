@@ -156,6 +156,7 @@ Recording ReadRecording(const std::string& path) {
   for (const std::string& name : r.List("/data")) {
     const std::string g = "/data/" + name;
     Demonstration d;
+    d.group = name;
     d.task = r.AttrString(g, "task");
     d.commanded_time_s = r.AttrDouble(g, "commanded_time_s");
     d.measured_time_s = r.AttrDouble(g, "measured_time_s");

@@ -40,6 +40,9 @@ struct Demonstration {
   Trace pen_tip_m, contact_force_N;
   int64_t saturation_ticks = 0;
   int64_t contact_lost_ticks = 0;
+  // Its group under /data in the file it was read from (a recording written by tempo names them demo_0,
+  // demo_1, ...); empty for one not read from a file. Not written: the writer numbers the groups.
+  std::string group;
 
   Eigen::Index size() const { return static_cast<Eigen::Index>(t_s.size()); }
   void Resize(Eigen::Index n);

@@ -121,12 +121,17 @@ data::Dataset Prepare(const data::Recording& rec, const PrepareConfig& c, const 
   const auto lead = static_cast<Eigen::Index>(std::llround(c.lead_s * static_cast<double>(rec.rate_hz)));
   const auto tail = static_cast<Eigen::Index>(std::llround(c.tail_s * static_cast<double>(rec.rate_hz)));
 
+  // A demonstration's group in the recording, for errors and for the sequences' provenance.
+  auto group_of = [&](size_t i) {
+    return rec.demos[i].group.empty() ? "demo_" + std::to_string(i) : rec.demos[i].group;
+  };
+
   // Split by demonstration, per condition.
   std::map<std::pair<std::string, double>, std::vector<size_t>> conditions;
   for (size_t i = 0; i < rec.demos.size(); ++i) {
     const auto& d = rec.demos[i];
     if (std::find(c.tasks.begin(), c.tasks.end(), d.task) == c.tasks.end())
-      throw DataError(file, "/data/demo_" + std::to_string(i) + "/task",
+      throw DataError(file, "/data/" + group_of(i) + "/task",
                       "task '" + d.task + "' is not one of the config's tasks");
     conditions[{d.task, d.commanded_time_s}].push_back(i);
   }
@@ -147,7 +152,7 @@ data::Dataset Prepare(const data::Recording& rec, const PrepareConfig& c, const 
 
   for (size_t i = 0; i < rec.demos.size(); ++i) {
     const data::Demonstration& d = rec.demos[i];
-    const std::string group = "/data/demo_" + std::to_string(i);
+    const std::string group = "/data/" + group_of(i);
     const Eigen::Index n = d.size();
     Eigen::Index onset = 0, end = n - 1;
     while (onset < n && !Moved(d, onset, 0, c.motion_threshold_rad)) ++onset;
@@ -163,7 +168,7 @@ data::Dataset Prepare(const data::Recording& rec, const PrepareConfig& c, const 
       const Eigen::Index steps = (last - start) / factor + 1;
       if (steps < 2) continue;
       data::Sequence s;
-      s.demo = "demo_" + std::to_string(i);
+      s.demo = group_of(i);
       s.demo_index = static_cast<int64_t>(i);
       s.task_index = static_cast<int>(std::find(c.tasks.begin(), c.tasks.end(), d.task) - c.tasks.begin());
       s.time_command_s = d.commanded_time_s;
