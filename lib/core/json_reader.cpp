@@ -27,7 +27,8 @@ std::string Range::Describe() const {
 }
 
 std::string Excerpt(const nlohmann::json& value) {
-  std::string s = value.dump();
+  // Invalid UTF-8 (a binary file's bytes in a string) is replaced, not thrown.
+  std::string s = value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   if (s.size() > 60) s = s.substr(0, 57) + "...";
   return s;
 }

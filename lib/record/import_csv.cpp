@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/json_reader.h"
 
 namespace tempo::record {
 
@@ -84,7 +85,7 @@ data::Demonstration ImportCsvDemonstration(const std::string& file, const std::s
       if (cells[i].empty() || end != cells[i].c_str() + cells[i].size() || errno == ERANGE ||
           !std::isfinite(row[i]))
         throw DataError(file, "line " + std::to_string(line_no) + ", column " + header[i],
-                        "expected a finite number, got '" + cells[i] + "'");
+                        "expected a finite number, got " + Excerpt(cells[i]));
     }
     rows.push_back(std::move(row));
   }

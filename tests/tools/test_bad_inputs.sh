@@ -189,8 +189,11 @@ bad 4 "model_tasks.h5: /tasks: tasks \[A, C, B\] do not match the dataset.s \[A,
 "$py" "$src/tests/tools/make_csv.py" "$demos" demo_0 "$b/good.csv" || fail "make_csv"
 sed '1!s/^\([^,]*\),\([^,]*\),/\1,inf,/' "$b/good.csv" | head -50 > "$b/inf.csv"
 head -1 "$b/good.csv" > "$b/header.csv"
+long=$(printf 'x%.0s' $(seq 200))
+sed "1!s/^\([^,]*\),\([^,]*\),/\1,$long$(printf '\r')y,/" "$b/good.csv" | head -50 > "$b/long_cell.csv"
 head -c 2000 "$model" > "$b/binary.csv"
-bad 4 "inf.csv: line 2, column primary_q1_rad: expected a finite number, got 'inf'" import "$b/inf.csv"
+bad 4 "inf.csv: line 2, column primary_q1_rad: expected a finite number, got \"inf\"" import "$b/inf.csv"
+bad 4 "long_cell.csv: line 2, column primary_q1_rad: expected a finite number, got \"x\{56\}\.\.\.$" import "$b/long_cell.csv"
 bad 4 "header.csv: expected at least 2 samples, got 0" import "$b/header.csv"
 bad 4 "binary.csv: line 1: missing column .t_s." import "$b/binary.csv"
 bad 2 "files: File does not exist" import "$b/missing.csv"

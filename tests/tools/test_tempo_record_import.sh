@@ -36,7 +36,7 @@ check_bad() {  # kind, expected text
   [ "$(wc -l < "$tmp/err")" -eq 1 ] || fail "$1: error is not one line"
   [ ! -e "$tmp/bad.h5" ] || fail "$1: output written"
 }
-check_bad nan "nan.csv: line 102, column primary_dq2_radps: expected a finite number, got 'nan'"
+check_bad nan "nan.csv: line 102, column primary_dq2_radps: expected a finite number, got \"nan\""
 check_bad backwards "time does not increase at row 200"
 check_bad rate "does not match rate_hz = 1000"
 check_bad short-row "line 302: expected 31 values, got 30"
