@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <fstream>
 
@@ -50,6 +52,26 @@ TEST(ReadTextFile, NamesTheFileWhenItIsMissingOrADirectory) {
 
 TEST(WriteTextFileAtomically, FailsClearlyInAMissingDirectory) {
   EXPECT_THROW(WriteTextFileAtomically("/nonexistent-dir-tempo/x.txt", "x"), IoError);
+}
+
+// A killed writer's temporary file is removed by the next writer of the same target; a live writer's is not.
+TEST(AtomicOutput, RemovesTheTemporaryFilesOfDeadWritersOnly) {
+  const std::string target = TempPath("stale.txt");
+  const std::string mine = AtomicOutput(target).temp_path();  // <target>.tmp.<host>.<our pid>
+  const std::string prefix = mine.substr(0, mine.rfind('.') + 1);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) ::_exit(0);
+  ASSERT_EQ(::waitpid(child, nullptr, 0), child);  // a pid no process has now
+  const std::string dead = prefix + std::to_string(child), live = prefix + std::to_string(::getppid());
+  const std::string other_host = target + ".tmp.elsewhere." + std::to_string(child);
+  for (const std::string& p : {dead, live, other_host}) std::ofstream(p) << "partial";
+  WriteTextFileAtomically(target, "new");
+  EXPECT_FALSE(Exists(dead));
+  EXPECT_TRUE(Exists(live));
+  EXPECT_TRUE(Exists(other_host));
+  std::remove(live.c_str());
+  std::remove(other_host.c_str());
 }
 
 TEST(CheckCanCreate, LeavesNothingBehindAndKeepsAnExistingTarget) {

@@ -1,6 +1,7 @@
 #include "core/atomic_file.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -17,12 +18,48 @@ namespace tempo {
 
 namespace {
 std::string ErrnoText() { return std::strerror(errno); }
+
+// This machine's name, in the temporary files' names, so that a writer removes only the leftovers of dead
+// processes of its own machine (a folder may be shared by several, over NFS).
+const std::string& HostName() {
+  static const std::string name = [] {
+    char buf[256] = {};
+    if (::gethostname(buf, sizeof buf - 1) != 0 || buf[0] == '\0') return std::string("host");
+    std::string n(buf);
+    for (char& ch : n)
+      if (ch == '/' || ch == '.') ch = '_';
+    return n;
+  }();
+  return name;
+}
+
+// Removes `target`'s temporary files left by writers on this machine that died before committing (a
+// SIGKILL, a power cut): <target>.tmp.<host>.<pid> whose process is gone. Best effort, errors ignored.
+void RemoveStaleTemporaries(const std::string& target) {
+  namespace fs = std::filesystem;
+  const fs::path t(target);
+  const std::string prefix = t.filename().string() + ".tmp." + HostName() + ".";
+  std::error_code ec;
+  fs::directory_iterator it(t.has_parent_path() ? t.parent_path() : fs::path("."), ec);
+  for (; !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() || name.size() > prefix.size() + 9 || name.rfind(prefix, 0) != 0)
+      continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(digits));
+    if (pid == ::getpid() || ::kill(pid, 0) == 0 || errno != ESRCH) continue;  // alive, or not ours to know
+    std::error_code ignored;
+    fs::remove(it->path(), ignored);
+  }
+}
 }  // namespace
 
 AtomicOutput::AtomicOutput(std::string target_path) : target_path_(std::move(target_path)) {
   if (target_path_.empty()) throw IoError("output path is empty");
+  RemoveStaleTemporaries(target_path_);
   // The pid keeps two concurrent writers of the same target from sharing a temporary file.
-  temp_path_ = target_path_ + ".tmp." + std::to_string(::getpid());
+  temp_path_ = target_path_ + ".tmp." + HostName() + "." + std::to_string(::getpid());
 }
 
 AtomicOutput::~AtomicOutput() {

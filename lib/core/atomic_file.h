@@ -6,8 +6,9 @@
 
 namespace tempo {
 
-// A temporary path in the target's directory (same file system, so that rename is atomic). The destructor
-// removes the temporary file unless Commit() renamed it into place.
+// A temporary path in the target's directory (same file system, so that rename is atomic):
+// <target>.tmp.<host>.<pid>. The destructor removes the temporary file unless Commit() renamed it into
+// place; the constructor removes those of the same target that dead processes of this machine left.
 class AtomicOutput {
  public:
   explicit AtomicOutput(std::string target_path);

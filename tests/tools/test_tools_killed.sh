@@ -30,7 +30,8 @@ PY
 
 # killed NAME TARGET COMMAND...: runs COMMAND (which writes TARGET) once to the end, to time it and keep its
 # output as the reference, then again killed at fractions of that time, each run after the first finding
-# what the last one left. After every kill TARGET must hold nothing or a whole file.
+# what the last one left. After every kill TARGET must hold nothing or a whole file, and a last run leaves no
+# temporary file of the killed ones.
 killed() {
   local name=$1 target=$2
   shift 2
@@ -55,6 +56,9 @@ killed() {
     fi
   done
   [ $empty -gt 0 ] || fail "$name: every kill came after the output was written: the test would test nothing"
+  # The next run removes what the killed ones left beside the target.
+  "$@" > /dev/null 2>&1 || fail "$name: the run after the kills"
+  ! ls "$target".tmp.* > /dev/null 2>&1 || fail "$name: the killed runs' temporary files are left: $(ls "$target".tmp.*)"
   echo "$name: ${ms} ms uninterrupted; killed 7 times, $empty left nothing, $kept a whole file"
 }
 
