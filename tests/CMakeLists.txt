@@ -10,7 +10,7 @@ function(tempo_test name)
   gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-tempo_test(test_core SOURCES test_json_reader.cpp test_atomic_file.cpp DEPS tempo_core)
+tempo_test(test_core SOURCES test_json_reader.cpp test_atomic_file.cpp test_progress.cpp DEPS tempo_core)
 tempo_test(test_configs SOURCES test_configs.cpp DEPS tempo_record tempo_prepare tempo_train tempo_run tempo_grid)
 
 # Every shipped config validates against its schema, and the schemas reject the bad configs too.

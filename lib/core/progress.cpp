@@ -20,8 +20,17 @@ std::string FormatDuration(double s) {
   return buf;
 }
 
-Progress::Progress(std::string label, long total, bool quiet)
-    : label_(std::move(label)), total_(total), quiet_(quiet), tty_(::isatty(STDERR_FILENO) != 0) {
+double RemainingSeconds(double elapsed, long already_done, long done, long total) {
+  const long this_run = done - already_done;
+  return this_run > 0 ? elapsed * static_cast<double>(total - done) / static_cast<double>(this_run) : NAN;
+}
+
+Progress::Progress(std::string label, long total, bool quiet, long already_done)
+    : label_(std::move(label)),
+      total_(total),
+      already_done_(already_done),
+      quiet_(quiet),
+      tty_(::isatty(STDERR_FILENO) != 0) {
   start_ = last_print_ = std::chrono::steady_clock::now();
 }
 
@@ -32,8 +41,7 @@ void Progress::Update(long done, const std::string& note) {
   if (since < (tty_ ? 0.2 : 5.0) && done < total_) return;
   last_print_ = now;
   const double elapsed = std::chrono::duration<double>(now - start_).count();
-  const double eta =
-      done > 0 ? elapsed * static_cast<double>(total_ - done) / static_cast<double>(done) : NAN;
+  const double eta = RemainingSeconds(elapsed, already_done_, done, total_);
   std::fprintf(stderr, "%s%s: %ld/%ld  elapsed %s  ETA %s%s%s%s", tty_ ? "\r" : "", label_.c_str(), done,
                total_, FormatDuration(elapsed).c_str(), FormatDuration(eta).c_str(), note.empty() ? "" : "  ",
                note.c_str(), tty_ ? "\033[K" : "\n");

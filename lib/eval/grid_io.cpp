@@ -157,7 +157,7 @@ nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<Mode
   const size_t total = ExpandTrials(config, models.size()).size();
   const auto mine =
       static_cast<long>((total + static_cast<size_t>(shards - 1 - shard)) / static_cast<size_t>(shards));
-  Progress progress("tempo-evaluate", mine, quiet);
+  Progress progress("tempo-evaluate", mine, quiet, static_cast<long>(finished.size()));
   auto last_save = std::chrono::steady_clock::now();
   const nlohmann::json trials = RunTrials(
       config, models, shard, shards, out, finished,

@@ -244,7 +244,7 @@ class Trainer {
     const auto t0 = std::chrono::steady_clock::now();
     const int64_t first_step = state_.step;
     Progress progress("tempo-train " + model::VariantName(config_.variant), config_.iterations,
-                      options_.quiet);
+                      options_.quiet, first_step);
     double interval_sum = 0.0;
     int64_t interval_count = 0;
     TrainResult r;
