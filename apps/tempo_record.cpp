@@ -101,7 +101,7 @@ int main(int argc, char** argv) {
               progress.Update(static_cast<long>(i + 1),
                               d.task + " " + std::to_string(d.commanded_time_s).substr(0, 4) + " s");
             });
-        progress.Finish();
+        progress.Finish(static_cast<long>(total));
         rec.config_json = nlohmann::json{{"tool", "tempo-record"},
                                          {"config_file", config_file},
                                          {"config", tempo::record::RecordConfigToJson(config)}}

@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include "core/atomic_file.h"
@@ -94,6 +95,36 @@ TEST(CheckCanCreate, RefusesADirectoryAndAMissingDirectoryNamingThePath) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent-dir-tempo/x.h5: cannot create the file"),
               std::string::npos)
         << e.what();
+  }
+}
+
+// The merge of evaluation shards copies their rollouts this way: the same tree, each file complete, no
+// temporary file left, a previous file replaced; a target that cannot be written is an IoError naming it.
+TEST(CopyTreeAtomically, CopiesEveryFileAndReplacesPreviousOnes) {
+  namespace fs = std::filesystem;
+  const std::string from = TempPath("tree_from"), to = TempPath("tree_to");
+  fs::remove_all(from);
+  fs::remove_all(to);
+  CreateDirectories(from + "/SI-TL");
+  WriteTextFileAtomically(from + "/SI-TL/A_2s.h5", "new A");
+  WriteTextFileAtomically(from + "/top.txt", "top");
+  CreateDirectories(to + "/SI-TL");
+  WriteTextFileAtomically(to + "/SI-TL/A_2s.h5", "old A");
+  WriteTextFileAtomically(to + "/SI-TL/C_2s.h5", "kept C");
+  CopyTreeAtomically(from, to);
+  EXPECT_EQ(ReadTextFile(to + "/SI-TL/A_2s.h5"), "new A");
+  EXPECT_EQ(ReadTextFile(to + "/SI-TL/C_2s.h5"), "kept C");
+  EXPECT_EQ(ReadTextFile(to + "/top.txt"), "top");
+  size_t files = 0;
+  for (const auto& e : fs::recursive_directory_iterator(to)) files += e.is_regular_file();
+  EXPECT_EQ(files, 3u) << "a temporary file was left";
+  fs::remove_all(to);
+  WriteTextFileAtomically(to, "a file where the tree's directory should be");
+  try {
+    CopyTreeAtomically(from, to);
+    FAIL() << "no error";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find(to + ": cannot create the directory"), std::string::npos) << e.what();
   }
 }
 

@@ -90,7 +90,38 @@ TEST(Train, AResumedRunEndsAtTheSameWeightsAsAnUninterruptedOne) {
   const model::ModelArtifact a = model::ReadModel(whole + "/model.h5"),
                              b = model::ReadModel(parts + "/model.h5");
   for (const auto& [name, t] : a.weights) EXPECT_EQ(b.weights.at(name).data, t.data) << name << " differs";
-  EXPECT_EQ(CsvRows(whole + "/log.csv").size(), CsvRows(parts + "/log.csv").size());
+  // The same log but for the times: the row after the resume (iteration 40) is the mean train loss of
+  // iterations 21 to 40, half of them before the stop, as in the uninterrupted run.
+  auto losses = [](const std::vector<std::string>& rows) {
+    std::vector<std::string> out;
+    for (const std::string& row : rows) out.push_back(row.substr(0, row.rfind(',')));
+    return out;
+  };
+  EXPECT_EQ(losses(CsvRows(parts + "/log.csv")), losses(CsvRows(whole + "/log.csv")));
+}
+
+// A run resumed with --iterations at the checkpoint's step runs no iteration but still ends with a log row,
+// a validation and a model at that step.
+TEST(Train, ResumedAtItsLastIterationEndsWithARowThere) {
+  const data::Dataset d = TinyDataset();
+  train::TrainConfig c = TinyConfig();
+  c.iterations = 60;
+  const std::string dir = FreshDir("at_last");
+  train::TrainOptions first = Options(dir);
+  first.stop_after = 30;  // rows at 20 and 40 of 60; stopped between them
+  train::Train(c, d, first);
+  c.iterations = 30;
+  train::TrainOptions second = Options(dir);
+  second.resume = true;
+  const train::TrainResult r = train::Train(c, d, second);
+  EXPECT_TRUE(r.finished);
+  EXPECT_EQ(r.iteration, 30);
+  const std::vector<std::string> rows = CsvRows(dir + "/log.csv");
+  ASSERT_EQ(rows.size(), 3u);  // header, 20, 30
+  EXPECT_EQ(rows[2].substr(0, 3), "30,");
+  EXPECT_EQ(rows[2].find("nan"), std::string::npos) << "the mean of iterations 21 to 30: " << rows[2];
+  const model::ModelArtifact m = model::ReadModel(r.model_file);
+  EXPECT_NEAR(train::ValidationLoss(m, d), r.validation_loss, 1e-6);
 }
 
 TEST(Train, RefusesToResumeWithAnotherConfigOrDataset) {

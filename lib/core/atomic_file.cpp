@@ -98,6 +98,29 @@ void WriteTextFileAtomically(const std::string& path, const std::string& text) {
   out.Commit();
 }
 
+void CopyFileAtomically(const std::string& from, const std::string& to) {
+  AtomicOutput out(to);
+  std::error_code ec;
+  std::filesystem::copy_file(from, out.temp_path(), std::filesystem::copy_options::overwrite_existing, ec);
+  if (ec) throw IoError(to + ": cannot copy " + from + " there: " + ec.message());
+  out.Commit();
+}
+
+void CopyTreeAtomically(const std::string& from, const std::string& to) {
+  namespace fs = std::filesystem;
+  CreateDirectories(to);
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(from, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string target = (fs::path(to) / fs::relative(it->path(), from)).string();
+    std::error_code kind_ec;
+    if (it->is_directory(kind_ec))
+      CreateDirectories(target);
+    else
+      CopyFileAtomically(it->path().string(), target);
+  }
+  if (ec) throw IoError(from + ": cannot read the directory: " + ec.message());
+}
+
 void CreateDirectories(const std::string& path) {
   std::error_code ec;
   std::filesystem::create_directories(path, ec);

@@ -35,6 +35,13 @@ void CheckCanCreate(const std::string& path);
 // Writes `text` to `path` atomically. Throws IoError.
 void WriteTextFileAtomically(const std::string& path, const std::string& text);
 
+// Copies the file `from` to `to` atomically (a previous `to` is replaced). Throws IoError naming the file.
+void CopyFileAtomically(const std::string& from, const std::string& to);
+
+// Copies the tree under `from` into `to`, creating directories and copying each file atomically. Throws
+// IoError naming the file or directory.
+void CopyTreeAtomically(const std::string& from, const std::string& to);
+
 // Creates a directory and its missing parents (an existing one is fine). Throws IoError naming `path`, e.g.
 // when a part of it is a regular file.
 void CreateDirectories(const std::string& path);

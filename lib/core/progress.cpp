@@ -48,11 +48,15 @@ void Progress::Update(long done, const std::string& note) {
   std::fflush(stderr);
 }
 
-void Progress::Finish(const std::string& note) {
+void Progress::Finish(long done, const std::string& note) {
   if (quiet_) return;
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  std::fprintf(stderr, "%s%s: %ld/%ld done in %s%s%s\n", tty_ ? "\r" : "", label_.c_str(), total_, total_,
-               FormatDuration(elapsed).c_str(), note.empty() ? "" : "  ", note.c_str());
+  const char* cr = tty_ ? "\r" : "";
+  const std::string tail = FormatDuration(elapsed) + (note.empty() ? "" : "  " + note);
+  if (done >= total_)
+    std::fprintf(stderr, "%s%s: %ld/%ld done in %s\n", cr, label_.c_str(), done, total_, tail.c_str());
+  else
+    std::fprintf(stderr, "%s%s: stopped at %ld/%ld after %s\n", cr, label_.c_str(), done, total_, tail.c_str());
 }
 
 }  // namespace tempo

@@ -12,7 +12,8 @@ class Progress {
   // `already_done`: the work a resumed run found done; the ETA extrapolates only from this run's rate.
   Progress(std::string label, long total, bool quiet = false, long already_done = 0);
   void Update(long done, const std::string& note = "");
-  void Finish(const std::string& note = "");
+  // The last line: "N/N done in ..." when `done` reached the total, else "stopped at D/N after ...".
+  void Finish(long done, const std::string& note = "");
 
  private:
   std::string label_;

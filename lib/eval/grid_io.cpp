@@ -16,8 +16,23 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// What the trials depend on beyond the config as written: the run, record and sim configs it names, as
+// their values, and the sha256 of the robot and letter files they name. A resumed or merged grid must have
+// the same, so that editing a named file between the parts cannot mix two simulators or two judges.
+nlohmann::json GridInputs(const EvaluateConfig& c) {
+  EvaluateConfig resolved = c;
+  resolved.run_source = "inline";
+  resolved.run.record_source = "inline";
+  const record::RecordConfig& rec = c.run.record;
+  nlohmann::json files = nlohmann::json::object();
+  auto add = [&](const std::string& named) { files[named] = Sha256OfFile(ResolveDataPath(named)); };
+  add(rec.sim.robot_file);
+  for (const std::string& task : c.tasks) add(rec.letters_dir + "/" + task + ".json");
+  return {{"config", EvaluateConfigToJson(resolved)}, {"files", files}};
+}
+
 // Aggregates first (a grid with missing trials is refused before anything is written), then writes.
-nlohmann::json WriteResults(const std::string& dir, const EvaluateConfig& config,
+nlohmann::json WriteResults(const std::string& dir, const EvaluateConfig& config, const nlohmann::json& inputs,
                             const nlohmann::json& models, const nlohmann::json& trials,
                             const std::string& shard, const std::string& where,
                             const std::function<void()>& before_writing = nullptr) {
@@ -27,6 +42,7 @@ nlohmann::json WriteResults(const std::string& dir, const EvaluateConfig& config
   if (before_writing) before_writing();
   WriteTextFileAtomically(dir + "/trials.json", nlohmann::json{{"tool", ToolVersion()},
                                                                {"config", EvaluateConfigToJson(config)},
+                                                               {"inputs", inputs},
                                                                {"models", models},
                                                                {"shard", shard},
                                                                {"trials", trials}}
@@ -138,6 +154,7 @@ nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<Mode
       shards == 1 ? "complete" : std::to_string(shard) + "/" + std::to_string(shards);
   nlohmann::json finished = nlohmann::json::array();
   const std::string previous = out + "/trials.json";
+  const nlohmann::json inputs = GridInputs(config);
   if (fs::exists(previous)) {
     const nlohmann::json j = ReadTrialsFile(previous);
     const std::string shard_of = StringAt(j, "shard");
@@ -147,6 +164,10 @@ nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<Mode
       throw DataError(previous, "/config",
                       "--out holds the trials of another grid, other models or another shard; choose another "
                       "--out or remove it");
+    if (j.value("inputs", nlohmann::json()) != inputs)
+      throw DataError(previous, "/inputs",
+                      "--out holds trials made with other run, record, sim, robot or letter files than the "
+                      "config names now; choose another --out or remove it");
     finished = j.value("trials", nlohmann::json::array());
   }
   // Before the first trial: a model that cannot run in the loop, or an --out that cannot be made, fails
@@ -154,6 +175,7 @@ nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<Mode
   for (const ModelEntry& m : models)
     if (!m.baseline) run::CheckModelFitsLoop(m.artifact, m.file, config.run);
   CreateDirectories(out);
+  CheckCanCreate(out + "/trials.json");  // now, not after the grid
   const size_t total = ExpandTrials(config, models.size()).size();
   const auto mine =
       static_cast<long>((total + static_cast<size_t>(shards - 1 - shard)) / static_cast<size_t>(shards));
@@ -164,13 +186,13 @@ nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<Mode
       [&](size_t done, size_t, const nlohmann::json& so_far) {
         progress.Update(static_cast<long>(done));
         if (std::chrono::steady_clock::now() - last_save > std::chrono::duration<double>(save_every_s)) {
-          WriteResults(out, config, models_json, so_far, shard_label + " (partial)", out);
+          WriteResults(out, config, inputs, models_json, so_far, shard_label + " (partial)", out);
           last_save = std::chrono::steady_clock::now();
         }
       },
       jobs);
-  progress.Finish();
-  return WriteResults(out, config, models_json, trials, shard_label, out);
+  progress.Finish(mine);
+  return WriteResults(out, config, inputs, models_json, trials, shard_label, out);
 }
 
 nlohmann::json MergeShards(const std::vector<std::string>& parts, const std::string& out) {
@@ -184,6 +206,9 @@ nlohmann::json MergeShards(const std::vector<std::string>& parts, const std::str
       throw DataError(file, "/config", "another grid than " + parts.front() + "'s");
     } else if (Identity(j["models"]) != Identity(first["models"])) {
       throw DataError(file, "/models", "other models than " + parts.front() + "'s");
+    } else if (j.value("inputs", nlohmann::json()) != first.value("inputs", nlohmann::json())) {
+      throw DataError(file, "/inputs",
+                      "made with other run, record, sim, robot or letter files than " + parts.front() + "'s");
     }
     for (const auto& t : j["trials"]) trials.push_back(t);
   }
@@ -193,11 +218,9 @@ nlohmann::json MergeShards(const std::vector<std::string>& parts, const std::str
             [](const auto& a, const auto& b) { return a["index"] < b["index"]; });
   auto copy_rollouts = [&] {
     for (const std::string& part : parts)
-      if (fs::exists(part + "/rollouts"))
-        fs::copy(part + "/rollouts", out + "/rollouts",
-                 fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+      if (fs::exists(part + "/rollouts")) CopyTreeAtomically(part + "/rollouts", out + "/rollouts");
   };
-  return WriteResults(out, config, first["models"], trials, "complete", "the parts " + parts.front() + " ...",
+  return WriteResults(out, config, first.value("inputs", nlohmann::json()), first["models"], trials, "complete", "the parts " + parts.front() + " ...",
                       copy_rollouts);
 }
 

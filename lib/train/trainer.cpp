@@ -150,6 +150,9 @@ struct State {
   int64_t best_iteration = 0;
   double elapsed_s = 0.0;  // training time before this process
   std::vector<LogRow> log;
+  // The train losses since the last log row: a resumed run's next row is the mean of the whole interval.
+  double interval_sum = 0.0;
+  int64_t interval_count = 0;
 };
 
 std::string WeightPath(const std::string& group, const std::string& name) {
@@ -245,12 +248,27 @@ class Trainer {
     const int64_t first_step = state_.step;
     Progress progress("tempo-train " + model::VariantName(config_.variant), config_.iterations,
                       options_.quiet, first_step);
-    double interval_sum = 0.0;
-    int64_t interval_count = 0;
     TrainResult r;
     double last_validation = state_.log.empty() ? std::nan("") : state_.log.back().validation_loss;
     auto elapsed = [&] {
       return state_.elapsed_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    };
+    // A log row: validation, the mean train loss since the last row, the best weights so far.
+    auto log_row = [&] {
+      last_validation = EvaluateLoss(module_, validation_, config_.batch_size);
+      state_.log.push_back({state_.step,
+                            state_.interval_count > 0
+                                ? state_.interval_sum / static_cast<double>(state_.interval_count)
+                                : std::nan(""),
+                            last_validation, elapsed()});
+      state_.interval_sum = 0.0;
+      state_.interval_count = 0;
+      WriteLog();
+      if (last_validation < state_.best_validation) {
+        state_.best_validation = last_validation;
+        state_.best_iteration = state_.step;
+        WriteCheckpoint(Path("checkpoint_best.h5"), elapsed());
+      }
     };
     // The first iteration of a run is timed apart: it grows the heap to the working set (page faults).
     double iteration_seconds = 0.0, first_iteration_seconds = 0.0;
@@ -260,22 +278,10 @@ class Trainer {
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - i0).count();
       (state_.step == first_step ? first_iteration_seconds : iteration_seconds) += seconds;
       ++state_.step;
-      interval_sum += loss;
-      ++interval_count;
+      state_.interval_sum += loss;
+      ++state_.interval_count;
       const bool last = state_.step == config_.iterations;
-      if (state_.step % config_.validation_every == 0 || last) {
-        last_validation = EvaluateLoss(module_, validation_, config_.batch_size);
-        state_.log.push_back(
-            {state_.step, interval_sum / static_cast<double>(interval_count), last_validation, elapsed()});
-        interval_sum = 0.0;
-        interval_count = 0;
-        WriteLog();
-        if (last_validation < state_.best_validation) {
-          state_.best_validation = last_validation;
-          state_.best_iteration = state_.step;
-          WriteCheckpoint(Path("checkpoint_best.h5"), elapsed());
-        }
-      }
+      if (state_.step % config_.validation_every == 0 || last) log_row();
       std::ostringstream note;
       note.precision(3);
       note << "loss " << loss << ", validation ";
@@ -293,7 +299,13 @@ class Trainer {
         break;
       }
     }
-    progress.Finish();
+    // Resumed with --iterations at the checkpoint's step: the loop ran no iteration, but the run still ends
+    // with a row at its last iteration.
+    if (state_.step == config_.iterations && (state_.log.empty() || state_.log.back().iteration != state_.step)) {
+      log_row();
+      WriteCheckpoint(Path("checkpoint_last.h5"), elapsed());
+    }
+    progress.Finish(static_cast<long>(state_.step));
     r.iteration = state_.step;
     r.finished = state_.step == config_.iterations;
     if (!state_.log.empty()) {
@@ -373,6 +385,8 @@ class Trainer {
     w.SetAttr("/", "best_validation_loss", state_.best_validation);
     w.SetAttr("/", "best_iteration", state_.best_iteration);
     w.SetAttr("/", "elapsed_s", elapsed_s);
+    w.SetAttr("/", "interval_train_loss_sum", state_.interval_sum);
+    w.SetAttr("/", "interval_iterations", state_.interval_count);
     w.SetAttr("/", "identity", Identity(config_).dump());
     w.SetAttr("/", "dataset_sha256", options_.dataset_sha256);
     for (size_t i = 0; i < params_.size(); ++i) {
@@ -424,6 +438,11 @@ class Trainer {
     state_.best_validation = r.AttrDouble("/", "best_validation_loss");
     state_.best_iteration = r.AttrInt("/", "best_iteration");
     state_.elapsed_s = r.AttrDouble("/", "elapsed_s");
+    // Checkpoints from before these attributes: the next row averages the iterations since the resume.
+    if (r.HasAttr("/", "interval_iterations")) {
+      state_.interval_sum = r.AttrDouble("/", "interval_train_loss_sum");
+      state_.interval_count = r.AttrInt("/", "interval_iterations");
+    }
     for (size_t i = 0; i < params_.size(); ++i) {
       ReadTensor(r, WeightPath("/weights", names_[i]), params_[i]);
       ReadTensor(r, WeightPath("/adam_m", names_[i]), m_[i]);

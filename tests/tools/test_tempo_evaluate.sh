@@ -108,6 +108,15 @@ json.dump(j, open(sys.argv[2], "w"))
 PY
 expect_error 4 "other/trials.json: /config: another grid than" "$tmp/bad_merge" -- \
   "$bin/tempo-evaluate" merge --out "$tmp/bad_merge" "$tmp/part0" "$tmp/other"
+# A part made with other named files (here: another robot file's sha256).
+"$py" - "$tmp/part1/trials.json" "$tmp/other/trials.json" <<'PY' || fail "could not write the other part"
+import json, sys
+j = json.load(open(sys.argv[1]))
+j["inputs"]["files"]["robots/touch.json"] = "0" * 64
+json.dump(j, open(sys.argv[2], "w"))
+PY
+expect_error 4 "other/trials.json: /inputs: made with other run, record, sim, robot or letter files" "$tmp/bad_merge" -- \
+  "$bin/tempo-evaluate" merge --out "$tmp/bad_merge" "$tmp/part0" "$tmp/other"
 expect_error 4 "trial 1 of 12 is missing" "$tmp/bad_merge" -- \
   "$bin/tempo-evaluate" merge --out "$tmp/bad_merge" "$tmp/part0"
 expect_error 4 "dataset.h5: /tempo_kind: expected a tempo model file" "$tmp/bad_model" -- \
@@ -135,4 +144,20 @@ PY
 echo '{"tasks": ["A"], "completion_times_s": [2], "extrapolation_times_s": [], "trials": 1}' > "$tmp/other_eval.json"
 "$bin/tempo-evaluate" --config "$tmp/other_eval.json" --model "$model" --out "$tmp/whole" --quiet > /dev/null 2> "$tmp/err"
 [ $? -eq 4 ] && grep -q "holds the trials of another grid" "$tmp/err" || fail "another grid into the same folder: $(cat "$tmp/err")"
+# The run config the grid names is edited between a run and its resume: the config as written is the same,
+# but the trials would mix two safety settings, so the resume is refused.
+cp data/configs/run.json "$tmp/run_edit.json"
+echo "{\"run\": \"$tmp/run_edit.json\", \"tasks\": [\"A\"], \"completion_times_s\": [2], \"extrapolation_times_s\": [], \"trials\": 1}" \
+  > "$tmp/edit_eval.json"
+"$bin/tempo-evaluate" --config "$tmp/edit_eval.json" --model "$model" --out "$tmp/edited" --quiet > /dev/null \
+  || fail "tempo-evaluate with a run config file exited non-zero"
+"$py" - "$tmp/run_edit.json" <<'PY' || fail "could not edit the run config"
+import json, sys
+j = json.load(open(sys.argv[1]))
+j.setdefault("safety", {})["output_margin"] = 0.25
+json.dump(j, open(sys.argv[1], "w"))
+PY
+"$bin/tempo-evaluate" --config "$tmp/edit_eval.json" --model "$model" --out "$tmp/edited" --quiet > /dev/null 2> "$tmp/err"
+[ $? -eq 4 ] && grep -q "trials.json: /inputs: --out holds trials made with other run, record" "$tmp/err" \
+  || fail "a resume after the run config was edited: $(cat "$tmp/err")"
 echo "ok"
