@@ -51,9 +51,11 @@ int main(int argc, char** argv) {
                          "robot parameters, for the pen tip and contact force when the logs lack them")
             ->capture_default_str();
         import->add_option("--out", out, "output recording (HDF5)")->required();
-        import->add_option("files", csv_files, "CSV files, one per demonstration")
-            ->required()
-            ->check(CLI::ExistingFile);
+        import->add_option("files", csv_files, "CSV files, one per demonstration")->required();
+        import->callback([&app] {
+          if (app.count("--config") > 0)
+            throw CLI::ValidationError("--config", "is the simulated recording's; import takes no config");
+        });
       },
       [&] {
         if (out.empty()) {
@@ -62,6 +64,7 @@ int main(int argc, char** argv) {
         }
         if (import->parsed()) {
           const tempo::robot::RobotModel robot(tempo::robot::LoadRobotParameters(robot_file));
+          tempo::CheckCanCreate(out);  // now, not after reading every log
           tempo::data::Recording rec;
           rec.rate_hz = import_rate;
           rec.source = "import";

@@ -124,7 +124,8 @@ TEST(CopyTreeAtomically, CopiesEveryFileAndReplacesPreviousOnes) {
     CopyTreeAtomically(from, to);
     FAIL() << "no error";
   } catch (const IoError& e) {
-    EXPECT_NE(std::string(e.what()).find(to + ": cannot create the directory"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(to + ": cannot create the directory"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include "core/error.h"
@@ -179,6 +180,56 @@ TEST(Prepare, NamesDemonstrationsByTheirGroupInTheRecording) {
     FAIL();
   } catch (const DataError& e) {
     EXPECT_NE(std::string(e.what()).find("/data/take_C1/task: task 'C'"), std::string::npos) << e.what();
+  }
+}
+
+// Real logs come one condition per import (one --task and --time): several recordings make one dataset,
+// with every condition, the time command's range over all of them, and each sequence named by its file.
+TEST(Prepare, CombinesSeveralRecordingsIntoOneDataset) {
+  prepare::PrepareConfig c;
+  c.phase_offsets = 1;
+  data::Recording slow, fast;
+  for (int k = 0; k < 2; ++k) {
+    slow.demos.push_back(testing_data::SyntheticDemo("A", 6.0, 1000, 0.2 + 0.01 * k));
+    fast.demos.push_back(testing_data::SyntheticDemo("A", 3.0, 1000, 0.2 + 0.01 * k));
+  }
+  fast.demos.push_back(testing_data::SyntheticDemo("A", 9.0, 1000));  // with one in the other file
+  slow.demos.push_back(testing_data::SyntheticDemo("A", 9.0, 1000));
+  const data::Dataset d = prepare::Prepare({{&slow, "a6.h5"}, {&fast, "a3.h5"}}, c);
+  ASSERT_EQ(d.sequences.size(), 6u);
+  EXPECT_EQ(d.sequences[0].demo, "a6.h5:demo_0");
+  EXPECT_EQ(d.sequences[3].demo, "a3.h5:demo_0");
+  EXPECT_EQ(d.sequences[3].time_command_s, 3.0);
+  EXPECT_EQ(d.normalisation.time_min_s, 3.0);
+  EXPECT_EQ(d.normalisation.time_max_s, 9.0);
+  // Each condition has one demonstration in validation, the rest in training.
+  std::map<double, int> validation;
+  for (const auto& s : d.sequences) validation[s.time_command_s] += s.validation;
+  EXPECT_EQ(validation, (std::map<double, int>{{3.0, 1}, {6.0, 1}, {9.0, 1}}));
+  // One recording alone keeps its groups' names.
+  const data::Recording one = SyntheticRecording(2);
+  EXPECT_EQ(prepare::Prepare({{&one, "one.h5"}}, c).sequences[0].demo, "demo_0");
+}
+
+TEST(Prepare, RefusesRecordingsOfDifferentRatesNamingTheOddOne) {
+  prepare::PrepareConfig c;
+  const data::Recording at1000 = SyntheticRecording(2), at500 = SyntheticRecording(2, 500);
+  try {
+    prepare::Prepare({{&at1000, "a.h5"}, {&at500, "b.h5"}}, c);
+    FAIL() << "no error";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("b.h5: /rate_hz: recorded at 500 Hz, but a.h5 at 1000 Hz"),
+              std::string::npos)
+        << e.what();
+  }
+  // A demonstration's error names its own file.
+  data::Recording other = SyntheticRecording(2);
+  other.demos[1].task = "D";
+  try {
+    prepare::Prepare({{&at1000, "a.h5"}, {&other, "c.h5"}}, c);
+    FAIL() << "no error";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("c.h5: /data/demo_1/task: task 'D'"), std::string::npos) << e.what();
   }
 }
 

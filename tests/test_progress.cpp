@@ -1,8 +1,8 @@
-#include "core/progress.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "core/progress.h"
 
 namespace tempo {
 namespace {

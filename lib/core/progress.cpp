@@ -56,7 +56,8 @@ void Progress::Finish(long done, const std::string& note) {
   if (done >= total_)
     std::fprintf(stderr, "%s%s: %ld/%ld done in %s\n", cr, label_.c_str(), done, total_, tail.c_str());
   else
-    std::fprintf(stderr, "%s%s: stopped at %ld/%ld after %s\n", cr, label_.c_str(), done, total_, tail.c_str());
+    std::fprintf(stderr, "%s%s: stopped at %ld/%ld after %s\n", cr, label_.c_str(), done, total_,
+                 tail.c_str());
 }
 
 }  // namespace tempo

@@ -32,9 +32,9 @@ nlohmann::json GridInputs(const EvaluateConfig& c) {
 }
 
 // Aggregates first (a grid with missing trials is refused before anything is written), then writes.
-nlohmann::json WriteResults(const std::string& dir, const EvaluateConfig& config, const nlohmann::json& inputs,
-                            const nlohmann::json& models, const nlohmann::json& trials,
-                            const std::string& shard, const std::string& where,
+nlohmann::json WriteResults(const std::string& dir, const EvaluateConfig& config,
+                            const nlohmann::json& inputs, const nlohmann::json& models,
+                            const nlohmann::json& trials, const std::string& shard, const std::string& where,
                             const std::function<void()>& before_writing = nullptr) {
   const bool complete = shard == "complete";
   const nlohmann::json aggregate = complete ? Aggregate(config, models, trials, where) : nlohmann::json();
@@ -220,8 +220,8 @@ nlohmann::json MergeShards(const std::vector<std::string>& parts, const std::str
     for (const std::string& part : parts)
       if (fs::exists(part + "/rollouts")) CopyTreeAtomically(part + "/rollouts", out + "/rollouts");
   };
-  return WriteResults(out, config, first.value("inputs", nlohmann::json()), first["models"], trials, "complete", "the parts " + parts.front() + " ...",
-                      copy_rollouts);
+  return WriteResults(out, config, first.value("inputs", nlohmann::json()), first["models"], trials,
+                      "complete", "the parts " + parts.front() + " ...", copy_rollouts);
 }
 
 }  // namespace tempo::eval

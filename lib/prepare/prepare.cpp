@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 
 #include "core/error.h"
 #include "core/random.h"
@@ -96,6 +97,36 @@ nlohmann::json PrepareConfigToJson(const PrepareConfig& c) {
 }
 
 data::Dataset Prepare(const data::Recording& rec, const PrepareConfig& c, const std::string& file) {
+  return Prepare({{&rec, file}}, c);
+}
+
+data::Dataset Prepare(const std::vector<PrepareInput>& inputs, const PrepareConfig& c) {
+  if (inputs.empty()) throw std::invalid_argument("Prepare needs at least one recording");
+  const data::Recording& rec = *inputs.front().recording;
+  const std::string& file = inputs.front().file;
+  // The demonstrations of every input in order, each with its file and its name: its group in the recording,
+  // prefixed with the file's path when there are several inputs.
+  std::vector<const data::Demonstration*> demos;
+  std::vector<const std::string*> file_of;
+  std::vector<std::string> groups, names;
+  for (const PrepareInput& in : inputs) {
+    if (in.recording->rate_hz != rec.rate_hz)
+      throw DataError(in.file, "/rate_hz",
+                      "recorded at " + std::to_string(in.recording->rate_hz) + " Hz, but " + file + " at " +
+                          std::to_string(rec.rate_hz) + " Hz; the inputs of one dataset need one rate");
+    for (size_t k = 0; k < in.recording->demos.size(); ++k) {
+      const data::Demonstration& d = in.recording->demos[k];
+      const std::string group = d.group.empty() ? "demo_" + std::to_string(k) : d.group;
+      demos.push_back(&d);
+      file_of.push_back(&in.file);
+      groups.push_back(group);
+      names.push_back(inputs.size() > 1 ? in.file + ":" + group : group);
+    }
+  }
+  // A demonstration's field, for errors: the file it is in and its path there.
+  auto field_of = [&](size_t i, const std::string& key) {
+    return "/data/" + groups[i] + (key.empty() ? "" : "/" + key);
+  };
   data::Dataset out;
   out.rates.control_hz = static_cast<int>(rec.rate_hz);
   out.rates.model_hz = c.model_hz;
@@ -121,44 +152,40 @@ data::Dataset Prepare(const data::Recording& rec, const PrepareConfig& c, const 
   const auto lead = static_cast<Eigen::Index>(std::llround(c.lead_s * static_cast<double>(rec.rate_hz)));
   const auto tail = static_cast<Eigen::Index>(std::llround(c.tail_s * static_cast<double>(rec.rate_hz)));
 
-  // A demonstration's group in the recording, for errors and for the sequences' provenance.
-  auto group_of = [&](size_t i) {
-    return rec.demos[i].group.empty() ? "demo_" + std::to_string(i) : rec.demos[i].group;
-  };
-
   // Split by demonstration, per condition.
   std::map<std::pair<std::string, double>, std::vector<size_t>> conditions;
-  for (size_t i = 0; i < rec.demos.size(); ++i) {
-    const auto& d = rec.demos[i];
+  for (size_t i = 0; i < demos.size(); ++i) {
+    const auto& d = *demos[i];
     if (std::find(c.tasks.begin(), c.tasks.end(), d.task) == c.tasks.end())
-      throw DataError(file, "/data/" + group_of(i) + "/task",
+      throw DataError(*file_of[i], field_of(i, "task"),
                       "task '" + d.task + "' is not one of the config's tasks");
     conditions[{d.task, d.commanded_time_s}].push_back(i);
   }
-  std::vector<bool> validation(rec.demos.size(), false);
+  std::vector<bool> validation(demos.size(), false);
   uint64_t rng = static_cast<uint64_t>(c.seed) * 0x2545F4914F6CDD1DULL + 1;
-  for (auto& [key, demos] : conditions) {
-    if (demos.size() < 2)
-      throw DataError(file, "/data",
+  for (auto& [key, members] : conditions) {
+    if (members.size() < 2)
+      throw DataError(*file_of[members.front()], "/data",
                       "condition " + ConditionName(key.first, key.second) + " has " +
-                          std::to_string(demos.size()) +
+                          std::to_string(members.size()) +
                           " demonstration; each needs at least 2 to appear in both training and validation");
-    Shuffle(demos, rng);
-    const auto n = static_cast<double>(demos.size());
-    const size_t n_val =
-        std::clamp<size_t>(static_cast<size_t>(std::lround(c.validation_fraction * n)), 1, demos.size() - 1);
-    for (size_t k = 0; k < n_val; ++k) validation[demos[k]] = true;
+    Shuffle(members, rng);
+    const auto n = static_cast<double>(members.size());
+    const size_t n_val = std::clamp<size_t>(static_cast<size_t>(std::lround(c.validation_fraction * n)), 1,
+                                            members.size() - 1);
+    for (size_t k = 0; k < n_val; ++k) validation[members[k]] = true;
   }
 
-  for (size_t i = 0; i < rec.demos.size(); ++i) {
-    const data::Demonstration& d = rec.demos[i];
-    const std::string group = "/data/" + group_of(i);
+  for (size_t i = 0; i < demos.size(); ++i) {
+    const data::Demonstration& d = *demos[i];
+    const std::string& in_file = *file_of[i];
+    const std::string group = field_of(i, "");
     const Eigen::Index n = d.size();
     Eigen::Index onset = 0, end = n - 1;
     while (onset < n && !Moved(d, onset, 0, c.motion_threshold_rad)) ++onset;
     while (end > 0 && !Moved(d, end, n - 1, c.motion_threshold_rad)) --end;
     if (onset >= n || end <= onset)
-      throw DataError(file, group, "no motion (joint angles stay within motion_threshold_rad)");
+      throw DataError(in_file, group, "no motion (joint angles stay within motion_threshold_rad)");
     const Eigen::Index first = std::max<Eigen::Index>(0, onset - lead);
     const Eigen::Index last = std::min<Eigen::Index>(n - 1 - lookahead, end + tail);  // last input sample
     for (int p = 0; p < c.phase_offsets; ++p) {
@@ -168,7 +195,7 @@ data::Dataset Prepare(const data::Recording& rec, const PrepareConfig& c, const 
       const Eigen::Index steps = (last - start) / factor + 1;
       if (steps < 2) continue;
       data::Sequence s;
-      s.demo = group_of(i);
+      s.demo = names[i];
       s.demo_index = static_cast<int64_t>(i);
       s.task_index = static_cast<int>(std::find(c.tasks.begin(), c.tasks.end(), d.task) - c.tasks.begin());
       s.time_command_s = d.commanded_time_s;
@@ -185,7 +212,7 @@ data::Dataset Prepare(const data::Recording& rec, const PrepareConfig& c, const 
       out.sequences.push_back(std::move(s));
     }
     if (out.sequences.empty() || out.sequences.back().demo_index != static_cast<int64_t>(i))
-      throw DataError(file, group,
+      throw DataError(in_file, group,
                       "too short for one model step after trimming (" + std::to_string(n) + " samples)");
   }
 

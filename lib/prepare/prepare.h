@@ -51,4 +51,12 @@ nlohmann::json PrepareConfigToJson(const PrepareConfig& c);
 data::Dataset Prepare(const data::Recording& recording, const PrepareConfig& config,
                       const std::string& recording_file);
 
+// One dataset from several recordings (e.g. the imported logs of each condition): the same rate is required,
+// and the sequences' demonstration names are "<file>:<group>". Errors name the file of the demonstration.
+struct PrepareInput {
+  const data::Recording* recording;
+  std::string file;
+};
+data::Dataset Prepare(const std::vector<PrepareInput>& inputs, const PrepareConfig& config);
+
 }  // namespace tempo::prepare

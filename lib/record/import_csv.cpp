@@ -1,9 +1,12 @@
 #include "record/import_csv.h"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -37,31 +40,54 @@ std::vector<std::string> TraceColumns(const std::string& prefix, const std::stri
 data::Demonstration ImportCsvDemonstration(const std::string& file, const std::string& task,
                                            double commanded_time_s, int64_t trial, int64_t rate_hz,
                                            const robot::RobotModel& robot) {
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) throw DataError(file, "", "no such file");
+  if (std::filesystem::is_directory(file, ec)) throw DataError(file, "", "is a directory, expected a CSV file");
   std::ifstream in(file);
-  if (!in) throw DataError(file, "", "cannot open the CSV file");
+  if (!in) throw DataError(file, "", "cannot open the CSV file: " + std::string(std::strerror(errno)));
   std::string line;
   if (!std::getline(in, line) || line.find_first_not_of(" \t\r") == std::string::npos)
     throw DataError(file, "line 1", "empty file: expected a header row of column names");
-  const std::vector<std::string> header = SplitCsv(line);
+  // A spreadsheet's "CSV UTF-8" export starts with a byte order mark and may quote the names.
+  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
+  std::vector<std::string> header = SplitCsv(line);
+  for (std::string& name : header)
+    if (name.size() >= 2 && name.front() == '"' && name.back() == '"') name = name.substr(1, name.size() - 2);
   std::map<std::string, size_t> index;
   for (size_t i = 0; i < header.size(); ++i) {
     if (index.count(header[i])) throw DataError(file, "line 1", "column '" + header[i] + "' appears twice");
     index[header[i]] = i;
   }
   data::Demonstration d;
-  const auto require = [&](const std::string& name) {
-    if (!index.count(name)) throw DataError(file, "line 1", "missing column '" + name + "'");
-  };
-  require("t_s");
+  const std::vector<std::string> tip_cols{"pen_tip_x_m", "pen_tip_y_m", "pen_tip_z_m"};
+  const std::vector<std::string> force_cols{"contact_force_x_N", "contact_force_y_N", "contact_force_z_N"};
+  // The columns of the layout (schemas/recording.md), to point at a misspelt one.
+  std::vector<std::string> layout{"t_s"};
   for (const char* robot_name : {"primary_", "replica_"})
     for (const auto& [n, u] : {std::pair<const char*, const char*>{"q", "rad"},
                                {"dq", "radps"},
                                {"tau_res", "Nm"},
                                {"tau_ref", "Nm"}})
-      for (const auto& c : TraceColumns(robot_name, n, u)) require(c);
-  const std::vector<std::string> tip_cols{"pen_tip_x_m", "pen_tip_y_m", "pen_tip_z_m"};
-  const std::vector<std::string> force_cols{"contact_force_x_N", "contact_force_y_N", "contact_force_z_N"};
-  const bool has_tip = index.count(tip_cols[0]) > 0, has_force = index.count(force_cols[0]) > 0;
+      for (const auto& c : TraceColumns(robot_name, n, u)) layout.push_back(c);
+  const size_t required = layout.size();
+  layout.insert(layout.end(), tip_cols.begin(), tip_cols.end());
+  layout.insert(layout.end(), force_cols.begin(), force_cols.end());
+  const auto require = [&](const std::string& name) {
+    if (index.count(name)) return;
+    std::string others;
+    for (const std::string& h : header)
+      if (std::find(layout.begin(), layout.end(), h) == layout.end() && others.size() < 120)
+        others += (others.empty() ? "" : ", ") + Excerpt(nlohmann::json(h));
+    throw DataError(file, "line 1",
+                    "missing column '" + name + "'" +
+                        (others.empty() ? "" : " (columns not in the layout: " + others + ")"));
+  };
+  for (size_t i = 0; i < required; ++i) require(layout[i]);
+  // The optional groups are all or nothing: one of them present asks for the other two.
+  const auto any_of = [&](const std::vector<std::string>& cols) {
+    return std::any_of(cols.begin(), cols.end(), [&](const std::string& c) { return index.count(c) > 0; });
+  };
+  const bool has_tip = any_of(tip_cols), has_force = any_of(force_cols);
   if (has_tip)
     for (const auto& c : tip_cols) require(c);
   if (has_force)

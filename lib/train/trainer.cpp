@@ -301,7 +301,8 @@ class Trainer {
     }
     // Resumed with --iterations at the checkpoint's step: the loop ran no iteration, but the run still ends
     // with a row at its last iteration.
-    if (state_.step == config_.iterations && (state_.log.empty() || state_.log.back().iteration != state_.step)) {
+    if (state_.step == config_.iterations &&
+        (state_.log.empty() || state_.log.back().iteration != state_.step)) {
       log_row();
       WriteCheckpoint(Path("checkpoint_last.h5"), elapsed());
     }

@@ -2,7 +2,10 @@
 """Writes demonstration N of a tempo recording as a device CSV log (the import layout of
 schemas/recording.md), optionally without the pen-tip and contact-force columns, or broken on purpose.
 
-usage: make_csv.py RECORDING.h5 DEMO OUT.csv [--no-pen] [--break nan|backwards|rate|short-row|missing-column]"""
+usage: make_csv.py RECORDING.h5 DEMO OUT.csv [--no-pen] [--bom-quoted]
+                   [--break nan|backwards|rate|short-row|missing-column|misspelt-column|partial-tip]
+
+--bom-quoted writes the header as a spreadsheet's "CSV UTF-8" export does: a byte order mark, quoted names."""
 import argparse
 
 import h5py
@@ -13,6 +16,7 @@ p.add_argument("recording")
 p.add_argument("demo")
 p.add_argument("out")
 p.add_argument("--no-pen", action="store_true")
+p.add_argument("--bom-quoted", action="store_true")
 p.add_argument("--break", dest="brk")
 a = p.parse_args()
 with h5py.File(a.recording) as f:
@@ -39,8 +43,13 @@ elif a.brk == "rate":
     table[:, 0] *= 2.0
 elif a.brk == "missing-column":
     cols, table = cols[:7] + cols[8:], np.delete(table, 7, axis=1)
-with open(a.out, "w") as out:
-    out.write(",".join(cols) + "\n")
+elif a.brk == "misspelt-column":
+    cols[7] = cols[7].replace("tau_res", "tau_rs")
+elif a.brk == "partial-tip":
+    k = cols.index("pen_tip_x_m")
+    cols, table = cols[:k] + cols[k + 1:], np.delete(table, k, axis=1)
+with open(a.out, "w", encoding="utf-8-sig" if a.bom_quoted else "utf-8") as out:
+    out.write(",".join(f'"{c}"' if a.bom_quoted else c for c in cols) + "\n")
     for i, row in enumerate(table):
         line = ",".join(repr(float(v)) if np.isfinite(v) else "nan" for v in row)
         if a.brk == "short-row" and i == 300:

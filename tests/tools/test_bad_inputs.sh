@@ -196,7 +196,9 @@ bad 4 "inf.csv: line 2, column primary_q1_rad: expected a finite number, got \"i
 bad 4 "long_cell.csv: line 2, column primary_q1_rad: expected a finite number, got \"x\{56\}\.\.\.$" import "$b/long_cell.csv"
 bad 4 "header.csv: expected at least 2 samples, got 0" import "$b/header.csv"
 bad 4 "binary.csv: line 1: missing column .t_s." import "$b/binary.csv"
-bad 2 "files: File does not exist" import "$b/missing.csv"
+bad 4 "missing.csv: no such file" import "$b/missing.csv"
+bad 2 "--config: is the simulated recording's; import takes no config" \
+  "$bin/tempo-record" --config data/configs/record.json import --task B --time 4 --out "$out" "$b/missing.csv"
 
 # Configs of every tool: the file itself, then every bad config of tests/bad_configs through its tool.
 printf '\x89HDF\r\n\x1a\n\x00' > "$b/binary.json"

@@ -28,6 +28,32 @@ with h5py.File(sys.argv[1]) as a, h5py.File(sys.argv[2]) as b:
     assert abs(nopen.attrs["measured_time_s"] - o.attrs["measured_time_s"]) < 0.1
 PY
 
+# A spreadsheet's "CSV UTF-8" export (byte order mark, quoted names) imports the same.
+"$py" "$src/tests/tools/make_csv.py" "$tmp/rec.h5" demo_0 "$tmp/bom.csv" --bom-quoted || fail "make_csv failed"
+"$bin" import --task B --time 4 --out "$tmp/bom.h5" "$tmp/bom.csv" > /dev/null || fail "import of a BOM, quoted header failed"
+"$py" - "$tmp/imp.h5" "$tmp/bom.h5" <<'PY' || fail "the BOM, quoted header import differs"
+import sys, h5py, numpy as np
+with h5py.File(sys.argv[1]) as a, h5py.File(sys.argv[2]) as b:
+    assert np.array_equal(a["data/demo_0/replica/q_rad"][:], b["data/demo_0/replica/q_rad"][:])
+PY
+# A real device's logs come one condition per import; tempo-prepare takes several recordings as one dataset.
+"$bin" import --task B --time 7 --out "$tmp/imp7.h5" "$tmp/full.csv" "$tmp/nopen.csv" > /dev/null || fail "import at 7 s failed"
+"$(dirname "$bin")/tempo-prepare" --in "$tmp/imp.h5" "$tmp/imp7.h5" --out "$tmp/both.h5" > "$tmp/both.json" \
+  || fail "tempo-prepare of two imported recordings failed"
+"$py" - "$tmp/both.json" "$tmp/both.h5" "$tmp/imp.h5" "$tmp/imp7.h5" <<'PY' || fail "the dataset of two recordings is wrong"
+import json, sys, h5py
+summary = json.load(open(sys.argv[1]))
+assert summary["demonstrations"] == 4, summary
+with h5py.File(sys.argv[2]) as f:
+    names = sorted({n.decode() if isinstance(n, bytes) else n for n in f["sequences/demo_names"][:]})
+    assert names == [f"{sys.argv[3]}:demo_0", f"{sys.argv[3]}:demo_1", f"{sys.argv[4]}:demo_0", f"{sys.argv[4]}:demo_1"], names
+    inputs = [i.decode() if isinstance(i, bytes) else i for i in f.attrs["inputs"]]
+    assert inputs[0].startswith(sys.argv[3] + " ") and inputs[1].startswith(sys.argv[4] + " "), inputs
+PY
+"$(dirname "$bin")/tempo-prepare" --in "$tmp/imp.h5" "$tmp/imp.h5" --out "$tmp/twice.h5" 2> "$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "imp.h5 is given twice" "$tmp/err" && [ ! -e "$tmp/twice.h5" ] \
+  || fail "the same recording twice: exit $rc: $(cat "$tmp/err")"
+
 check_bad() {  # kind, expected text
   "$py" "$src/tests/tools/make_csv.py" "$tmp/rec.h5" demo_0 "$tmp/$1.csv" --break "$1" || fail "make_csv $1 failed"
   "$bin" import --task B --time 4 --out "$tmp/bad.h5" "$tmp/$1.csv" 2> "$tmp/err"; rc=$?
@@ -41,6 +67,8 @@ check_bad backwards "time does not increase at row 200"
 check_bad rate "does not match rate_hz = 1000"
 check_bad short-row "line 302: expected 31 values, got 30"
 check_bad missing-column "missing column 'primary_tau_res1_Nm'"
+check_bad misspelt-column "missing column 'primary_tau_res1_Nm' (columns not in the layout: \"primary_tau_rs1_Nm\")"
+check_bad partial-tip "missing column 'pen_tip_x_m'"
 : > "$tmp/empty.csv"
 "$bin" import --task B --time 4 --out "$tmp/bad.h5" "$tmp/empty.csv" 2> "$tmp/err"; rc=$?
 [ $rc -eq 4 ] || fail "empty file exited $rc"
