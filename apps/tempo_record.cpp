@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   std::string import_task, robot_file = tempo::DataDir() + "/robots/touch.json";
   double import_time = 0.0;
   int import_rate = 1000;
+  bool import_resample = false;
   std::vector<std::string> csv_files;
   return tempo::ToolMain(
       argc, argv, "tempo-record",
@@ -50,6 +51,9 @@ int main(int argc, char** argv) {
             ->add_option("--robot", robot_file,
                          "robot parameters, for the pen tip and contact force when the logs lack them")
             ->capture_default_str();
+        import->add_flag("--resample", import_resample,
+                         "interpolate each log onto a uniform grid at --rate (for logs whose sample times jitter; "
+                         "gaps of more than 10 periods are still refused)");
         import->add_option("--out", out, "output recording (HDF5)")->required();
         import->add_option("files", csv_files, "CSV files, one per demonstration")->required();
         import->callback([&app] {
@@ -73,11 +77,13 @@ int main(int argc, char** argv) {
               {"task", import_task},
               {"time_s", import_time},
               {"rate_hz", import_rate},
+              {"resampled", import_resample},
               {"robot",
                robot_file}}.dump();
           for (size_t i = 0; i < csv_files.size(); ++i) {
             rec.demos.push_back(tempo::record::ImportCsvDemonstration(
-                csv_files[i], import_task, import_time, static_cast<int64_t>(i), import_rate, robot));
+                csv_files[i], import_task, import_time, static_cast<int64_t>(i), import_rate, robot,
+                import_resample));
             rec.inputs.push_back(csv_files[i] + " " + tempo::Sha256OfFile(csv_files[i]));
           }
           const tempo::eval::JudgeConfig judge_config;

@@ -72,26 +72,30 @@ void Demonstration::Resize(Eigen::Index n) {
   contact_force_N.resize(n, 3);
 }
 
-void CheckDemonstration(const Demonstration& d, int64_t rate_hz, const std::string& file,
-                        const std::string& g) {
+void CheckDemonstration(const Demonstration& d, int64_t rate_hz, const std::string& file, const std::string& g,
+                        const std::vector<int>* line_of_row) {
   if (d.t_s.size() < 2)
     throw DataError(file, g + "/t_s", "expected at least 2 samples, got " + std::to_string(d.t_s.size()));
+  // Where sample i is: "<group>/t_s" and " at row i" in a recording, "line L, column t_s" in a log.
+  auto field = [&](size_t i) {
+    return line_of_row ? "line " + std::to_string((*line_of_row)[i]) + ", column t_s" : g + "/t_s";
+  };
+  auto at = [&](size_t i) { return line_of_row ? std::string() : " at row " + std::to_string(i); };
   const double period = 1.0 / static_cast<double>(rate_hz);
   for (size_t i = 0; i < d.t_s.size(); ++i) {
-    if (!std::isfinite(d.t_s[i]))
-      throw DataError(file, g + "/t_s", "non-finite time at row " + std::to_string(i));
+    if (!std::isfinite(d.t_s[i])) throw DataError(file, field(i), "non-finite time" + at(i));
     if (i == 0) continue;
     const double dt = d.t_s[i] - d.t_s[i - 1];
     if (dt <= 0.0) {
       std::ostringstream s;
-      s << "time does not increase at row " << i << " (" << d.t_s[i - 1] << " s then " << d.t_s[i] << " s)";
-      throw DataError(file, g + "/t_s", s.str());
+      s << "time does not increase" << at(i) << " (" << d.t_s[i - 1] << " s then " << d.t_s[i] << " s)";
+      throw DataError(file, field(i), s.str());
     }
     if (std::abs(dt - period) > 0.01 * period) {
       std::ostringstream s;
-      s << "sample period " << dt << " s at row " << i << " does not match rate_hz = " << rate_hz << " ("
-        << period << " s)";
-      throw DataError(file, g + "/t_s", s.str());
+      s << "sample period " << dt << " s" << at(i) << " does not match rate_hz = " << rate_hz << " (" << period
+        << " s)";
+      throw DataError(file, field(i), s.str());
     }
   }
   const Eigen::Index n = d.size();

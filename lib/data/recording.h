@@ -64,8 +64,9 @@ void WriteRecording(const std::string& path, const Recording& recording);
 // Throws DataError naming the file, the dataset and what was wrong.
 Recording ReadRecording(const std::string& path);
 
-// Checks one demonstration's consistency (used by the reader and by importers). Throws DataError.
+// Checks one demonstration's consistency (used by the reader and by importers). Throws DataError. An
+// importer passes the text file's line of each sample, so that a time error names the line, not the row.
 void CheckDemonstration(const Demonstration& d, int64_t rate_hz, const std::string& file,
-                        const std::string& group);
+                        const std::string& group, const std::vector<int>* line_of_row = nullptr);
 
 }  // namespace tempo::data

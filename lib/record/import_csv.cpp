@@ -30,6 +30,45 @@ std::vector<std::string> SplitCsv(const std::string& line) {
   return out;
 }
 
+// Interpolates every column linearly onto t_0 + k / rate_hz (ImportCsvDemonstration's `resample`). A
+// resampled row's line is the line of the sample before it.
+void Resample(const std::string& file, size_t time_col, int64_t rate_hz, std::vector<std::vector<double>>& rows,
+              std::vector<int>& line_of_row) {
+  const double period = 1.0 / static_cast<double>(rate_hz);
+  for (size_t i = 1; i < rows.size(); ++i) {
+    const double dt = rows[i][time_col] - rows[i - 1][time_col];
+    const std::string where = "line " + std::to_string(line_of_row[i]) + ", column t_s";
+    if (!(dt > 0.0)) {
+      std::ostringstream s;
+      s << "time does not increase (" << rows[i - 1][time_col] << " s then " << rows[i][time_col] << " s)";
+      throw DataError(file, where, s.str());
+    }
+    if (dt > kMaxResampleGap * period) {
+      std::ostringstream s;
+      s << "a gap of " << dt << " s, more than " << kMaxResampleGap << " sample periods, is a hole in the log, "
+        << "not jitter that resampling may fill";
+      throw DataError(file, where, s.str());
+    }
+  }
+  const double t0 = rows.front()[time_col];
+  const auto n = static_cast<size_t>(std::floor((rows.back()[time_col] - t0) / period + 1e-9)) + 1;
+  std::vector<std::vector<double>> out(n);
+  std::vector<int> lines(n);
+  size_t j = 0;  // rows[j] <= t < rows[j + 1]
+  for (size_t k = 0; k < n; ++k) {
+    const double t = t0 + static_cast<double>(k) * period;
+    while (j + 2 < rows.size() && rows[j + 1][time_col] <= t) ++j;
+    const std::vector<double>&a = rows[j], &b = rows[j + 1];
+    const double w = std::clamp((t - a[time_col]) / (b[time_col] - a[time_col]), 0.0, 1.0);
+    out[k].resize(a.size());
+    for (size_t c = 0; c < a.size(); ++c) out[k][c] = a[c] + w * (b[c] - a[c]);
+    out[k][time_col] = t;
+    lines[k] = line_of_row[j];
+  }
+  rows = std::move(out);
+  line_of_row = std::move(lines);
+}
+
 std::vector<std::string> TraceColumns(const std::string& prefix, const std::string& name,
                                       const std::string& unit) {
   return {prefix + name + "1_" + unit, prefix + name + "2_" + unit, prefix + name + "3_" + unit};
@@ -39,7 +78,7 @@ std::vector<std::string> TraceColumns(const std::string& prefix, const std::stri
 
 data::Demonstration ImportCsvDemonstration(const std::string& file, const std::string& task,
                                            double commanded_time_s, int64_t trial, int64_t rate_hz,
-                                           const robot::RobotModel& robot) {
+                                           const robot::RobotModel& robot, bool resample) {
   std::error_code ec;
   if (!std::filesystem::exists(file, ec)) throw DataError(file, "", "no such file");
   if (std::filesystem::is_directory(file, ec)) throw DataError(file, "", "is a directory, expected a CSV file");
@@ -94,6 +133,7 @@ data::Demonstration ImportCsvDemonstration(const std::string& file, const std::s
     for (const auto& c : force_cols) require(c);
 
   std::vector<std::vector<double>> rows;
+  std::vector<int> line_of_row;
   int line_no = 1;
   while (std::getline(in, line)) {
     ++line_no;
@@ -114,9 +154,11 @@ data::Demonstration ImportCsvDemonstration(const std::string& file, const std::s
                         "expected a finite number, got " + Excerpt(cells[i]));
     }
     rows.push_back(std::move(row));
+    line_of_row.push_back(line_no);
   }
   if (rows.size() < 2)
     throw DataError(file, "", "expected at least 2 samples, got " + std::to_string(rows.size()));
+  if (resample) Resample(file, index["t_s"], rate_hz, rows, line_of_row);
 
   const Eigen::Index n = static_cast<Eigen::Index>(rows.size());
   d.Resize(n);
@@ -158,7 +200,7 @@ data::Demonstration ImportCsvDemonstration(const std::string& file, const std::s
       d.contact_force_N.row(r) = f.transpose();
     }
   }
-  data::CheckDemonstration(d, rate_hz, file, "");
+  data::CheckDemonstration(d, rate_hz, file, "", &line_of_row);
   return d;
 }
 

@@ -17,11 +17,17 @@
 
 namespace tempo::record {
 
+// A log whose sample times jitter or drop samples (a PC clock, a logger that misses a tick): with
+// `resample`, every column is interpolated linearly onto the uniform grid t_0 + k / rate_hz. Time must
+// still strictly increase, and a gap of more than kMaxResampleGap periods is refused (that is a hole in the
+// data, not jitter).
+constexpr int kMaxResampleGap = 10;
+
 // Reads one CSV file. Checks that every required column is there, every value parses and is finite, time
-// strictly increases, and the sample period matches rate_hz within 1 %. Throws DataError naming the file,
-// the line and column, and what was wrong.
+// strictly increases, and (unless resampled) the sample period matches rate_hz within 1 %. Throws DataError
+// naming the file, the line and column, and what was wrong.
 data::Demonstration ImportCsvDemonstration(const std::string& file, const std::string& task,
                                            double commanded_time_s, int64_t trial, int64_t rate_hz,
-                                           const robot::RobotModel& robot);
+                                           const robot::RobotModel& robot, bool resample = false);
 
 }  // namespace tempo::record

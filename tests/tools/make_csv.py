@@ -3,7 +3,7 @@
 schemas/recording.md), optionally without the pen-tip and contact-force columns, or broken on purpose.
 
 usage: make_csv.py RECORDING.h5 DEMO OUT.csv [--no-pen] [--bom-quoted]
-                   [--break nan|backwards|rate|short-row|missing-column|misspelt-column|partial-tip]
+                   [--break nan|backwards|rate|short-row|missing-column|misspelt-column|partial-tip|jitter|gap]
 
 --bom-quoted writes the header as a spreadsheet's "CSV UTF-8" export does: a byte order mark, quoted names."""
 import argparse
@@ -43,6 +43,10 @@ elif a.brk == "rate":
     table[:, 0] *= 2.0
 elif a.brk == "missing-column":
     cols, table = cols[:7] + cols[8:], np.delete(table, 7, axis=1)
+elif a.brk == "jitter":  # sample times off by up to 30 % of a period, as a PC clock stamps them
+    table[1:-1, 0] += 3e-4 * np.sin(np.arange(1, len(table) - 1) * 1.7)
+elif a.brk == "gap":  # 20 samples lost
+    table = np.delete(table, range(500, 520), axis=0)
 elif a.brk == "misspelt-column":
     cols[7] = cols[7].replace("tau_res", "tau_rs")
 elif a.brk == "partial-tip":

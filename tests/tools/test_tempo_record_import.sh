@@ -36,6 +36,29 @@ import sys, h5py, numpy as np
 with h5py.File(sys.argv[1]) as a, h5py.File(sys.argv[2]) as b:
     assert np.array_equal(a["data/demo_0/replica/q_rad"][:], b["data/demo_0/replica/q_rad"][:])
 PY
+# A log whose sample times jitter: refused as it is, imported with --resample onto the 1 kHz grid, where it
+# is the original up to the interpolation. A gap of 20 samples is refused even then.
+"$py" "$src/tests/tools/make_csv.py" "$tmp/rec.h5" demo_0 "$tmp/jitter.csv" --break jitter || fail "make_csv failed"
+"$bin" import --task B --time 4 --out "$tmp/jit.h5" "$tmp/jitter.csv" 2> "$tmp/err"; rc=$?
+[ $rc -eq 4 ] && grep -q "jitter.csv: line 3, column t_s: sample period" "$tmp/err" || fail "a jittered log without --resample: $rc $(cat "$tmp/err")"
+"$bin" import --resample --task B --time 4 --out "$tmp/jit.h5" "$tmp/jitter.csv" > /dev/null || fail "import --resample failed"
+"$py" - "$tmp/rec.h5" "$tmp/jit.h5" <<'PY' || fail "the resampled log is not the original"
+import json, sys, h5py, numpy as np
+with h5py.File(sys.argv[1]) as a, h5py.File(sys.argv[2]) as b:
+    o, r = a["data/demo_0"], b["data/demo_0"]
+    assert json.loads(b.attrs["config"])["resampled"] is True
+    assert r["t_s"].shape == o["t_s"].shape, (r["t_s"].shape, o["t_s"].shape)
+    assert np.allclose(r["t_s"][:], o["t_s"][:], atol=1e-9)
+    # The samples were taken on the grid and stamped off it: each is moved by up to 0.3 ms, so an angle is
+    # off by up to 0.3 ms times its speed.
+    err = np.abs(r["replica/q_rad"][:] - o["replica/q_rad"][:]).max()
+    bound = 3e-4 * np.abs(o["replica/dq_radps"][:]).max() + 1e-6
+    assert 0 < err < bound, (err, bound)
+PY
+"$py" "$src/tests/tools/make_csv.py" "$tmp/rec.h5" demo_0 "$tmp/gap.csv" --break gap || fail "make_csv failed"
+"$bin" import --resample --task B --time 4 --out "$tmp/gap.h5" "$tmp/gap.csv" 2> "$tmp/err"; rc=$?
+[ $rc -eq 4 ] && grep -q "gap.csv: line 502, column t_s: a gap of 0.021 s, more than 10 sample periods" "$tmp/err" \
+  && [ ! -e "$tmp/gap.h5" ] || fail "a log with a gap: $rc $(cat "$tmp/err")"
 # A real device's logs come one condition per import; tempo-prepare takes several recordings as one dataset.
 "$bin" import --task B --time 7 --out "$tmp/imp7.h5" "$tmp/full.csv" "$tmp/nopen.csv" > /dev/null || fail "import at 7 s failed"
 "$(dirname "$bin")/tempo-prepare" --in "$tmp/imp.h5" "$tmp/imp7.h5" --out "$tmp/both.h5" > "$tmp/both.json" \
@@ -63,8 +86,8 @@ check_bad() {  # kind, expected text
   [ ! -e "$tmp/bad.h5" ] || fail "$1: output written"
 }
 check_bad nan "nan.csv: line 102, column primary_dq2_radps: expected a finite number, got \"nan\""
-check_bad backwards "time does not increase at row 200"
-check_bad rate "does not match rate_hz = 1000"
+check_bad backwards "backwards.csv: line 202, column t_s: time does not increase (0.2 s then 0.151 s)"
+check_bad rate "rate.csv: line 3, column t_s: sample period 0.002 s does not match rate_hz = 1000"
 check_bad short-row "line 302: expected 31 values, got 30"
 check_bad missing-column "missing column 'primary_tau_res1_Nm'"
 check_bad misspelt-column "missing column 'primary_tau_res1_Nm' (columns not in the layout: \"primary_tau_rs1_Nm\")"
