@@ -165,6 +165,7 @@ data::Demonstration ImportCsvDemonstration(const std::string& file, const std::s
   d.task = task;
   d.commanded_time_s = commanded_time_s;
   d.trial = trial;
+  d.contact_lost_ticks = -1;  // a log has no operator's plan to lose contact against
   const auto fill = [&](data::Trace& t, const std::vector<std::string>& cols) {
     for (Eigen::Index r = 0; r < n; ++r)
       for (int j = 0; j < 3; ++j) t(r, j) = rows[static_cast<size_t>(r)][index[cols[static_cast<size_t>(j)]]];

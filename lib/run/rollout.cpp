@@ -149,6 +149,7 @@ RolloutResult RunLoop(CommandSource& source, int ticks_per_step, const RunConfig
   d.task = task;
   d.commanded_time_s = T;
   d.seed = static_cast<int64_t>(p.seed);
+  d.contact_lost_ticks = -1;  // no operator's plan to lose contact against
   d.Resize(ticks);
   control::JointResponse command;
   command.q = q0;
@@ -214,7 +215,7 @@ RolloutResult RunLoop(CommandSource& source, int ticks_per_step, const RunConfig
     d.primary.q_rad.row(k) = command.q.transpose();
     d.primary.dq_radps.row(k) = command.dq.transpose();
     d.primary.tau_res_Nm.row(k) = command.tau.transpose();
-    d.primary.tau_ref_Nm.row(k).setZero();
+    d.primary.tau_ref_Nm.row(k).setZero();  // no primary: no bilateral torque reference (schemas/recording.md)
     d.pen_tip_m.row(k) = s.tip_m.transpose();
     d.contact_force_N.row(k) = s.contact_force_N.transpose();
     d.saturation_ticks += s.saturated_joints > 0;

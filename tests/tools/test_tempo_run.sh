@@ -50,6 +50,8 @@ for name, out, held_ok in (("run", "rollout", True), ("relaxed", "relaxed", Fals
         assert d.attrs["task"] == "A", dict(d.attrs)
         inputs = [x.decode() if isinstance(x, bytes) else str(x) for x in np.atleast_1d(f.attrs["inputs"])]
         assert any(x.startswith(f"{tmp}/run/model.h5 ") for x in inputs), inputs
+        assert [x.split(" ")[0] for x in inputs[2:]] == ["robots/touch.json", "letters/A.json"], inputs
+        assert d.attrs["contact_lost_ticks"] == -1, dict(d.attrs)
 PY
 
 
