@@ -332,6 +332,30 @@ TEST_F(Hdf5Test, ReaderAcceptsFloat32Int32AndFixedLengthStringsWrittenByOtherToo
   EXPECT_EQ(r.AttrDouble("/", "rate"), 50.0);
 }
 
+// A chunked dataset that declares [1e10, 3] and holds no chunk is a few kB on disk: the reader refuses the
+// shape as bad data before allocating 240 GB (which would end as out of memory, exit 1, or the OOM killer).
+TEST_F(Hdf5Test, AHugeDeclaredShapeIsBadDataNotAnAllocation) {
+  std::string path = PathOf("huge.h5");
+  {
+    hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    ASSERT_GE(file, 0);
+    const hsize_t dims[2] = {10000000000ULL, 3}, chunk[2] = {1024, 3};
+    hid_t space = H5Screate_simple(2, dims, nullptr);
+    hid_t plist = H5Pcreate(H5P_DATASET_CREATE);
+    ASSERT_GE(H5Pset_chunk(plist, 2, chunk), 0);
+    hid_t dset = H5Dcreate2(file, "/q_rad", H5T_IEEE_F64LE, space, H5P_DEFAULT, plist, H5P_DEFAULT);
+    ASSERT_GE(dset, 0);
+    ASSERT_GE(H5Dclose(dset), 0);
+    ASSERT_GE(H5Pclose(plist), 0);
+    ASSERT_GE(H5Sclose(space), 0);
+    ASSERT_GE(H5Fclose(file), 0);
+  }
+  Reader r = Reader::Open(path);
+  const std::string e = DataErrorOf([&] { r.ReadMatrix("/q_rad", 3); });
+  EXPECT_TRUE(HasSubstr(e, "huge.h5: /q_rad: the dataset declares [10000000000, 3], more than the 2^30 values"))
+      << e;
+}
+
 // --- groups and listing
 // --------------------------------------------------------------------------------------
 

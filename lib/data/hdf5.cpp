@@ -565,9 +565,16 @@ void Describe(const std::string& file, Source* src) {
   std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
   if (rank > 0 && H5Sget_simple_extent_dims(src->space.get(), dims.data(), nullptr) < 0)
     ThrowData(file, src->field, WithReason(std::string("cannot read the ") + src->noun() + "'s shape"));
+  // A declared shape is not data: a chunked dataset of [1e10, 3] is a few bytes on disk. Refuse what no tempo
+  // file holds (kMaxValues: 8 GB of doubles) before allocating it, and any product that would overflow.
+  constexpr std::size_t kMaxValues = std::size_t{1} << 30;
+  for (hsize_t d : dims) src->dims.push_back(static_cast<std::int64_t>(d));
   src->count = 1;
   for (hsize_t d : dims) {
-    src->dims.push_back(static_cast<std::int64_t>(d));
+    if (d != 0 && src->count > kMaxValues / d)
+      ThrowData(file, src->field,
+                std::string("the ") + src->noun() + " declares " + ShapeText(src->dims) +
+                    ", more than the 2^30 values a tempo file may hold");
     src->count *= static_cast<std::size_t>(d);
   }
 }
