@@ -64,6 +64,7 @@ demo: build
 	$(PYTHON) scripts/plot_training.py $(OUT)/demo/training.png $(OUT)/demo/si-tl
 	$(BIN)/tempo-evaluate offline --model $(OUT)/demo/si-tl/model.h5 --data $(OUT)/demo/dataset.h5 --out $(OUT)/demo/offline.h5 > $(OUT)/demo/offline.json
 	$(BIN)/tempo-run --model $(OUT)/demo/si-tl/model.h5 --task A --time 3 --out $(OUT)/demo/rollout_A_3s.h5 > $(OUT)/demo/rollout_A_3s.json
+	rm -rf $(OUT)/demo/evaluate  # a rerun's model is a new one: its grid starts afresh
 	$(BIN)/tempo-evaluate --config data/configs/evaluate-demo.json --model $(OUT)/demo/si-tl/model.h5 --baseline $(OUT)/demo/demos.h5 --out $(OUT)/demo/evaluate
 	$(PYTHON) scripts/plot_evaluation.py $(OUT)/demo/evaluate
 	@echo "demo: results in $(OUT)/demo/ (record.json, demos.h5, letters.png, responses_*.png, bilateral.*, dataset.h5, si-tl/, training.png, offline.*, rollout_A_3s.*, evaluate/)"
@@ -76,6 +77,9 @@ VARIANTS = SI-TI SL-TL SI-TL SL-TI
 TRAIN_CONFIG ?= data/configs/train.json
 TRAIN_THREADS ?= 1
 SHARDS = $(shell seq 0 $$(($(JOBS) - 1)))
+# One folder per shard of a JOBS-way split; its `complete` stamp is made when its grid finished (a killed
+# shard leaves a partial trials.json and no stamp, so the next make resumes it).
+SHARD_STAMPS = $(foreach k,$(SHARDS),$(RESULTS)/evaluate/shard_$(k)_of_$(JOBS)/complete)
 MODELS = $(foreach v,$(VARIANTS),$(RESULTS)/models/$(v)/model.h5)
 
 # Keep every file of the chain (models, shards): none is an intermediate to delete.
@@ -86,20 +90,24 @@ reproduce: build
 	$(PYTHON) scripts/plot_evaluation.py $(RESULTS)/evaluate
 	$(PYTHON) scripts/plot_training.py $(RESULTS)/training.png $(foreach v,$(VARIANTS),$(RESULTS)/models/$(v))
 	@cat $(RESULTS)/evaluate/table.md
-$(RESULTS)/demos.h5:
+$(RESULTS)/demos.h5: data/configs/record.json
 	@mkdir -p $(RESULTS)
 	$(BIN)/tempo-record --config data/configs/record.json --out $@ > $(RESULTS)/record.json
-$(RESULTS)/dataset.h5: $(RESULTS)/demos.h5
+$(RESULTS)/dataset.h5: $(RESULTS)/demos.h5 data/configs/prepare.json
 	$(BIN)/tempo-prepare --config data/configs/prepare.json --in $< --out $@ > $(RESULTS)/prepare.json
-# A stopped training (SIGTERM, a killed job) continues where it stopped when make runs again.
-$(RESULTS)/models/%/model.h5: $(RESULTS)/dataset.h5
+# A stopped training (SIGTERM, a killed job) continues where it stopped when make runs again, from a
+# checkpoint newer than the dataset (one of an older dataset cannot continue: the training starts afresh).
+$(RESULTS)/models/%/model.h5: $(RESULTS)/dataset.h5 $(TRAIN_CONFIG)
 	@mkdir -p $(@D)
 	$(BIN)/tempo-train --config $(TRAIN_CONFIG) --variant $* --threads $(TRAIN_THREADS) --data $< --out $(@D) \
-	  $$([ -f $(@D)/checkpoint_last.h5 ] && echo --resume) > $(@D)/train.json.tmp && mv $(@D)/train.json.tmp $(@D)/train.json
-$(RESULTS)/evaluate/shard_%/trials.json: $(MODELS)
+	  $$([ $(@D)/checkpoint_last.h5 -nt $< ] && echo --resume) > $(@D)/train.json.tmp && mv $(@D)/train.json.tmp $(@D)/train.json
+# A shard whose stamp is older than the models holds another grid's trials: it starts afresh.
+$(RESULTS)/evaluate/shard_%/complete: $(MODELS) data/configs/evaluate.json data/configs/run.json
+	@if [ -f $@ ]; then rm -rf $(@D); fi
 	$(BIN)/tempo-evaluate --config data/configs/evaluate.json --model $(MODELS) --baseline $(RESULTS)/demos.h5 \
-	  --shard $*/$(JOBS) --jobs 1 --out $(@D) --quiet
-$(RESULTS)/evaluate/summary.json: $(foreach k,$(SHARDS),$(RESULTS)/evaluate/shard_$(k)/trials.json)
+	  --shard $(firstword $(subst _of_, ,$*))/$(JOBS) --jobs 1 --out $(@D) --quiet
+	@touch $@
+$(RESULTS)/evaluate/summary.json: $(SHARD_STAMPS)
 	$(BIN)/tempo-evaluate merge --out $(@D) $(^D) > /dev/null
 
 # Every benchmark in one table (scripts/bench_table.py): tempo's figure, the reference's measured in the same

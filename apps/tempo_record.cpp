@@ -124,21 +124,26 @@ int main(int argc, char** argv) {
         for (const auto& d : rec.demos) by[{d.task, d.commanded_time_s}].push_back(&d);
         nlohmann::json conditions = nlohmann::json::array();
         for (const auto& [key, demos] : by) {
+          // A demonstration without a completion time (-1: the pen never wrote) is counted apart, not
+          // averaged as a time.
           double sum = 0, worst = 0;
-          int64_t sat = 0, lost = 0, judged_ok = 0;
+          int64_t sat = 0, lost = 0, judged_ok = 0, timed = 0;
           for (const auto* d : demos) {
             judged_ok += judge.Evaluate(tempo::record::PenTraceOf(*d), d->task, d->commanded_time_s).success;
-            const double e = (d->measured_time_s - d->commanded_time_s) / d->commanded_time_s;
-            sum += d->measured_time_s;
-            worst = std::max(worst, std::abs(e));
             sat += d->saturation_ticks;
             lost += d->contact_lost_ticks;
+            if (d->measured_time_s < 0.0) continue;
+            ++timed;
+            sum += d->measured_time_s;
+            worst = std::max(worst, std::abs((d->measured_time_s - d->commanded_time_s) / d->commanded_time_s));
           }
           conditions.push_back({{"task", key.first},
                                 {"commanded_time_s", key.second},
                                 {"demos", demos.size()},
-                                {"measured_time_mean_s", sum / demos.size()},
-                                {"worst_relative_error", worst},
+                                {"untimed_demos", static_cast<int64_t>(demos.size()) - timed},
+                                {"measured_time_mean_s", timed > 0 ? nlohmann::json(sum / static_cast<double>(timed))
+                                                                   : nlohmann::json()},
+                                {"worst_relative_error", timed > 0 ? nlohmann::json(worst) : nlohmann::json()},
                                 {"saturation_ticks", sat},
                                 {"contact_lost_ticks", lost},
                                 {"judged_ok", judged_ok}});

@@ -332,6 +332,16 @@ TEST_F(Hdf5Test, ReaderAcceptsFloat32Int32AndFixedLengthStringsWrittenByOtherToo
   EXPECT_EQ(r.AttrDouble("/", "rate"), 50.0);
 }
 
+// The same content written twice, a few seconds apart, gives the same bytes (HDF5 would record each object's
+// modification time): a rerun with the same config writes a file with the same sha256, so that a resumed
+// evaluation or a make rule sees the same inputs.
+TEST_F(Hdf5Test, TheSameContentWrittenLaterGivesTheSameBytes) {
+  const std::string first = WriteSmallRecording("same_a.h5");
+  ::sleep(2);  // HDF5 times have a resolution of one second
+  const std::string second = WriteSmallRecording("same_b.h5");
+  EXPECT_EQ(ReadAll(first), ReadAll(second));
+}
+
 // A chunked dataset that declares [1e10, 3] and holds no chunk is a few kB on disk: the reader refuses the
 // shape as bad data before allocating 240 GB (which would end as out of memory, exit 1, or the OOM killer).
 TEST_F(Hdf5Test, AHugeDeclaredShapeIsBadDataNotAnAllocation) {

@@ -118,6 +118,33 @@ TEST_F(JudgeOnDemonstrations, FailsATraceFrozenForASecondInMidStrokeAsAStall) {
   }
 }
 
+// The stall window is 20 ms of time, not 20 samples: the same trace logged at 100 Hz (every tenth sample)
+// measures the same longest slow stretch, within a sample at either end, and a freeze of 0.5 s at T = 5 s (0.4 s
+// allowed) is a stall at either rate.
+TEST_F(JudgeOnDemonstrations, MeasuresAStallTheSameAtALowerLogRate) {
+  const PenTrace t = record::PenTraceOf(Demo("C", 5.0));
+  const auto strokes = SegmentStrokes(t, config_->judge);
+  const size_t mid = (strokes[0].begin + strokes[0].end) / 2;
+  PenTrace frozen, slow;
+  for (size_t k = 0; k < t.t_s.size(); ++k) {
+    const int copies = k == mid ? 501 : 1;
+    for (int c = 0; c < copies; ++c) {
+      frozen.t_s.push_back(frozen.t_s.empty() ? t.t_s[0] : frozen.t_s.back() + 1e-3);
+      frozen.tip_m.push_back(t.tip_m[k]);
+      frozen.normal_force_N.push_back(t.normal_force_N[k]);
+    }
+  }
+  for (size_t k = 0; k < frozen.t_s.size(); k += 10) {
+    slow.t_s.push_back(frozen.t_s[k]);
+    slow.tip_m.push_back(frozen.tip_m[k]);
+    slow.normal_force_N.push_back(frozen.normal_force_N[k]);
+  }
+  const Verdict at_1k = Check(frozen, "C", 5.0), at_100 = Check(slow, "C", 5.0);
+  EXPECT_EQ(at_1k.reason, "stall") << at_1k.detail;
+  EXPECT_EQ(at_100.reason, "stall") << at_100.detail;
+  EXPECT_NEAR(at_100.longest_slow_s, at_1k.longest_slow_s, 0.021);  // a 100 Hz sample at either end
+}
+
 TEST_F(JudgeOnDemonstrations, FailsATraceWhoseLastStrokeIsCutOffAsUnfinished) {
   for (const auto& [task, time] : {std::pair<std::string, double>{"A", 3.0}, {"B", 7.0}, {"C", 2.0}}) {
     PenTrace t = record::PenTraceOf(Demo(task, time));

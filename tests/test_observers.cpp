@@ -81,6 +81,27 @@ TEST(DisturbanceObserver, ReachesSixtyThreePercentOfTheStepAtOneTimeConstant) {
   EXPECT_NEAR(at_tau[0] / tau_d[0], 1.0 - std::exp(-1.0), 0.03);
 }
 
+// A trial's plant friction (tempo-evaluate's perturbation) is a change the controller's fitted model does
+// not know: with fitted_to, the nominal model is the unperturbed robot's, off by the configured mismatch.
+TEST(SimulatedArm, FitsTheNominalModelToTheRobotItIsGivenNotToThePerturbedPlant) {
+  const robot::RobotModel fitted(robot::LoadRobotParameters(DataDir() + "/robots/touch.json"));
+  robot::RobotParameters perturbed = fitted.params();
+  perturbed.friction.coulomb_Nm *= 1.5;
+  perturbed.friction.viscous_Nms_per_rad *= 1.5;
+  const robot::RobotModel truth(perturbed);
+  sim::ArmConfig config;
+  const Rates rates;
+  const NominalModel expected = MakeNominalModel(fitted, config.mismatch, config.nominal_pose_rad);
+  const sim::SimulatedArm arm(truth, config, rates, std::nullopt, 0, &fitted);
+  EXPECT_EQ(arm.controller().nominal().coulomb_Nm, expected.coulomb_Nm);
+  EXPECT_EQ(arm.controller().nominal().viscous_Nms_per_rad, expected.viscous_Nms_per_rad);
+  // Without it, the nominal model is the plant's own.
+  const sim::SimulatedArm own(truth, config, rates, std::nullopt);
+  EXPECT_EQ(own.controller().nominal().coulomb_Nm,
+            MakeNominalModel(truth, config.mismatch, config.nominal_pose_rad).coulomb_Nm);
+  EXPECT_NE(own.controller().nominal().coulomb_Nm, expected.coulomb_Nm);
+}
+
 // The reaction-force observer of a real arm, holding still under a PD law, against a known external force
 // at the tip, with the nominal model 5 % off in inertia and gravity and 10 % off in friction.
 Vec3 RfobErrorUnderExternalForce(const nlohmann::json& patch) {

@@ -221,11 +221,28 @@ std::string TypeText(hid_t type) {
 }
 
 // Links created through this list create their missing parent groups.
-Handle IntermediateGroupsLcpl(const std::string& file, const std::string& object) {
-  Handle lcpl(H5Pcreate(H5P_LINK_CREATE));
-  if (!lcpl.valid() || H5Pset_create_intermediate_group(lcpl.get(), 1) < 0)
-    ThrowHdf5Write(file, object, "cannot make a link creation property list");
-  return lcpl;
+// Objects are created without modification times (HDF5 records them by default), so that the same content
+// gives the same bytes: a rerun with the same config and seed writes the same file, with the same sha256.
+Handle UntimedGroupCreationList(const std::string& file, const std::string& object) {
+  Handle gcpl(H5Pcreate(H5P_GROUP_CREATE));
+  if (!gcpl.valid() || H5Pset_obj_track_times(gcpl.get(), 0) < 0)
+    ThrowHdf5Write(file, object, "cannot make a group creation property list");
+  return gcpl;
+}
+
+// Creates the groups on the way to `norm` that do not exist yet (and `norm` itself with `including_self`).
+void CreateMissingGroups(hid_t file, const std::string& file_name, const std::string& norm, bool including_self) {
+  Handle gcpl = UntimedGroupCreationList(file_name, norm);
+  for (size_t slash = norm.find('/', 1);; slash = norm.find('/', slash + 1)) {
+    const bool self = slash == std::string::npos;
+    if (self && !including_self) return;
+    const std::string prefix = self ? norm : norm.substr(0, slash);
+    if (!ObjectExists(file, prefix)) {
+      Handle group(H5Gcreate2(file, prefix.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT));
+      if (!group.valid()) ThrowHdf5Write(file_name, prefix, "cannot create the group");
+    }
+    if (self) return;
+  }
 }
 
 Handle Utf8StringType(const std::string& file, const std::string& object) {
@@ -336,7 +353,8 @@ constexpr hsize_t kChunkElements = hsize_t{1} << 14;
 Handle DatasetCreationList(const std::vector<hsize_t>& dims, const std::string& file,
                            const std::string& object) {
   Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
-  if (!dcpl.valid()) ThrowHdf5Write(file, object, "cannot make a dataset creation property list");
+  if (!dcpl.valid() || H5Pset_obj_track_times(dcpl.get(), 0) < 0)
+    ThrowHdf5Write(file, object, "cannot make a dataset creation property list");
   hsize_t count = 1;
   for (hsize_t d : dims) count *= d;
   if (dims.empty() || count <= static_cast<hsize_t>(Writer::kCompressAbove)) return dcpl;
@@ -373,7 +391,10 @@ Writer Writer::Create(const std::string& path) {
   if (!fapl.valid() || H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V18) < 0 ||
       H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG) < 0 || H5Pset_file_locking(fapl.get(), 1, 1) < 0)
     throw IoError(path + ": " + WithReason("cannot make the file access property list"));
-  Handle file(H5Fcreate(out->temp_path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()));
+  Handle fcpl(H5Pcreate(H5P_FILE_CREATE));
+  if (!fcpl.valid() || H5Pset_obj_track_times(fcpl.get(), 0) < 0)
+    throw IoError(path + ": " + WithReason("cannot make the file creation property list"));
+  Handle file(H5Fcreate(out->temp_path().c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()));
   if (!file.valid())
     throw IoError(path + ": " + WithReason("cannot create the HDF5 file " + out->temp_path()));
   return Writer(std::move(out), std::move(file));
@@ -397,9 +418,7 @@ void Writer::Group(const std::string& path) {
   if (!blocker.empty())
     ThrowWrite(this->path(), norm,
                "cannot create a group: " + blocker + " is " + ObjectNoun(ObjectType(file_.get(), blocker)));
-  Handle lcpl = IntermediateGroupsLcpl(this->path(), norm);
-  Handle group(H5Gcreate2(file_.get(), norm.c_str(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT));
-  if (!group.valid()) ThrowHdf5Write(this->path(), norm, "cannot create the group");
+  CreateMissingGroups(file_.get(), this->path(), norm, true);
 }
 
 namespace {
@@ -417,8 +436,8 @@ void WriteDataset(hid_t file, const std::string& file_name, const std::string& n
                "cannot create a dataset: " + blocker + " is " + ObjectNoun(ObjectType(file, blocker)));
   Handle space = SimpleSpace(dims, file_name, norm);
   Handle dcpl = DatasetCreationList(dims, file_name, norm);
-  Handle lcpl = IntermediateGroupsLcpl(file_name, norm);
-  Handle dset(H5Dcreate2(file, norm.c_str(), file_type, space.get(), lcpl.get(), dcpl.get(), H5P_DEFAULT));
+  CreateMissingGroups(file, file_name, norm, false);
+  Handle dset(H5Dcreate2(file, norm.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT));
   if (!dset.valid()) ThrowHdf5Write(file_name, norm, "cannot create the dataset");
   hsize_t count = 1;
   for (hsize_t d : dims) count *= d;

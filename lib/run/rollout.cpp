@@ -124,7 +124,11 @@ RolloutResult RunLoop(CommandSource& source, int ticks_per_step, const RunConfig
   sim::SimConfig sim = c.record.sim;
   const Perturbation& p = o.perturbation;
   if (p.encoder_noise_rad >= 0.0) sim.arm.encoder_noise_rad = p.encoder_noise_rad;
-  robot::RobotParameters params = sim::LoadRobotOf(sim);
+  // The trial's friction is the plant's; the controller's nominal model stays the one fitted on the
+  // unperturbed robot (DESIGN: fitted coefficients, off by the configured mismatch), so that the RFOB does
+  // not subtract a friction it could not know.
+  const robot::RobotModel fitted(sim::LoadRobotOf(sim));
+  robot::RobotParameters params = fitted.params();
   params.friction.coulomb_Nm *= p.friction_scale;
   params.friction.viscous_Nms_per_rad *= p.friction_scale;
   const robot::RobotModel truth(params);
@@ -132,7 +136,7 @@ RolloutResult RunLoop(CommandSource& source, int ticks_per_step, const RunConfig
   Vec3 q0 = record::StartPose(c.record, truth, letter);
   for (int j = 0; j < 3; ++j) q0[j] += p.start_offset_rad[static_cast<size_t>(j)];
 
-  sim::SimulatedArm replica(truth, sim.arm, sim.rates, sim.paper, p.seed * 2 + 1);
+  sim::SimulatedArm replica(truth, sim.arm, sim.rates, sim.paper, p.seed * 2 + 1, &fitted);
   replica.Reset(q0);
   const Vec3& inertia = replica.controller().nominal().inertia_kgm2;
   const eval::JudgeConfig& judge_config = c.record.judge;

@@ -10,14 +10,15 @@ Vec3 Quantise(const Vec3& q, double resolution) {
 }
 
 SimulatedArm::SimulatedArm(const robot::RobotModel& truth, const ArmConfig& config, const Rates& rates,
-                           std::optional<PaperParameters> paper, uint64_t noise_seed)
+                           std::optional<PaperParameters> paper, uint64_t noise_seed,
+                           const robot::RobotModel* fitted_to)
     : truth_(truth),
       config_(config),
       rates_(rates),
       paper_(paper),
-      controller_(
-          control::Observers(control::MakeNominalModel(truth, config.mismatch, config.nominal_pose_rad),
-                             config.cutoffs, rates.control_period_s()),
+      controller_(control::Observers(control::MakeNominalModel(fitted_to ? *fitted_to : truth, config.mismatch,
+                                                               config.nominal_pose_rad),
+                                     config.cutoffs, rates.control_period_s()),
           truth.params().torque_limit_Nm),
       rng_(noise_seed) {
   Reset(config.nominal_pose_rad);

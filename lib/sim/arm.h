@@ -45,8 +45,11 @@ struct ArmSample {
 
 class SimulatedArm {
  public:
+  // The controller's nominal model is fitted to `fitted_to` (by default the truth), off by config.mismatch:
+  // a plant changed after the fit (a trial's friction perturbation) passes the robot it was fitted on.
   SimulatedArm(const robot::RobotModel& truth, const ArmConfig& config, const Rates& rates,
-               std::optional<PaperParameters> paper, uint64_t noise_seed = 0);
+               std::optional<PaperParameters> paper, uint64_t noise_seed = 0,
+               const robot::RobotModel* fitted_to = nullptr);
 
   void Reset(const Vec3& q0);
   // Reads the encoder and steps the observers with the torque applied over the last period.

@@ -14,6 +14,18 @@ cat > "$tmp/tiny.json" <<'JSON'
 {"grid": [{"task": "C", "completion_times_s": [2.0]}, {"task": "A", "completion_times_s": [3.0]}], "repetitions": 1, "seed": 5}
 JSON
 "$bin" --config "$tmp/tiny.json" --out "$tmp/a.h5" --quiet > "$tmp/summary.json" || fail "good run exited non-zero"
+# A judge that takes 50 N for contact sees no stroke, so no completion time; the summary says so instead
+# of averaging the -1 that stands for it.
+echo '{"judge": {"contact_force_N": 50}, "grid": [{"task": "C", "completion_times_s": [2.0]}], "repetitions": 1}' > "$tmp/nopaper.json"
+"$bin" --config "$tmp/nopaper.json" --out "$tmp/nopaper.h5" --quiet > "$tmp/nopaper_summary.json" || fail "a run without paper exited non-zero"
+"$py" - "$tmp/nopaper_summary.json" <<'PY' || fail "a demonstration without a completion time is averaged"
+import json, sys
+c = json.load(open(sys.argv[1]))["conditions"][0]
+assert c["untimed_demos"] == 1 and c["measured_time_mean_s"] is None and c["worst_relative_error"] is None, c
+assert c["judged_ok"] == 0, c
+PY
+"$py" "$(dirname "$0")/../../scripts/summarise_record.py" "$tmp/nopaper_summary.json" | grep -q "(1 without a completion time)" \
+  || fail "summarise_record.py on a condition without a completion time"
 "$bin" --config "$tmp/tiny.json" --out "$tmp/b.h5" --quiet > /dev/null || fail "second run exited non-zero"
 "$py" - "$tmp/summary.json" "$tmp/a.h5" "$tmp/b.h5" <<'PY' || fail "outputs do not parse, hold insane values or differ between runs"
 import json, sys, h5py, numpy as np
