@@ -51,108 +51,101 @@ int main(int argc, char** argv) {
             ->add_option("--robot", robot_file,
                          "robot parameters, for the pen tip and contact force when the logs lack them")
             ->capture_default_str();
-        import->add_flag("--resample", import_resample,
-                         "interpolate each log onto a uniform grid at --rate (for logs whose sample times jitter; "
-                         "gaps of more than 10 periods are still refused)");
+        import->add_flag(
+            "--resample", import_resample,
+            "interpolate each log onto a uniform grid at --rate (for logs whose sample times jitter; "
+            "gaps of more than 10 periods are still refused)");
         import->add_option("--out", out, "output recording (HDF5)")->required();
         import->add_option("files", csv_files, "CSV files, one per demonstration")->required();
         import->callback([&app] {
           if (app.count("--config") > 0)
             throw CLI::ValidationError("--config", "is the simulated recording's; import takes no config");
-        });
-      },
+      });
+},
       [&] {
-        if (out.empty()) {
-          std::cerr << "tempo-record: --out is required (see tempo-record --help)\n";
-          return static_cast<int>(tempo::ExitCode::kUsage);
-        }
-        if (import->parsed()) {
-          const tempo::robot::RobotModel robot(tempo::robot::LoadRobotParameters(robot_file));
-          tempo::CheckCanCreate(out);  // now, not after reading every log
-          tempo::data::Recording rec;
-          rec.rate_hz = import_rate;
-          rec.source = "import";
-          rec.config_json = nlohmann::json{
-              {"tool", "tempo-record import"},
-              {"task", import_task},
-              {"time_s", import_time},
-              {"rate_hz", import_rate},
-              {"resampled", import_resample},
-              {"robot",
-               robot_file}}.dump();
-          for (size_t i = 0; i < csv_files.size(); ++i) {
-            rec.demos.push_back(tempo::record::ImportCsvDemonstration(
-                csv_files[i], import_task, import_time, static_cast<int64_t>(i), import_rate, robot,
-                import_resample));
-            rec.inputs.push_back(csv_files[i] + " " + tempo::Sha256OfFile(csv_files[i]));
-          }
-          const tempo::eval::JudgeConfig judge_config;
-          for (auto& d : rec.demos) {
-            const tempo::eval::PenTrace trace = tempo::record::PenTraceOf(d);
-            d.measured_time_s = tempo::eval::MeasureCompletionTime(
-                trace, tempo::eval::SegmentStrokes(trace, judge_config), judge_config);
-            if (!std::isfinite(d.measured_time_s)) d.measured_time_s = -1.0;
-          }
-          tempo::data::WriteRecording(out, rec);
-          std::cout << nlohmann::json{{"out", out},
-                                      {"demonstrations", rec.demos.size()},
-                                      {"source", "import"}}
-                           .dump(2)
-                    << "\n";
-          return 0;
-        }
-        const tempo::record::RecordConfig config = tempo::record::LoadRecordConfig(config_file);
-        tempo::CheckCanCreate(out);  // now, not after the whole grid
-        const size_t total = tempo::record::ExpandGrid(config).size();
-        tempo::Progress progress("tempo-record", static_cast<long>(total), quiet);
-        tempo::data::Recording rec =
-            tempo::record::RecordGrid(config, [&](size_t i, const tempo::data::Demonstration& d) {
-              progress.Update(static_cast<long>(i + 1),
-                              d.task + " " + std::to_string(d.commanded_time_s).substr(0, 4) + " s");
-            });
-        progress.Finish(static_cast<long>(total));
-        rec.config_json = nlohmann::json{{"tool", "tempo-record"},
-                                         {"config_file", config_file},
-                                         {"config", tempo::record::RecordConfigToJson(config)}}
-                              .dump();
-        rec.inputs = {config_file + " " + tempo::Sha256OfFile(config_file)};
-        tempo::data::WriteRecording(out, rec);
-        // Summary: per condition, the measured completion time against the command, the QA counters and how
-        // many demonstrations the letter judge passes.
-        const tempo::eval::Judge judge(config.judge);
-        std::map<std::pair<std::string, double>, std::vector<const tempo::data::Demonstration*>> by;
-        for (const auto& d : rec.demos) by[{d.task, d.commanded_time_s}].push_back(&d);
-        nlohmann::json conditions = nlohmann::json::array();
-        for (const auto& [key, demos] : by) {
-          // A demonstration without a completion time (-1: the pen never wrote) is counted apart, not
-          // averaged as a time.
-          double sum = 0, worst = 0;
-          int64_t sat = 0, lost = 0, judged_ok = 0, timed = 0;
-          for (const auto* d : demos) {
-            judged_ok += judge.Evaluate(tempo::record::PenTraceOf(*d), d->task, d->commanded_time_s).success;
-            sat += d->saturation_ticks;
-            lost += d->contact_lost_ticks;
-            if (d->measured_time_s < 0.0) continue;
-            ++timed;
-            sum += d->measured_time_s;
-            worst = std::max(worst, std::abs((d->measured_time_s - d->commanded_time_s) / d->commanded_time_s));
-          }
-          conditions.push_back({{"task", key.first},
-                                {"commanded_time_s", key.second},
-                                {"demos", demos.size()},
-                                {"untimed_demos", static_cast<int64_t>(demos.size()) - timed},
-                                {"measured_time_mean_s", timed > 0 ? nlohmann::json(sum / static_cast<double>(timed))
-                                                                   : nlohmann::json()},
-                                {"worst_relative_error", timed > 0 ? nlohmann::json(worst) : nlohmann::json()},
-                                {"saturation_ticks", sat},
-                                {"contact_lost_ticks", lost},
-                                {"judged_ok", judged_ok}});
-        }
-        std::cout << nlohmann::json{{"out", out},
-                                    {"demonstrations", rec.demos.size()},
-                                    {"conditions", conditions}}
-                         .dump(2)
-                  << "\n";
-        return 0;
+  if (out.empty()) {
+    std::cerr << "tempo-record: --out is required (see tempo-record --help)\n";
+    return static_cast<int>(tempo::ExitCode::kUsage);
+  }
+  if (import->parsed()) {
+    const tempo::robot::RobotModel robot(tempo::robot::LoadRobotParameters(robot_file));
+    tempo::CheckCanCreate(out);  // now, not after reading every log
+    tempo::data::Recording rec;
+    rec.rate_hz = import_rate;
+    rec.source = "import";
+    rec.config_json = nlohmann::json{{"tool", "tempo-record import"}, {"task", import_task},
+                                     {"time_s", import_time},         {"rate_hz", import_rate},
+                                     {"resampled", import_resample},  {"robot", robot_file}}
+                          .dump();
+    for (size_t i = 0; i < csv_files.size(); ++i) {
+      rec.demos.push_back(tempo::record::ImportCsvDemonstration(csv_files[i], import_task, import_time,
+                                                                static_cast<int64_t>(i), import_rate, robot,
+                                                                import_resample));
+      rec.inputs.push_back(csv_files[i] + " " + tempo::Sha256OfFile(csv_files[i]));
+    }
+    const tempo::eval::JudgeConfig judge_config;
+    for (auto& d : rec.demos) {
+      const tempo::eval::PenTrace trace = tempo::record::PenTraceOf(d);
+      d.measured_time_s = tempo::eval::MeasureCompletionTime(
+          trace, tempo::eval::SegmentStrokes(trace, judge_config), judge_config);
+      if (!std::isfinite(d.measured_time_s)) d.measured_time_s = -1.0;
+    }
+    tempo::data::WriteRecording(out, rec);
+    std::cout
+        << nlohmann::json{{"out", out}, {"demonstrations", rec.demos.size()}, {"source", "import"}}.dump(2)
+        << "\n";
+    return 0;
+  }
+  const tempo::record::RecordConfig config = tempo::record::LoadRecordConfig(config_file);
+  tempo::CheckCanCreate(out);  // now, not after the whole grid
+  const size_t total = tempo::record::ExpandGrid(config).size();
+  tempo::Progress progress("tempo-record", static_cast<long>(total), quiet);
+  tempo::data::Recording rec =
+      tempo::record::RecordGrid(config, [&](size_t i, const tempo::data::Demonstration& d) {
+        progress.Update(static_cast<long>(i + 1),
+                        d.task + " " + std::to_string(d.commanded_time_s).substr(0, 4) + " s");
+      });
+  progress.Finish(static_cast<long>(total));
+  rec.config_json = nlohmann::json{{"tool", "tempo-record"},
+                                   {"config_file", config_file},
+                                   {"config", tempo::record::RecordConfigToJson(config)}}
+                        .dump();
+  rec.inputs = {config_file + " " + tempo::Sha256OfFile(config_file)};
+  tempo::data::WriteRecording(out, rec);
+  // Summary: per condition, the measured completion time against the command, the QA counters and how
+  // many demonstrations the letter judge passes.
+  const tempo::eval::Judge judge(config.judge);
+  std::map<std::pair<std::string, double>, std::vector<const tempo::data::Demonstration*>> by;
+  for (const auto& d : rec.demos) by[{d.task, d.commanded_time_s}].push_back(&d);
+  nlohmann::json conditions = nlohmann::json::array();
+  for (const auto& [key, demos] : by) {
+    // A demonstration without a completion time (-1: the pen never wrote) is counted apart, not
+    // averaged as a time.
+    double sum = 0, worst = 0;
+    int64_t sat = 0, lost = 0, judged_ok = 0, timed = 0;
+    for (const auto* d : demos) {
+      judged_ok += judge.Evaluate(tempo::record::PenTraceOf(*d), d->task, d->commanded_time_s).success;
+      sat += d->saturation_ticks;
+      lost += d->contact_lost_ticks;
+      if (d->measured_time_s < 0.0) continue;
+      ++timed;
+      sum += d->measured_time_s;
+      worst = std::max(worst, std::abs((d->measured_time_s - d->commanded_time_s) / d->commanded_time_s));
+    }
+    conditions.push_back({{"task", key.first},
+                          {"commanded_time_s", key.second},
+                          {"demos", demos.size()},
+                          {"untimed_demos", static_cast<int64_t>(demos.size()) - timed},
+                          {"measured_time_mean_s",
+                           timed > 0 ? nlohmann::json(sum / static_cast<double>(timed)) : nlohmann::json()},
+                          {"worst_relative_error", timed > 0 ? nlohmann::json(worst) : nlohmann::json()},
+                          {"saturation_ticks", sat},
+                          {"contact_lost_ticks", lost},
+                          {"judged_ok", judged_ok}});
+  }
+  std::cout << nlohmann::json{{"out", out}, {"demonstrations", rec.demos.size()}, {"conditions", conditions}}
+                   .dump(2)
+            << "\n";
+  return 0;
       });
 }

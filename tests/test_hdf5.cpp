@@ -362,7 +362,8 @@ TEST_F(Hdf5Test, AHugeDeclaredShapeIsBadDataNotAnAllocation) {
   }
   Reader r = Reader::Open(path);
   const std::string e = DataErrorOf([&] { r.ReadMatrix("/q_rad", 3); });
-  EXPECT_TRUE(HasSubstr(e, "huge.h5: /q_rad: the dataset declares [10000000000, 3], more than the 2^30 values"))
+  EXPECT_TRUE(
+      HasSubstr(e, "huge.h5: /q_rad: the dataset declares [10000000000, 3], more than the 2^30 values"))
       << e;
 }
 

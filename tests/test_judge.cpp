@@ -119,8 +119,8 @@ TEST_F(JudgeOnDemonstrations, FailsATraceFrozenForASecondInMidStrokeAsAStall) {
 }
 
 // The stall window is 20 ms of time, not 20 samples: the same trace logged at 100 Hz (every tenth sample)
-// measures the same longest slow stretch, within a sample at either end, and a freeze of 0.5 s at T = 5 s (0.4 s
-// allowed) is a stall at either rate.
+// measures the same longest slow stretch, within a sample at either end, and a freeze of 0.5 s at T = 5 s
+// (0.4 s allowed) is a stall at either rate.
 TEST_F(JudgeOnDemonstrations, MeasuresAStallTheSameAtALowerLogRate) {
   const PenTrace t = record::PenTraceOf(Demo("C", 5.0));
   const auto strokes = SegmentStrokes(t, config_->judge);

@@ -124,6 +124,26 @@ TEST(Train, ResumedAtItsLastIterationEndsWithARowThere) {
   EXPECT_NEAR(train::ValidationLoss(m, d), r.validation_loss, 1e-6);
 }
 
+// A training whose loss turns non-finite stops with a run-time fault at that iteration, and leaves no
+// checkpoint or model of non-finite weights. (A dataset file with NaN is refused when read; the NaN here
+// stands for a divergence.)
+TEST(Train, StopsAtTheFirstNonFiniteLossWithoutWritingIt) {
+  data::Dataset d = TinyDataset();
+  for (auto& s : d.sequences)
+    if (!s.validation) s.targets(1, 0) = std::nan("");
+  const std::string dir = FreshDir("diverged");
+  try {
+    train::Train(TinyConfig(), d, Options(dir));
+    FAIL() << "no error";
+  } catch (const RuntimeFault& e) {
+    EXPECT_NE(std::string(e.what()).find("the train loss is nan at iteration 1 (diverged)"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/checkpoint_last.h5"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/model.h5"));
+}
+
 TEST(Train, RefusesToResumeWithAnotherConfigOrDataset) {
   const data::Dataset d = TinyDataset();
   train::TrainConfig c = TinyConfig();

@@ -231,7 +231,8 @@ Handle UntimedGroupCreationList(const std::string& file, const std::string& obje
 }
 
 // Creates the groups on the way to `norm` that do not exist yet (and `norm` itself with `including_self`).
-void CreateMissingGroups(hid_t file, const std::string& file_name, const std::string& norm, bool including_self) {
+void CreateMissingGroups(hid_t file, const std::string& file_name, const std::string& norm,
+                         bool including_self) {
   Handle gcpl = UntimedGroupCreationList(file_name, norm);
   for (size_t slash = norm.find('/', 1);; slash = norm.find('/', slash + 1)) {
     const bool self = slash == std::string::npos;

@@ -72,8 +72,8 @@ void Demonstration::Resize(Eigen::Index n) {
   contact_force_N.resize(n, 3);
 }
 
-void CheckDemonstration(const Demonstration& d, int64_t rate_hz, const std::string& file, const std::string& g,
-                        const std::vector<int>* line_of_row) {
+void CheckDemonstration(const Demonstration& d, int64_t rate_hz, const std::string& file,
+                        const std::string& g, const std::vector<int>* line_of_row) {
   if (d.t_s.size() < 2)
     throw DataError(file, g + "/t_s", "expected at least 2 samples, got " + std::to_string(d.t_s.size()));
   // Where sample i is: "<group>/t_s" and " at row i" in a recording, "line L, column t_s" in a log.
@@ -93,8 +93,8 @@ void CheckDemonstration(const Demonstration& d, int64_t rate_hz, const std::stri
     }
     if (std::abs(dt - period) > 0.01 * period) {
       std::ostringstream s;
-      s << "sample period " << dt << " s" << at(i) << " does not match rate_hz = " << rate_hz << " (" << period
-        << " s)";
+      s << "sample period " << dt << " s" << at(i) << " does not match rate_hz = " << rate_hz << " ("
+        << period << " s)";
       throw DataError(file, field(i), s.str());
     }
   }

@@ -303,8 +303,8 @@ Verdict Judge::Evaluate(const PenTrace& tr, const std::string& task, double T) c
   const double planned_speed_mm_s = tmpl.length_mm / T;
   const double threshold = std::max(c.stall_speed_fraction * planned_speed_mm_s, c.stall_speed_floor_mm_s);
   const double allowed = std::max(c.stall_min_s, c.stall_fraction_of_time * T);
-  // A 20 ms central difference at the log's rate (10 samples each side at 1 kHz), so that the verdict does not
-  // depend on the rate.
+  // A 20 ms central difference at the log's rate (10 samples each side at 1 kHz), so that the verdict does
+  // not depend on the rate.
   const double dt = (tr.t_s.back() - tr.t_s.front()) / static_cast<double>(tr.t_s.size() - 1);
   const int w = dt > 0.0 ? std::max(1, static_cast<int>(std::lround(0.01 / dt))) : 1;
   for (const Stroke& st : strokes) {

@@ -32,8 +32,8 @@ std::vector<std::string> SplitCsv(const std::string& line) {
 
 // Interpolates every column linearly onto t_0 + k / rate_hz (ImportCsvDemonstration's `resample`). A
 // resampled row's line is the line of the sample before it.
-void Resample(const std::string& file, size_t time_col, int64_t rate_hz, std::vector<std::vector<double>>& rows,
-              std::vector<int>& line_of_row) {
+void Resample(const std::string& file, size_t time_col, int64_t rate_hz,
+              std::vector<std::vector<double>>& rows, std::vector<int>& line_of_row) {
   const double period = 1.0 / static_cast<double>(rate_hz);
   for (size_t i = 1; i < rows.size(); ++i) {
     const double dt = rows[i][time_col] - rows[i - 1][time_col];
@@ -45,7 +45,8 @@ void Resample(const std::string& file, size_t time_col, int64_t rate_hz, std::ve
     }
     if (dt > kMaxResampleGap * period) {
       std::ostringstream s;
-      s << "a gap of " << dt << " s, more than " << kMaxResampleGap << " sample periods, is a hole in the log, "
+      s << "a gap of " << dt << " s, more than " << kMaxResampleGap
+        << " sample periods, is a hole in the log, "
         << "not jitter that resampling may fill";
       throw DataError(file, where, s.str());
     }
@@ -81,7 +82,8 @@ data::Demonstration ImportCsvDemonstration(const std::string& file, const std::s
                                            const robot::RobotModel& robot, bool resample) {
   std::error_code ec;
   if (!std::filesystem::exists(file, ec)) throw DataError(file, "", "no such file");
-  if (std::filesystem::is_directory(file, ec)) throw DataError(file, "", "is a directory, expected a CSV file");
+  if (std::filesystem::is_directory(file, ec))
+    throw DataError(file, "", "is a directory, expected a CSV file");
   std::ifstream in(file);
   if (!in) throw DataError(file, "", "cannot open the CSV file: " + std::string(std::strerror(errno)));
   std::string line;

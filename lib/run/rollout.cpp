@@ -219,7 +219,8 @@ RolloutResult RunLoop(CommandSource& source, int ticks_per_step, const RunConfig
     d.primary.q_rad.row(k) = command.q.transpose();
     d.primary.dq_radps.row(k) = command.dq.transpose();
     d.primary.tau_res_Nm.row(k) = command.tau.transpose();
-    d.primary.tau_ref_Nm.row(k).setZero();  // no primary: no bilateral torque reference (schemas/recording.md)
+    d.primary.tau_ref_Nm.row(k)
+        .setZero();  // no primary: no bilateral torque reference (schemas/recording.md)
     d.pen_tip_m.row(k) = s.tip_m.transpose();
     d.contact_force_N.row(k) = s.contact_force_N.transpose();
     d.saturation_ticks += s.saturated_joints > 0;

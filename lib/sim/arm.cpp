@@ -16,10 +16,10 @@ SimulatedArm::SimulatedArm(const robot::RobotModel& truth, const ArmConfig& conf
       config_(config),
       rates_(rates),
       paper_(paper),
-      controller_(control::Observers(control::MakeNominalModel(fitted_to ? *fitted_to : truth, config.mismatch,
-                                                               config.nominal_pose_rad),
+      controller_(control::Observers(control::MakeNominalModel(fitted_to ? *fitted_to : truth,
+                                                               config.mismatch, config.nominal_pose_rad),
                                      config.cutoffs, rates.control_period_s()),
-          truth.params().torque_limit_Nm),
+                  truth.params().torque_limit_Nm),
       rng_(noise_seed) {
   Reset(config.nominal_pose_rad);
 }

@@ -275,6 +275,13 @@ class Trainer {
     while (state_.step < config_.iterations) {
       const auto i0 = std::chrono::steady_clock::now();
       const double loss = Iteration();
+      // A diverged training stops here, before a checkpoint holds non-finite weights: the last one on disk
+      // is the state of a finite loss.
+      if (!std::isfinite(loss))
+        throw RuntimeFault("tempo-train " + model::VariantName(config_.variant) + ": the train loss is " +
+                           (std::isnan(loss) ? "nan" : "inf") + " at iteration " +
+                           std::to_string(state_.step + 1) + " (diverged); " + Path("checkpoint_last.h5") +
+                           " holds the last finite state. Check the dataset, or lower learning_rate");
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - i0).count();
       (state_.step == first_step ? first_iteration_seconds : iteration_seconds) += seconds;
       ++state_.step;
