@@ -1,8 +1,10 @@
 #include "eval/grid_io.h"
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <map>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -197,9 +199,36 @@ nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<Mode
 
 nlohmann::json MergeShards(const std::vector<std::string>& parts, const std::string& out) {
   nlohmann::json first, trials = nlohmann::json::array();
+  std::map<int, std::string> shard_parts;  // K of "K/N" -> the part that holds it
+  int split = 0;                           // N
   for (const std::string& part : parts) {
     const std::string file = part + "/trials.json";
     const nlohmann::json j = ReadTrialsFile(file);
+    // The parts of one split, each once and finished.
+    const std::string label = StringAt(j, "shard");
+    int k = -1, n = 0;
+    char rest = 0;
+    if (label.find("(partial)") != std::string::npos)
+      throw DataError(file, "/shard",
+                      "holds the unfinished shard '" + label +
+                          "' (its run stopped before its last trial); rerun "
+                          "tempo-evaluate with the same --shard into " +
+                          part + " to finish it");
+    if (label == "complete") {  // a run of the whole grid (--shard 0/1): the one part of a 1-way split
+      k = 0;
+      n = 1;
+    } else if (std::sscanf(label.c_str(), "%d/%d%c", &k, &n, &rest) != 2 || k < 0 || n < 1 || k >= n) {
+      throw DataError(file, "/shard",
+                      "expected a shard 'K/N' of tempo-evaluate --shard, got '" + label + "'");
+    }
+    if (split != 0 && n != split)
+      throw DataError(file, "/shard",
+                      "shard " + label + " of a " + std::to_string(n) + "-way split, but " + parts.front() +
+                          " is of a " + std::to_string(split) + "-way split");
+    split = n;
+    if (const auto it = shard_parts.find(k); it != shard_parts.end())
+      throw DataError(file, "/shard", "shard " + label + " again (" + it->second + " holds it too)");
+    shard_parts[k] = part;
     if (first.is_null()) {
       first = j;
     } else if (j["config"] != first["config"]) {

@@ -119,6 +119,23 @@ expect_error 4 "other/trials.json: /inputs: made with other run, record, sim, ro
   "$bin/tempo-evaluate" merge --out "$tmp/bad_merge" "$tmp/part0" "$tmp/other"
 expect_error 4 "trial 1 of 12 is missing" "$tmp/bad_merge" -- \
   "$bin/tempo-evaluate" merge --out "$tmp/bad_merge" "$tmp/part0"
+# A run of the whole grid is the one part of a 1-way split (make reproduce JOBS=1).
+"$bin/tempo-evaluate" merge --out "$tmp/merged_one" "$tmp/whole" > /dev/null || fail "merge of one whole run exited non-zero"
+cmp -s "$tmp/merged_one/summary.json" "$tmp/whole/summary.json" || fail "merge of one whole run differs from it"
+# The same shard twice, a shard of another split, an unfinished shard: each named, before any trial counts.
+expect_error 4 "part0/trials.json: /shard: shard 0/2 again" "$tmp/bad_merge" -- \
+  "$bin/tempo-evaluate" merge --out "$tmp/bad_merge" "$tmp/part0" "$tmp/part0"
+mkdir -p "$tmp/split3" "$tmp/unfinished"
+"$py" - "$tmp/part1/trials.json" "$tmp/split3/trials.json" "$tmp/unfinished/trials.json" <<'PY' || fail "could not write the parts"
+import json, sys
+j = json.load(open(sys.argv[1]))
+json.dump(dict(j, shard="1/3"), open(sys.argv[2], "w"))
+json.dump(dict(j, shard="1/2 (partial)"), open(sys.argv[3], "w"))
+PY
+expect_error 4 "split3/trials.json: /shard: shard 1/3 of a 3-way split, but" "$tmp/bad_merge" -- \
+  "$bin/tempo-evaluate" merge --out "$tmp/bad_merge" "$tmp/part0" "$tmp/split3"
+expect_error 4 "unfinished/trials.json: /shard: holds the unfinished shard '1/2 (partial)'" "$tmp/bad_merge" -- \
+  "$bin/tempo-evaluate" merge --out "$tmp/bad_merge" "$tmp/part0" "$tmp/unfinished"
 expect_error 4 "dataset.h5: /tempo_kind: expected a tempo model file" "$tmp/bad_model" -- \
   "$bin/tempo-evaluate" --model "$tmp/dataset.h5" --out "$tmp/bad_model" --quiet
 # A rerun into the same folder keeps the finished trials (a killed run resumes); another grid is refused.
