@@ -58,12 +58,10 @@ int main(int argc, char** argv) {
              summary}}.dump();
         // The files the rollout read: the model, the run config, and the robot and letter files its record
         // config names (whose values are in record_config).
-        const std::string robot_file = config.record.sim.robot_file,
-                          letter_file = config.record.letters_dir + "/" + task + ".json";
         rec.inputs = {model_file + " " + tempo::Sha256OfFile(model_file),
-                      config_file + " " + tempo::Sha256OfFile(config_file),
-                      robot_file + " " + tempo::Sha256OfFile(tempo::ResolveDataPath(robot_file)),
-                      letter_file + " " + tempo::Sha256OfFile(tempo::ResolveDataPath(letter_file))};
+                      config_file + " " + tempo::Sha256OfFile(config_file)};
+        for (const std::string& named : tempo::run::NamedFiles(config, {task}))
+          rec.inputs.push_back(named + " " + tempo::Sha256OfFile(tempo::ResolveDataPath(named)));
         rec.demos.push_back(std::move(r.log));
         tempo::data::WriteRecording(out, rec);
         std::cout << summary.dump(2) << "\n";

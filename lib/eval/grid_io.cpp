@@ -25,11 +25,9 @@ nlohmann::json GridInputs(const EvaluateConfig& c) {
   EvaluateConfig resolved = c;
   resolved.run_source = "inline";
   resolved.run.record_source = "inline";
-  const record::RecordConfig& rec = c.run.record;
   nlohmann::json files = nlohmann::json::object();
-  auto add = [&](const std::string& named) { files[named] = Sha256OfFile(ResolveDataPath(named)); };
-  add(rec.sim.robot_file);
-  for (const std::string& task : c.tasks) add(rec.letters_dir + "/" + task + ".json");
+  for (const std::string& named : run::NamedFiles(c.run, c.tasks))
+    files[named] = Sha256OfFile(ResolveDataPath(named));
   return {{"config", EvaluateConfigToJson(resolved)}, {"files", files}};
 }
 

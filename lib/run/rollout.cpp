@@ -46,6 +46,12 @@ RunConfig LoadRunConfig(const std::string& file) {
   return ReadRunConfig(JsonReader(j, file));
 }
 
+std::vector<std::string> NamedFiles(const RunConfig& c, const std::vector<std::string>& tasks) {
+  std::vector<std::string> files{c.record.sim.robot_file};
+  for (const std::string& task : tasks) files.push_back(c.record.letters_dir + "/" + task + ".json");
+  return files;
+}
+
 nlohmann::json RunConfigToJson(const RunConfig& c) {
   return {{"record", c.record_source == "inline" ? record::RecordConfigToJson(c.record)
                                                  : nlohmann::json(c.record_source)},

@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "data/recording.h"
 #include "eval/judge.h"
@@ -47,6 +48,9 @@ struct RunConfig {
 RunConfig ReadRunConfig(JsonReader reader);
 RunConfig LoadRunConfig(const std::string& file);
 nlohmann::json RunConfigToJson(const RunConfig& c);
+// The files a rollout of `tasks` reads beside its configs, as the record config names them (relative to the
+// data folder unless absolute): the robot parameters and the tasks' letter templates. For provenance.
+std::vector<std::string> NamedFiles(const RunConfig& c, const std::vector<std::string>& tasks);
 
 // Seeded differences between trials (tempo-evaluate); zero by default.
 struct Perturbation {
