@@ -167,6 +167,42 @@ TEST(Train, RefusesToResumeWithAnotherConfigOrDataset) {
   EXPECT_THROW(train::Train(c, d, fresh), DataError);
 }
 
+// A resume needs the best checkpoint the last one names (the end of the run writes model_best.h5 from it):
+// without it, or with one of another run, the resume is refused before it trains, and writes no model.
+TEST(Train, RefusesToResumeWithoutItsBestCheckpoint) {
+  const data::Dataset d = TinyDataset();
+  train::TrainConfig c = TinyConfig();
+  c.iterations = 60;
+  const std::string dir = FreshDir("no_best");
+  train::TrainOptions first = Options(dir);
+  first.stop_after = 50;  // best at a row of 20 or 40
+  train::Train(c, d, first);
+  std::filesystem::rename(dir + "/checkpoint_best.h5", dir + "/saved_best.h5");
+  train::TrainOptions second = Options(dir);
+  second.resume = true;
+  try {
+    train::Train(c, d, second);
+    FAIL() << "no error";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("checkpoint_best.h5: no such file"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("records its best validation at iteration"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/model.h5"));
+  // The last checkpoint copied over the best one: another iteration than the recorded best.
+  std::filesystem::copy_file(dir + "/checkpoint_last.h5", dir + "/checkpoint_best.h5");
+  try {
+    train::Train(c, d, second);
+    FAIL() << "no error";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("is from another run (iteration 50)"), std::string::npos)
+        << e.what();
+  }
+  std::filesystem::rename(dir + "/saved_best.h5", dir + "/checkpoint_best.h5");
+  EXPECT_TRUE(train::Train(c, d, second).finished);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/model_best.h5"));
+}
+
 TEST(Train, WindowsAndPaddingAreConfigChoices) {
   const data::Dataset d = TinyDataset();
   train::TrainConfig c = TinyConfig();

@@ -327,11 +327,11 @@ class Trainer {
     r.seconds_per_iteration =
         timed > 1 ? iteration_seconds / static_cast<double>(timed - 1) : first_iteration_seconds;
     if (r.finished) {
-      r.model_file = Path("model.h5");
-      model::WriteModel(r.model_file, Artifact(r));
-      // The best weights, from their checkpoint.
+      // The best weights, from their checkpoint, are read before either model is written.
       VariantLstm best(spec_);
       LoadWeightsFrom(Path("checkpoint_best.h5"), best);
+      r.model_file = Path("model.h5");
+      model::WriteModel(r.model_file, Artifact(r));
       model::ModelArtifact a = Artifact(r);
       a.weights = ExportWeights(best);
       nlohmann::json training = nlohmann::json::parse(a.training_json);
@@ -421,6 +421,24 @@ class Trainer {
     for (auto& p : module->named_parameters()) ReadTensor(r, WeightPath("/weights", p.key()), p.value());
   }
 
+  // The end of a run writes model_best.h5 from checkpoint_best.h5: a resume checks it is there, at the best
+  // iteration the last checkpoint records, before hours of training rather than after them.
+  void CheckBestCheckpoint(const std::string& last) const {
+    if (state_.best_iteration <= 0) return;
+    const std::string best = Path("checkpoint_best.h5");
+    const std::string why = last + " records its best validation at iteration " +
+                            std::to_string(state_.best_iteration) +
+                            "; copy checkpoint_best.h5 with it, or run without --resume";
+    if (!std::filesystem::exists(best)) throw DataError(best, "", "no such file: " + why);
+    const h5::Reader r = OpenCheckpoint(best);
+    if (r.AttrInt("/", "step") != state_.best_iteration ||
+        r.AttrString("/", "identity") != Identity(config_).dump() ||
+        r.AttrString("/", "dataset_sha256") != options_.dataset_sha256)
+      throw DataError(
+          best, "/step",
+          "is from another run (iteration " + std::to_string(r.AttrInt("/", "step")) + "): " + why);
+  }
+
   void Resume(const std::string& path) {
     if (!std::filesystem::exists(path))
       throw DataError(path, "", "no checkpoint to resume from (run without --resume to start)");
@@ -445,6 +463,7 @@ class Trainer {
     std::memcpy(&state_.rng, &rng, sizeof rng);
     state_.best_validation = r.AttrDouble("/", "best_validation_loss");
     state_.best_iteration = r.AttrInt("/", "best_iteration");
+    CheckBestCheckpoint(path);
     state_.elapsed_s = r.AttrDouble("/", "elapsed_s");
     // Checkpoints from before these attributes: the next row averages the iterations since the resume.
     if (r.HasAttr("/", "interval_iterations")) {
