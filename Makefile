@@ -49,8 +49,8 @@ fuzz:
 # The main job: the pipeline on a small default config. Demonstrations recorded by simulated bilateral
 # teleoperation (A, B, C at a fast and a slow completion time, two each), judged and plotted; the pair's
 # bilateral check; the training set; a short training of one variant with its loss curve; the model's
-# offline (teacher-forced) predictions on the validation split. Autonomous operation and the trial grid join
-# it as they land (README, "Status").
+# offline (teacher-forced) predictions on the validation split; one autonomous rollout (A at 3 s); the model
+# and the baseline (the demonstrations played back) on a small trial grid, with its table and figures.
 demo: build
 	@mkdir -p $(OUT)/demo
 	$(BIN)/tempo-record --config data/configs/record-demo.json --out $(OUT)/demo/demos.h5 > $(OUT)/demo/record.json

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "core/cli_checks.h"
 #include "core/tool_main.h"
 #include "core/version.h"
 #include "sim/pair_log.h"
@@ -22,10 +23,10 @@ int main(int argc, char** argv) {
         app.add_option("--out", out, "write the 1 kHz log in the recording layout (HDF5)");
         app.add_option("--hand-stiffness", hand_k, "hand impedance, N/m")
             ->capture_default_str()
-            ->check(CLI::PositiveNumber);
+            ->check(tempo::FiniteRange(1.0, 1e5));
         app.add_option("--hand-damping", hand_b, "hand damping, N s/m")
             ->capture_default_str()
-            ->check(CLI::NonNegativeNumber);
+            ->check(tempo::FiniteRange(0.0, 1e3));
       },
       [&] {
         const tempo::sim::SimConfig config = tempo::sim::LoadSimConfig(config_file);

@@ -5,6 +5,8 @@
 #include <iostream>
 #include <sstream>
 
+#include "core/atomic_file.h"
+#include "core/cli_checks.h"
 #include "core/sha256.h"
 #include "core/tool_main.h"
 #include "core/version.h"
@@ -56,7 +58,7 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_option("--save-every", save_every_s,
                        "seconds between saves of the finished trials to --out/trials.json (a rerun resumes)")
-            ->check(CLI::Range(0.0, 1e6))
+            ->check(tempo::FiniteRange(0.0, 1e6))
             ->capture_default_str();
         merge = app.add_subcommand("merge", "combines the --out directories of the shards of one grid");
         merge->add_option("--out", out, "output directory")->required();
@@ -73,6 +75,7 @@ int main(int argc, char** argv) {
         if (offline->parsed()) {
           const tempo::model::ModelArtifact model = tempo::model::ReadModel(offline_model);
           const tempo::data::Dataset dataset = tempo::data::ReadDataset(data_file);
+          tempo::CheckCanCreate(offline_out);  // now, not after the predictions
           const tempo::eval::OfflineResult result =
               tempo::eval::PredictOffline(model, offline_model, dataset, data_file);
           const nlohmann::json provenance{{"model", offline_model},

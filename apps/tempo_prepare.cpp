@@ -44,6 +44,9 @@ int main(int argc, char** argv) {
         const tempo::prepare::PrepareConfig config = tempo::prepare::LoadPrepareConfig(config_file);
         std::vector<tempo::data::Recording> recordings;
         for (const std::string& f : in) recordings.push_back(tempo::data::ReadRecording(f));
+        // The same recording under two names (a copy, another spelling of the path) would put its
+        // demonstrations in both splits.
+        const std::vector<std::string> sha256 = tempo::DistinctFiles(in);
         tempo::CheckCanCreate(out);
         std::vector<tempo::prepare::PrepareInput> inputs;
         size_t demonstrations = 0;
@@ -57,7 +60,7 @@ int main(int argc, char** argv) {
                                              {"config", tempo::prepare::PrepareConfigToJson(config)}}
                                   .dump();
         dataset.inputs.clear();
-        for (const std::string& f : in) dataset.inputs.push_back(f + " " + tempo::Sha256OfFile(f));
+        for (size_t k = 0; k < in.size(); ++k) dataset.inputs.push_back(in[k] + " " + sha256[k]);
         dataset.inputs.push_back(config_file + " " + tempo::Sha256OfFile(config_file));
         tempo::data::WriteDataset(out, dataset);
         int64_t steps = 0, longest = 0;

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "core/atomic_file.h"
+#include "core/cli_checks.h"
 #include "core/progress.h"
 #include "core/sha256.h"
 #include "core/tool_main.h"
@@ -43,13 +44,14 @@ int main(int argc, char** argv) {
             ->check(CLI::IsMember({"A", "B", "C"}));
         import->add_option("--time", import_time, "commanded completion time of every file, s")
             ->required()
-            ->check(CLI::PositiveNumber);
+            ->check(tempo::FiniteRange(0.1, 60.0));
         import->add_option("--rate", import_rate, "the logs' sample rate, Hz")
             ->capture_default_str()
             ->check(CLI::Range(100, 100000));
         import
             ->add_option("--robot", robot_file,
-                         "robot parameters, for the pen tip and contact force when the logs lack them")
+                         "robot parameters, for the pen tip and contact force when the logs lack them (a "
+                         "relative path: the working directory, then data/)")
             ->capture_default_str();
         import->add_flag(
             "--resample", import_resample,
@@ -68,7 +70,8 @@ int main(int argc, char** argv) {
     return static_cast<int>(tempo::ExitCode::kUsage);
   }
   if (import->parsed()) {
-    const tempo::robot::RobotModel robot(tempo::robot::LoadRobotParameters(robot_file));
+    const tempo::robot::RobotModel robot(
+        tempo::robot::LoadRobotParameters(tempo::ResolveDataPath(robot_file)));
     tempo::CheckCanCreate(out);  // now, not after reading every log
     tempo::data::Recording rec;
     rec.rate_hz = import_rate;
@@ -77,12 +80,13 @@ int main(int argc, char** argv) {
                                      {"time_s", import_time},         {"rate_hz", import_rate},
                                      {"resampled", import_resample},  {"robot", robot_file}}
                           .dump();
-    for (size_t i = 0; i < csv_files.size(); ++i) {
+    for (size_t i = 0; i < csv_files.size(); ++i)
       rec.demos.push_back(tempo::record::ImportCsvDemonstration(csv_files[i], import_task, import_time,
                                                                 static_cast<int64_t>(i), import_rate, robot,
                                                                 import_resample));
-      rec.inputs.push_back(csv_files[i] + " " + tempo::Sha256OfFile(csv_files[i]));
-    }
+    // One log given twice would be two demonstrations, later in both splits of a dataset.
+    const std::vector<std::string> sha256 = tempo::DistinctFiles(csv_files);
+    for (size_t i = 0; i < csv_files.size(); ++i) rec.inputs.push_back(csv_files[i] + " " + sha256[i]);
     const tempo::eval::JudgeConfig judge_config;
     for (auto& d : rec.demos) {
       const tempo::eval::PenTrace trace = tempo::record::PenTraceOf(d);

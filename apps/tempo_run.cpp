@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "core/atomic_file.h"
+#include "core/cli_checks.h"
 #include "core/sha256.h"
 #include "core/tool_main.h"
 #include "core/version.h"
@@ -25,10 +26,10 @@ int main(int argc, char** argv) {
         app.add_option("--config", config_file, "run config (schemas/run.schema.json)")
             ->capture_default_str();
         app.add_option("--model", model_file, "model artifact (model.h5 from tempo-train)")->required();
-        app.add_option("--task", task, "letter to write")->required();
+        app.add_option("--task", task, "letter to write")->required()->check(CLI::IsMember({"A", "B", "C"}));
         app.add_option("--time", time_s, "completion-time command, s")
             ->required()
-            ->check(CLI::Range(0.1, 60.0));
+            ->check(tempo::FiniteRange(0.1, 60.0));
         app.add_option("--out", out, "output rollout (HDF5, recording layout)")->required();
         app.add_flag("--realtime", options.realtime,
                      "pace the loop by the wall clock and report its latency");

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "core/atomic_file.h"
 #include "core/sha256.h"
 #include "core/tool_main.h"
 #include "core/version.h"
@@ -37,17 +38,11 @@ int main(int argc, char** argv) {
         app.add_flag("--quiet", options.quiet, "no progress on stderr");
       },
       [&] {
-        tempo::train::TrainConfig config = tempo::train::LoadTrainConfig(config_file);
-        if (!variant.empty()) {
-          config.variant = *tempo::model::ParseVariant(variant);
-          tempo::model::ModelSpec spec;
-          spec.variant = config.variant;
-          spec.layers = config.layers;
-          if (const std::string problem = spec.Problem(); !problem.empty())
-            throw tempo::ConfigError(config_file, "/layers", problem + " (with --variant " + variant + ")");
-        }
+        tempo::train::TrainConfig config = tempo::train::LoadTrainConfig(
+            config_file, variant.empty() ? std::nullopt : tempo::model::ParseVariant(variant));
         if (iterations > 0) config.iterations = iterations;
         if (threads >= 0) config.threads = threads;
+        tempo::CheckCanCreateDirectory(options.out_dir);  // now, not after reading the dataset
         const tempo::data::Dataset dataset = tempo::data::ReadDataset(data_file);
         options.dataset_file = data_file;
         options.dataset_sha256 = tempo::Sha256OfFile(data_file);

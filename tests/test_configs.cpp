@@ -110,6 +110,23 @@ TEST(BadTrainConfigs, AreEachRejectedWithTheFileAndField) {
                               });
 }
 
+// tempo-train --variant overrides the config's variant before the layers are checked: one layer is enough
+// for SI-TI (the task and time enter the first layer), not for the config's SI-TL.
+TEST(TrainConfig, ChecksTheLayersAgainstTheVariantOverride) {
+  const nlohmann::json one_layer{{"variant", "SI-TL"}, {"layers", 1}};
+  EXPECT_THROW(train::ReadTrainConfig(JsonReader(one_layer, "l1.json")), ConfigError);
+  EXPECT_EQ(train::ReadTrainConfig(JsonReader(one_layer, "l1.json"), model::Variant::kSITI).variant,
+            model::Variant::kSITI);
+  const nlohmann::json si_ti{{"variant", "SI-TI"}, {"layers", 1}};
+  try {
+    train::ReadTrainConfig(JsonReader(si_ti, "l1.json"), model::Variant::kSLTL);
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("l1.json: /layers:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("(with --variant SL-TL)"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ShippedRunConfig, LoadsAndEqualsTheBuiltInDefaults) {
   const run::RunConfig loaded = run::LoadRunConfig(DataDir() + "/configs/run.json");
   const run::RunConfig defaults;

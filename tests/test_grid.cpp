@@ -249,6 +249,18 @@ TEST(Aggregate, RefusesAMissingOrRepeatedTrial) {
     EXPECT_NE(std::string(e.what()).find("the parts d0 ..."), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("trial 5 of 24 is missing"), std::string::npos) << e.what();
   }
+  // A trial whose fields are not those of its index would be counted in another cell (or in none).
+  nlohmann::json moved = trials;
+  moved[0]["commanded_time_s"] = 1e308;
+  try {
+    eval::Aggregate(c, models, moved, "moved");
+    FAIL() << "no error";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("trial 0 is \"hold-A\", task \"A\" at 1e+308 s, where the grid has "
+                                         "\"hold-A\", task \"A\" at 1 s"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Aggregate, CountsEveryCellAndTheKindsOfCommands) {

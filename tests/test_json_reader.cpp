@@ -109,6 +109,28 @@ TEST(JsonReader, RejectsAnIntegerBeyondInt64InsteadOfWrappingIt) {
   }
 }
 
+// nlohmann keeps the last of two equal keys; a config that sets a value twice is more likely an edit gone
+// wrong than a choice.
+TEST(JsonReader, RejectsAKeyGivenTwiceInOneObject) {
+  EXPECT_NE(ErrorOf(R"({"speed": 1, "inner": {"gains": [1, 1, 1], "gains": [2, 2, 2]}})")
+                .find("example.json: malformed JSON: the key 'gains' appears twice in one object"),
+            std::string::npos);
+  // The same key in two objects is fine.
+  EXPECT_EQ(ErrorOf(R"({"speed": 1, "inner": {"gains": [1, 1, 1]}, "count": 2})"), "");
+}
+
+// 100,000 nested arrays parse, but dumping the value for an error message overflowed the stack (found by a
+// review: tempo-record --config ended with a segfault).
+TEST(JsonReader, RejectsNestingDeeperThanAHundredLevels) {
+  const std::string deep = R"({"speed": )" + std::string(100000, '[') + std::string(100000, ']') + "}";
+  EXPECT_NE(ErrorOf(deep).find("example.json: malformed JSON: nested deeper than 100 levels"),
+            std::string::npos);
+  const std::string fine =
+      R"({"speed": 1, "inner": {"gains": )" + std::string(50, '[') + std::string(50, ']') + "}}";
+  EXPECT_NE(ErrorOf(fine).find("/inner/gains"), std::string::npos)
+      << "read as a value, not refused when parsed";
+}
+
 TEST(JsonReader, RejectsANonObjectRoot) {
   EXPECT_NE(ErrorOf("[1, 2]").find("expected a JSON object at the top"), std::string::npos);
 }

@@ -144,6 +144,24 @@ TEST(Train, StopsAtTheFirstNonFiniteLossWithoutWritingIt) {
   EXPECT_FALSE(std::filesystem::exists(dir + "/model.h5"));
 }
 
+// The same for the validation loss: a NaN there would never be the best, and the run would end without best
+// weights to write model_best.h5 from.
+TEST(Train, StopsAtANonFiniteValidationLoss) {
+  data::Dataset d = TinyDataset();
+  for (auto& s : d.sequences)
+    if (s.validation) s.targets(1, 0) = std::nan("");
+  const std::string dir = FreshDir("validation_nan");
+  try {
+    train::Train(TinyConfig(), d, Options(dir));
+    FAIL() << "no error";
+  } catch (const RuntimeFault& e) {
+    EXPECT_NE(std::string(e.what()).find("the validation loss is nan at iteration 20"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/checkpoint_best.h5"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/model.h5"));
+}
+
 TEST(Train, RefusesToResumeWithAnotherConfigOrDataset) {
   const data::Dataset d = TinyDataset();
   train::TrainConfig c = TinyConfig();

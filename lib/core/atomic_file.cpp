@@ -69,8 +69,12 @@ AtomicOutput::~AtomicOutput() {
 void AtomicOutput::Commit() {
   int fd = ::open(temp_path_.c_str(), O_RDONLY);
   if (fd < 0) throw IoError(temp_path_ + ": cannot open the temporary output to commit it: " + ErrnoText());
-  ::fsync(fd);
-  ::close(fd);
+  // A full disk or a failed write-back can show only here (NFS, quotas, delayed allocation): such a file is
+  // not renamed into place.
+  const bool synced = ::fsync(fd) == 0;
+  const std::string sync_error = synced ? "" : ErrnoText();
+  if (::close(fd) != 0 || !synced)
+    throw IoError(target_path_ + ": cannot write: " + (synced ? ErrnoText() : sync_error));
   if (std::rename(temp_path_.c_str(), target_path_.c_str()) != 0)
     throw IoError(target_path_ + ": cannot rename the temporary output into place: " + ErrnoText());
   committed_ = true;
@@ -92,7 +96,7 @@ void WriteTextFileAtomically(const std::string& path, const std::string& text) {
     std::ofstream f(out.temp_path(), std::ios::binary | std::ios::trunc);
     if (!f) throw IoError(path + ": cannot write: " + ErrnoText());
     f << text;
-    f.flush();
+    f.close();
     if (!f) throw IoError(path + ": write failed: " + ErrnoText());
   }
   out.Commit();
@@ -127,11 +131,29 @@ void CreateDirectories(const std::string& path) {
   if (ec) throw IoError(path + ": cannot create the directory: " + ec.message());
 }
 
+void CheckCanCreateDirectory(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path existing = fs::absolute(path, ec);
+  while (!existing.empty() && !fs::exists(existing, ec) && existing != existing.parent_path())
+    existing = existing.parent_path();
+  if (!fs::is_directory(existing, ec))
+    throw IoError(path + ": cannot create the directory: " + existing.string() + " is not a directory");
+  CheckCanCreate((existing / ".tempo-probe").string());
+}
+
 std::string ReadTextFile(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) throw InputError(ExitCode::kBadConfig, path, "", "no such file");
   if (S_ISDIR(st.st_mode))
     throw InputError(ExitCode::kBadConfig, path, "", "is a directory, expected a file");
+  // A pipe or a device would block or never end.
+  if (!S_ISREG(st.st_mode)) throw InputError(ExitCode::kBadConfig, path, "", "is not a regular file");
+  constexpr off_t kLimit = off_t{64} << 20;
+  if (st.st_size > kLimit)
+    throw InputError(
+        ExitCode::kBadConfig, path, "",
+        "is " + std::to_string(st.st_size) + " bytes, more than the 64 MiB a JSON file may have");
   std::ifstream f(path, std::ios::binary);
   if (!f) throw InputError(ExitCode::kBadConfig, path, "", "cannot read: " + ErrnoText());
   std::ostringstream ss;

@@ -46,7 +46,12 @@ void CopyTreeAtomically(const std::string& from, const std::string& to);
 // when a part of it is a regular file.
 void CreateDirectories(const std::string& path);
 
-// Reads a whole text file. Throws InputError with `code` if it is missing, a directory or unreadable.
+// Throws IoError now when `path` could not later be made a directory to write files in: a file is in its
+// way, or a file cannot be created in it or in its nearest existing parent. Creates nothing.
+void CheckCanCreateDirectory(const std::string& path);
+
+// Reads a whole text file. Throws InputError (exit 3) if it is missing, a directory, not a regular file, over
+// 64 MiB or unreadable.
 std::string ReadTextFile(const std::string& path);
 
 }  // namespace tempo

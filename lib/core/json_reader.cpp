@@ -1,7 +1,9 @@
 #include "core/json_reader.h"
 
 #include <cmath>
+#include <set>
 #include <sstream>
+#include <vector>
 
 #include "core/atomic_file.h"
 
@@ -40,9 +42,27 @@ JsonReader::JsonReader(const nlohmann::json& object, std::string file, std::stri
 }
 
 nlohmann::json JsonReader::Parse(const std::string& text, const std::string& file) {
+  // Refused while parsing: a key given twice in one object (nlohmann would keep the last silently), and
+  // nesting deeper than any config or trials file has (dumping or comparing 100,000 levels overflows the
+  // stack).
+  constexpr int kMaxDepth = 100;
+  std::vector<std::set<std::string>> keys;  // of each object being parsed
+  const auto check = [&](int depth, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    using Event = nlohmann::json::parse_event_t;
+    if ((event == Event::object_start || event == Event::array_start) && depth >= kMaxDepth)
+      throw ConfigError(file, "",
+                        "malformed JSON: nested deeper than " + std::to_string(kMaxDepth) + " levels");
+    if (event == Event::object_start) keys.emplace_back();
+    if (event == Event::object_end) keys.pop_back();
+    if (event == Event::key && !keys.back().insert(parsed.get<std::string>()).second)
+      throw ConfigError(
+          file, "",
+          "malformed JSON: the key '" + parsed.get<std::string>() + "' appears twice in one object");
+    return true;
+  };
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(text);
+    j = nlohmann::json::parse(text, check);
   } catch (const nlohmann::json::exception& e) {
     // nlohmann's message starts with "[json.exception.parse_error.101] parse error at line 3, column 5: ..."
     // or, for a number beyond a double (1e400), "[json.exception.out_of_range.406] number overflow ...".

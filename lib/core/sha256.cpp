@@ -106,4 +106,17 @@ std::string Sha256OfFile(const std::string& path) {
   return s.HexDigest();
 }
 
+std::vector<std::string> DistinctFiles(const std::vector<std::string>& paths) {
+  std::vector<std::string> sha256;
+  for (size_t k = 0; k < paths.size(); ++k) {
+    sha256.push_back(Sha256OfFile(paths[k]));
+    for (size_t j = 0; j < k; ++j)
+      if (sha256[j] == sha256[k])
+        throw DataError(paths[k], "",
+                        "has the same bytes as " + paths[j] + " (sha256 " + sha256[k] +
+                            "): the same data twice; give it once");
+  }
+  return sha256;
+}
+
 }  // namespace tempo

@@ -2,11 +2,16 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace tempo {
 
 std::string Sha256Hex(const std::string& bytes);
 // Throws InputError (ExitCode::kBadData) when the file cannot be read.
 std::string Sha256OfFile(const std::string& path);
+
+// The SHA-256 of each file, in order. Throws DataError naming the later of two files with the same bytes
+// (one input given twice, under another name or as a copy).
+std::vector<std::string> DistinctFiles(const std::vector<std::string>& paths);
 
 }  // namespace tempo

@@ -268,7 +268,8 @@ nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>&
 
 nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, const nlohmann::json& trials,
                          const std::string& where) {
-  const size_t expected = ExpandTrials(c, models.size()).size();
+  const std::vector<TrialSpec> grid = ExpandTrials(c, models.size());
+  const size_t expected = grid.size();
   std::vector<const nlohmann::json*> by_index(expected, nullptr);
   for (const auto& t : trials) {
     const size_t i = t.at("index").get<size_t>();
@@ -277,6 +278,17 @@ nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, 
           where, "/trials",
           "trial index " + std::to_string(i) + " outside the grid of " + std::to_string(expected));
     if (by_index[i]) throw DataError(where, "/trials", "trial " + std::to_string(i) + " appears twice");
+    // A trial is counted in the cell its fields name: they must be those of its index.
+    const TrialSpec& s = grid[i];
+    const nlohmann::json& label = models[s.model].at("label");
+    if (t.at("model") != label || t.at("task") != s.task ||
+        t.at("commanded_time_s").get<double>() != s.commanded_time_s) {
+      std::ostringstream what;
+      what << "trial " << i << " is " << t.at("model").dump() << ", task " << t.at("task").dump() << " at "
+           << t.at("commanded_time_s").dump() << " s, where the grid has " << label.dump() << ", task \""
+           << s.task << "\" at " << s.commanded_time_s << " s";
+      throw DataError(where, "/trials", what.str());
+    }
     by_index[i] = &t;
   }
   for (size_t i = 0; i < expected; ++i)

@@ -96,6 +96,16 @@ nlohmann::json ReadTrialsFile(const std::string& file) {
   }
   if (!j.contains("config") || !j.contains("models") || !j.contains("trials"))
     throw DataError(file, "/", "not the trials.json of tempo-evaluate");
+  const nlohmann::json& models = j["models"];
+  if (!models.is_array())
+    throw DataError(file, "/models", "expected an array of models, got " + Excerpt(models));
+  for (size_t i = 0; i < models.size(); ++i)
+    for (const char* key : {"label", "variant", "sha256"})
+      if (!models[i].is_object() || !models[i].contains(key) || !models[i][key].is_string())
+        throw DataError(
+            file, "/models/" + std::to_string(i) + "/" + key,
+            "expected a string, got " +
+                Excerpt(models[i].is_object() && models[i].contains(key) ? models[i][key] : models[i]));
   const nlohmann::json& trials = j["trials"];
   if (!trials.is_array())
     throw DataError(file, "/trials", "expected an array of trials, got " + Excerpt(trials));
@@ -170,10 +180,19 @@ nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<Mode
                       "config names now; choose another --out or remove it");
     finished = j.value("trials", nlohmann::json::array());
   }
-  // Before the first trial: a model that cannot run in the loop, or an --out that cannot be made, fails
-  // now, not after hours of trials.
-  for (const ModelEntry& m : models)
+  // Before the first trial: a model that cannot run in the loop or lacks one of the config's tasks (a
+  // baseline without a demonstration of one), or an --out that cannot be made, fails now, not after hours of
+  // trials.
+  for (const ModelEntry& m : models) {
     if (!m.baseline) run::CheckModelFitsLoop(m.artifact, m.file, config.run);
+    for (const std::string& task : config.tasks) {
+      if (m.baseline) {
+        run::BaselineDemonstration(*m.baseline, m.file, task, 1.0, 0);
+      } else {
+        run::CheckModelTask(m.artifact, m.file, task);
+      }
+    }
+  }
   CreateDirectories(out);
   CheckCanCreate(out + "/trials.json");  // now, not after the grid
   const size_t total = ExpandTrials(config, models.size()).size();
@@ -239,8 +258,13 @@ nlohmann::json MergeShards(const std::vector<std::string>& parts, const std::str
     }
     for (const auto& t : j["trials"]) trials.push_back(t);
   }
-  const EvaluateConfig config =
-      ReadEvaluateConfig(JsonReader(first["config"], parts.front() + "/trials.json", "/config"));
+  // The config in a trials.json is data the tool wrote (exit 4 when it is broken), not the user's config.
+  EvaluateConfig config;
+  try {
+    config = ReadEvaluateConfig(JsonReader(first["config"], parts.front() + "/trials.json", "/config"));
+  } catch (const InputError& e) {
+    throw Error(ExitCode::kBadData, e.what());
+  }
   std::sort(trials.begin(), trials.end(),
             [](const auto& a, const auto& b) { return a["index"] < b["index"]; });
   auto copy_rollouts = [&] {

@@ -75,7 +75,8 @@ JudgeConfig ReadJudgeConfig(JsonReader r) {
   r.Read("stall_edge_fraction", c.stall_edge_fraction, Need::kOptional, Range::Closed(0.0, 0.45));
   r.Read("time_limit_factor", c.time_limit_factor, Need::kOptional, Range::Closed(1.0, 100.0));
   r.Read("time_limit_margin_s", c.time_limit_margin_s, Need::kOptional, Range::NonNegative());
-  r.Read("letters_dir", c.letters_dir, Need::kOptional);
+  // letters_dir is the record config's (record_config.cpp): one set of templates for the operator and the
+  // judge, so a judge's own would be overwritten.
   if (c.size_ratio_min >= c.size_ratio_max)
     r.Fail("size_ratio_max",
            "expected more than size_ratio_min (" + Fmt(c.size_ratio_min) + "), got " + Fmt(c.size_ratio_max));
@@ -101,8 +102,7 @@ nlohmann::json JudgeConfigToJson(const JudgeConfig& c) {
           {"stall_fraction_of_time", c.stall_fraction_of_time},
           {"stall_edge_fraction", c.stall_edge_fraction},
           {"time_limit_factor", c.time_limit_factor},
-          {"time_limit_margin_s", c.time_limit_margin_s},
-          {"letters_dir", c.letters_dir}};
+          {"time_limit_margin_s", c.time_limit_margin_s}};
 }
 
 nlohmann::json VerdictToJson(const Verdict& v) {

@@ -90,11 +90,9 @@ nlohmann::json RecordConfigToJson(const RecordConfig& c) {
   nlohmann::json grid = nlohmann::json::array();
   for (const auto& g : c.grid)
     grid.push_back({{"task", g.task}, {"completion_times_s", g.completion_times_s}});
-  nlohmann::json judge = eval::JudgeConfigToJson(c.judge);
-  judge.erase("letters_dir");
   return {{"sim", sim::SimConfigToJson(c.sim)},
           {"operator", OperatorConfigToJson(c.op)},
-          {"judge", judge},
+          {"judge", eval::JudgeConfigToJson(c.judge)},
           {"letters_dir", c.letters_dir},
           {"grid", grid},
           {"repetitions", c.repetitions},

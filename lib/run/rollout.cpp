@@ -277,16 +277,19 @@ void CheckModelFitsLoop(const model::ModelArtifact& m, const std::string& model_
                         std::to_string(control_hz) + " Hz control loop");
 }
 
-RolloutResult Rollout(const model::ModelArtifact& m, const std::string& model_file, const RunConfig& c,
-                      const std::string& task, double T, const RolloutOptions& o) {
-  const auto task_it = std::find(m.tasks.begin(), m.tasks.end(), task);
-  if (task_it == m.tasks.end())
+void CheckModelTask(const model::ModelArtifact& m, const std::string& model_file, const std::string& task) {
+  if (std::find(m.tasks.begin(), m.tasks.end(), task) == m.tasks.end())
     throw DataError(model_file, "/tasks", "the model was not trained for task '" + task + "'");
-  const int task_index = static_cast<int>(task_it - m.tasks.begin());
   if (!m.trained_times.empty() && !m.trained_times.count(task))
     throw DataError(model_file, "/trained_times",
                     "the model was not trained for task '" + task + "' (no training data for it)");
+}
+
+RolloutResult Rollout(const model::ModelArtifact& m, const std::string& model_file, const RunConfig& c,
+                      const std::string& task, double T, const RolloutOptions& o) {
+  CheckModelTask(m, model_file, task);
   CheckModelFitsLoop(m, model_file, c);
+  const int task_index = static_cast<int>(std::find(m.tasks.begin(), m.tasks.end(), task) - m.tasks.begin());
   const int control_hz = c.record.sim.rates.control_hz;
   ModelSource source(m, T, task_index, c.safety.output_margin);
   return RunLoop(source, control_hz / m.rates.model_hz, c, task, T, o);

@@ -90,8 +90,13 @@ struct RolloutResult {
 // divide the control rate.
 void CheckModelFitsLoop(const model::ModelArtifact& model, const std::string& model_file, const RunConfig& c);
 
-// Throws ConfigError/DataError when the model cannot run here: a task it was not trained for (not among its
-// tasks, or, when the model records them, without training data), or CheckModelFitsLoop's reasons.
+// Throws DataError when the model was not trained for the task: not among its tasks, or, when the model
+// records them, without training data for it.
+void CheckModelTask(const model::ModelArtifact& model, const std::string& model_file,
+                    const std::string& task);
+
+// Throws ConfigError/DataError when the model cannot run here: CheckModelTask's or CheckModelFitsLoop's
+// reasons.
 RolloutResult Rollout(const model::ModelArtifact& model, const std::string& model_file,
                       const RunConfig& config, const std::string& task, double commanded_time_s,
                       const RolloutOptions& options);

@@ -1,6 +1,10 @@
 #include "sim/scenarios.h"
 
 #include <cmath>
+#include <sstream>
+#include <string>
+
+#include "core/error.h"
 
 namespace tempo::sim {
 
@@ -43,6 +47,14 @@ BilateralMetrics RunPressAndStroke(const robot::RobotModel& truth, const SimConf
   int pressed = 0, pressed_in_contact = 0, n_mirror = 0;
   for (int64_t k = 0; k < ticks; ++k) {
     const PairSample& s = pair.Tick(&hand);
+    // A hand too stiff or too damped for the 1 ms step makes the pair unstable: stop there rather than
+    // write NaN metrics.
+    if (!s.primary.q_true.allFinite() || !s.replica.q_true.allFinite()) {
+      std::ostringstream what;
+      what << "the simulation diverged at t = " << s.t_s
+           << " s (non-finite joint angles); lower the hand's stiffness or damping";
+      throw RuntimeFault(what.str());
+    }
     if (samples) samples->push_back(s);
     m.saturated_ticks += (s.primary.saturated_joints + s.replica.saturated_joints) > 0;
     const Vec3 e = s.primary.q_true - s.replica.q_true;

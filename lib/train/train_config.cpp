@@ -2,11 +2,11 @@
 
 namespace tempo::train {
 
-TrainConfig ReadTrainConfig(JsonReader r) {
+TrainConfig ReadTrainConfig(JsonReader r, std::optional<model::Variant> variant_override) {
   TrainConfig c;
   std::string variant = model::VariantName(c.variant);
   r.ReadChoice("variant", variant, Need::kOptional, model::VariantNames());
-  c.variant = *model::ParseVariant(variant);
+  c.variant = variant_override ? *variant_override : *model::ParseVariant(variant);
   r.Read("layers", c.layers, Need::kOptional, Range::Closed(1, 64));
   r.Read("hidden", c.hidden, Need::kOptional, Range::Closed(1, 4096));
   r.Read("iterations", c.iterations, Need::kOptional, Range::Closed(1, 10000000));
@@ -25,16 +25,18 @@ TrainConfig ReadTrainConfig(JsonReader r) {
   model::ModelSpec spec;
   spec.variant = c.variant;
   spec.layers = c.layers;
-  if (const std::string problem = spec.Problem(); !problem.empty()) r.Fail("layers", problem);
+  if (const std::string problem = spec.Problem(); !problem.empty())
+    r.Fail("layers",
+           problem + (variant_override ? " (with --variant " + model::VariantName(c.variant) + ")" : ""));
   if (c.window_start == "random" && c.window_steps == 0)
     r.Fail("window_start", "random windows need window_steps > 0 (0 means whole sequences)");
   r.Finish();
   return c;
 }
 
-TrainConfig LoadTrainConfig(const std::string& file) {
+TrainConfig LoadTrainConfig(const std::string& file, std::optional<model::Variant> variant) {
   const nlohmann::json j = JsonReader::ParseFile(file);
-  return ReadTrainConfig(JsonReader(j, file));
+  return ReadTrainConfig(JsonReader(j, file), variant);
 }
 
 nlohmann::json TrainConfigToJson(const TrainConfig& c) {

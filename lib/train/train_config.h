@@ -18,6 +18,7 @@
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "core/json_reader.h"
@@ -42,8 +43,10 @@ struct TrainConfig {
   std::string lstm = "fused";  // or "libtorch"
 };
 
-TrainConfig ReadTrainConfig(JsonReader reader);
-TrainConfig LoadTrainConfig(const std::string& file);
+// `variant`, when given, overrides the config's (tempo-train --variant) before the layers are checked
+// against it.
+TrainConfig ReadTrainConfig(JsonReader reader, std::optional<model::Variant> variant = std::nullopt);
+TrainConfig LoadTrainConfig(const std::string& file, std::optional<model::Variant> variant = std::nullopt);
 nlohmann::json TrainConfigToJson(const TrainConfig& c);
 
 }  // namespace tempo::train

@@ -215,12 +215,8 @@ class Trainer {
   }
 
   TrainResult Run() {
-    namespace fs = std::filesystem;
     if (options_.resume) Resume(Path("checkpoint_last.h5"));
-    std::error_code ec;
-    fs::create_directories(options_.out_dir, ec);
-    if (!fs::is_directory(options_.out_dir))
-      throw IoError(options_.out_dir + ": cannot create the output directory");
+    CreateDirectories(options_.out_dir);
 
     g_stop_requested = false;
     auto old_int = std::signal(SIGINT, OnStopSignal);
@@ -256,6 +252,14 @@ class Trainer {
     // A log row: validation, the mean train loss since the last row, the best weights so far.
     auto log_row = [&] {
       last_validation = EvaluateLoss(module_, validation_, config_.batch_size);
+      // A non-finite validation loss would never be the best, and the model at the end would have no best
+      // weights to be written from.
+      if (!std::isfinite(last_validation))
+        throw RuntimeFault("tempo-train " + model::VariantName(config_.variant) +
+                           ": the validation loss is " + (std::isnan(last_validation) ? "nan" : "inf") +
+                           " at iteration " + std::to_string(state_.step) + "; " +
+                           Path("checkpoint_last.h5") +
+                           " holds the last state before it. Check the dataset's validation split");
       state_.log.push_back({state_.step,
                             state_.interval_count > 0
                                 ? state_.interval_sum / static_cast<double>(state_.interval_count)
@@ -537,7 +541,14 @@ class Trainer {
 }  // namespace
 
 TrainResult Train(const TrainConfig& config, const data::Dataset& dataset, const TrainOptions& options) {
-  return Trainer(config, dataset, options).Run();
+  // libtorch's errors (an allocation of a model too large for the memory among them) carry a C++ stack
+  // trace over many lines: the tool's error is the first line of the message.
+  try {
+    return Trainer(config, dataset, options).Run();
+  } catch (const c10::Error& e) {
+    const std::string what = e.what_without_backtrace();
+    throw RuntimeFault("libtorch: " + what.substr(0, what.find('\n')));
+  }
 }
 
 double ValidationLoss(const model::ModelArtifact& model, const data::Dataset& dataset) {

@@ -146,6 +146,9 @@ bad 4 "rec_rate0.h5: /rate_hz: expected a positive rate, got 0" prepare "$b/rec_
 bad 4 "rec_time0.h5: /data/demo_1/commanded_time_s: expected a positive completion time, got -3" prepare "$b/rec_time0.h5"
 bad 4 "rec_task_d.h5: /data/demo_1/task: task 'D' is not one of the config's tasks" prepare "$b/rec_task_d.h5"
 bad 4 "rec_task_int.h5: /data/demo_1/task: expected a string" prepare "$b/rec_task_int.h5"
+# One recording twice, as a copy or another spelling of its path: its demonstrations would be in both splits.
+cp "$demos" "$b/demos_copy.h5"
+bad 4 "demos_copy.h5: has the same bytes as .*: the same data twice" prepare "$demos" "$b/demos_copy.h5"
 
 # Datasets: tempo-train --data, tempo-evaluate offline --data.
 bad 4 "missing.h5: no such file" train "$b/missing.h5"
@@ -195,6 +198,7 @@ head -c 2000 "$model" > "$b/binary.csv"
 bad 4 "inf.csv: line 2, column primary_q1_rad: expected a finite number, got \"inf\"" import "$b/inf.csv"
 bad 4 "long_cell.csv: line 2, column primary_q1_rad: expected a finite number, got \"x\{56\}\.\.\.$" import "$b/long_cell.csv"
 bad 4 "header.csv: expected at least 2 samples, got 0" import "$b/header.csv"
+bad 4 "/./good.csv: has the same bytes as $b/good.csv" import "$b/good.csv" "$b/./good.csv"
 bad 4 "binary.csv: line 1: missing column .t_s." import "$b/binary.csv"
 bad 4 "missing.csv: no such file" import "$b/missing.csv"
 bad 2 "--config: is the simulated recording's; import takes no config" \
@@ -222,6 +226,21 @@ bad 3 "no_tasks.json: /tasks: expected" grid --model "$model" --config "$b/no_ta
 bad 3 "zero_time.json: /completion_times_s/0: expected a number in (0, 60\], got 0" grid --model "$model" --config "$b/zero_time.json"
 bad 3 "trials_string.json: /trials: expected an integer" grid --model "$model" --config "$b/trials_string.json"
 bad 2 "--time: Value 0 not in range" run "$model" --time 0
+# NaN passes CLI11's range checks (every comparison with it is false): each floating-point option refuses it.
+bad 2 "--time: Value nan not in range" run "$model" --time nan
+bad 2 "--time: Value nan not in range" import --time nan "$b/good.csv"
+bad 2 "--hand-stiffness: Value nan not in range" bilateral --hand-stiffness nan
+bad 2 "--hand-damping: Value inf not in range" bilateral --hand-damping inf
+# A hand too damped for the 1 ms step: the pair diverges, and no NaN metrics or log come out.
+bad 1 "the simulation diverged at t = 2.007 s (non-finite joint angles)" bilateral --hand-stiffness 1e5 --hand-damping 1000
+bad 2 "--save-every: Value nan not in range" grid --model "$model" --save-every nan
+# A config that is a pipe (it would block), and one nested 100,000 levels deep (it overflowed the stack).
+mkfifo "$b/fifo.json"
+bad 3 "fifo.json: is not a regular file" train "$dataset" --config "$b/fifo.json"
+"$py" -c "import sys; open(sys.argv[1], 'w').write('{\"seed\": ' + '[' * 100000 + ']' * 100000 + '}')" "$b/deep.json"
+bad 3 "deep.json: malformed JSON: nested deeper than 100 levels" record --config "$b/deep.json"
+echo '{"seed": 1, "seed": 2}' > "$b/twice.json"
+bad 3 "twice.json: malformed JSON: the key 'seed' appears twice in one object" record --config "$b/twice.json"
 bad 2 "--iterations: Value 0 not in range" train "$dataset" --iterations 0
 c=$b/configs
 for f in "$c"/record/*.json; do bad 3 "$(basename "$f"): /" record --config "$f"; done
@@ -237,8 +256,13 @@ touch "$b/file"
 bad 5 "file/x.h5: cannot create the file: Not a directory" "$bin/tempo-record" --quiet --config "$b/record_one.json" --out "$b/file/x.h5"
 bad 5 "nodir/x.h5: cannot create the file: No such file or directory" "$bin/tempo-prepare" --in "$demos" --out "$b/nodir/x.h5"
 bad 5 "$b: is a directory, expected a file to write" "$bin/tempo-run" --task A --time 2 --model "$model" --out "$b"
+bad 5 "nodir/p.h5: cannot create the file: No such file or directory" "$bin/tempo-evaluate" offline --model "$model" --data "$dataset" --out "$b/nodir/p.h5"
 bad 5 "file/x: cannot create the directory: Not a directory" "$bin/tempo-evaluate" --quiet --model "$model" --config "$b/one_trial.json" --out "$b/file/x"
-mkdir -p "$b/part_none" "$b/part_bad" "$b/part_noindex" "$b/part_text" "$b/part_nosuccess" "$b/part_time"
+bad 5 "file/x: cannot create the directory: $b/file is not a directory" "$bin/tempo-train" --quiet --data "$dataset" --out "$b/file/x"
+mkdir -p "$b/part_none" "$b/part_bad" "$b/part_noindex" "$b/part_text" "$b/part_nosuccess" "$b/part_time" \
+  "$b/part_nolabel" "$b/part_config"
+echo '{"config": {}, "models": [{}], "trials": []}' > "$b/part_nolabel/trials.json"
+echo '{"shard": "complete", "config": {"trials": 0}, "models": [], "trials": []}' > "$b/part_config/trials.json"
 echo '{"config": {}, "models": [], "trials": 3}' > "$b/part_bad/trials.json"
 echo '{"config": {}, "models": [], "trials": [{"task": "A"}]}' > "$b/part_noindex/trials.json"
 trial='"index": 0, "model": "SI-TL", "task": "A", "kind": "trained", "relative_error": null'
@@ -251,4 +275,6 @@ bad 4 "part_bad/trials.json: /trials: expected an array of trials, got 3" "$bin/
 bad 4 "part_noindex/trials.json: /trials/0: expected a trial with its index" "$bin/tempo-evaluate" merge --out "$out" "$b/part_noindex"
 bad 4 "part_nosuccess/trials.json: /trials/0/success: missing" "$bin/tempo-evaluate" merge --out "$out" "$b/part_nosuccess"
 bad 4 "part_time/trials.json: /trials/0/commanded_time_s: expected a number, got \"3\"" "$bin/tempo-evaluate" merge --out "$out" "$b/part_time"
+bad 4 "part_nolabel/trials.json: /models/0/label: expected a string, got {}" "$bin/tempo-evaluate" merge --out "$out" "$b/part_nolabel"
+bad 4 "part_config/trials.json: /config/trials: " "$bin/tempo-evaluate" merge --out "$out" "$b/part_config"
 echo "ok"

@@ -138,6 +138,12 @@ expect_error 4 "unfinished/trials.json: /shard: holds the unfinished shard '1/2 
   "$bin/tempo-evaluate" merge --out "$tmp/bad_merge" "$tmp/part0" "$tmp/unfinished"
 expect_error 4 "dataset.h5: /tempo_kind: expected a tempo model file" "$tmp/bad_model" -- \
   "$bin/tempo-evaluate" --model "$tmp/dataset.h5" --out "$tmp/bad_model" --quiet
+# A grid task the model (A and C) or the baseline's demonstrations lack fails before the first trial.
+echo '{"tasks": ["A", "B"], "completion_times_s": [2], "extrapolation_times_s": [], "trials": 1}' > "$tmp/ab_eval.json"
+expect_error 4 "model.h5: /trained_times: the model was not trained for task 'B'" "$tmp/bad_model" -- \
+  "$bin/tempo-evaluate" --config "$tmp/ab_eval.json" --model "$model" --out "$tmp/bad_model" --quiet
+expect_error 4 "demos.h5: /data: no demonstration of task 'B' for the baseline" "$tmp/bad_model" -- \
+  "$bin/tempo-evaluate" --config "$tmp/ab_eval.json" --baseline "$tmp/demos.h5" --out "$tmp/bad_model" --quiet
 # A rerun into the same folder keeps the finished trials (a killed run resumes); another grid is refused.
 cp "$tmp/whole/trials.json" "$tmp/trials.before"
 "$py" - "$tmp/whole/trials.json" <<'PY' || fail "could not mark a kept trial"

@@ -31,6 +31,9 @@ PY
 # A spreadsheet's "CSV UTF-8" export (byte order mark, quoted names) imports the same.
 "$py" "$src/tests/tools/make_csv.py" "$tmp/rec.h5" demo_0 "$tmp/bom.csv" --bom-quoted || fail "make_csv failed"
 "$bin" import --task B --time 4 --out "$tmp/bom.h5" "$tmp/bom.csv" > /dev/null || fail "import of a BOM, quoted header failed"
+# --robot relative to data/, as schemas/recording.md writes it, from a folder without robots/.
+(cd "$tmp" && "$bin" import --robot robots/touch.json --task B --time 4 --out "$tmp/rel.h5" "$tmp/full.csv" > /dev/null) \
+  || fail "import --robot robots/touch.json (relative to data/) failed"
 "$py" - "$tmp/imp.h5" "$tmp/bom.h5" <<'PY' || fail "the BOM, quoted header import differs"
 import sys, h5py, numpy as np
 with h5py.File(sys.argv[1]) as a, h5py.File(sys.argv[2]) as b:

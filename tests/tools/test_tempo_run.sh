@@ -57,8 +57,10 @@ PY
 
 expect_error 4 "dataset.h5: /tempo_kind: expected a tempo model file, got 'dataset'" "$tmp/bad.h5" -- \
   "$bin/tempo-run" --model "$tmp/dataset.h5" --task A --time 2.0 --out "$tmp/bad.h5"
-expect_error 4 "model.h5: /tasks: the model was not trained for task 'D'" "$tmp/bad.h5" -- \
+expect_error 2 "not in {A,B,C}" "$tmp/bad.h5" -- \
   "$bin/tempo-run" --model "$tmp/run/model.h5" --task D --time 2.0 --out "$tmp/bad.h5"
+expect_error 4 "model.h5: /trained_times: the model was not trained for task 'B' (no training data for it)" \
+  "$tmp/bad.h5" -- "$bin/tempo-run" --model "$tmp/run/model.h5" --task B --time 2.0 --out "$tmp/bad.h5"
 echo '{"realtime": true}' > "$tmp/badrun.json"
 expect_error 3 "badrun.json: /realtime: unknown key" "$tmp/bad.h5" -- \
   "$bin/tempo-run" --config "$tmp/badrun.json" --model "$tmp/run/model.h5" --task A --time 2.0 --out "$tmp/bad.h5"
