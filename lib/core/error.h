@@ -39,6 +39,10 @@ class InputError : public Error {
   const std::string& file() const { return file_; }
   const std::string& field() const { return field_; }
 
+  // The same error, its message followed by `context` (e.g. which config named the file).
+  InputError(const InputError& e, const std::string& context)
+      : Error(e.code(), std::string(e.what()) + context), file_(e.file_), field_(e.field_) {}
+
  private:
   static std::string Compose(const std::string& file, const std::string& field, const std::string& what) {
     std::string s = file.empty() ? std::string("<input>") : file;

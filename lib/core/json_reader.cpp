@@ -194,7 +194,13 @@ std::string JsonReader::FileOrInline(const char* key, const char* what,
   const nlohmann::json* v = Raw(key, Need::kOptional);
   if (!v) return "";
   if (v->is_string()) {
-    from_file(v->get<std::string>());
+    try {
+      from_file(v->get<std::string>());
+    } catch (const InputError& e) {
+      // The error names the file; this says which config named it.
+      throw InputError(
+          e, " (named by " + (file_.empty() ? std::string("<input>") : file_) + ": " + PathOf(key) + ")");
+    }
     return v->get<std::string>();
   }
   if (v->is_object()) {

@@ -3,6 +3,7 @@
 #include <malloc.h>
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <iostream>
 
 #include "core/error.h"
@@ -47,6 +48,11 @@ int ToolMain(int argc, char** argv, const std::string& name, const std::string& 
   } catch (const Error& e) {
     std::cerr << name << ": error: " << e.what() << "\n";
     return static_cast<int>(e.code());
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A path the system refuses (too long, a folder that may not be entered) where the tools look for or
+    // make their outputs.
+    std::cerr << name << ": error: " << e.path1().string() << ": " << e.code().message() << "\n";
+    return static_cast<int>(ExitCode::kIo);
   } catch (const std::bad_alloc&) {
     std::cerr << name << ": error: out of memory\n";
     return static_cast<int>(ExitCode::kRuntimeFault);

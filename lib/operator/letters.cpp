@@ -41,7 +41,7 @@ LetterTemplate LoadLetterTemplate(const std::string& file) {
   r.Read("letter", t.letter, Need::kRequired);
   std::string description;
   r.Read("description", description, Need::kOptional);
-  r.Read("height_mm", t.height_mm, Need::kRequired, Range::Positive());
+  r.Read("height_mm", t.height_mm, Need::kRequired, Range{0.0, 1000.0, true});
   const nlohmann::json* strokes = r.Raw("strokes", Need::kRequired);
   if (!strokes->is_array() || strokes->empty()) r.Fail("strokes", "expected a non-empty array of strokes");
   for (size_t i = 0; i < strokes->size(); ++i) {
@@ -57,7 +57,8 @@ LetterTemplate LoadLetterTemplate(const std::string& file) {
         JsonReader a = seg.Object("arc", Need::kRequired);
         const Point2 c = ReadPoint(a, "center");
         double radius = 0, from = 0, to = 0;
-        a.Read("radius", radius, Need::kRequired, Range::Positive());
+        a.Read("radius", radius, Need::kRequired,
+               Range{0.0, 1000.0, true});  // as the points: mm, within the paper
         a.Read("from_deg", from, Need::kRequired, Range::Closed(-720, 720));
         a.Read("to_deg", to, Need::kRequired, Range::Closed(-720, 720));
         a.Finish();

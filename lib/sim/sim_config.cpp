@@ -95,7 +95,14 @@ nlohmann::json SimConfigToJson(const SimConfig& c) {
 }
 
 robot::RobotParameters LoadRobotOf(const SimConfig& c) {
-  return robot::LoadRobotParameters(ResolveDataPath(c.robot_file), &c.robot_overrides);
+  try {
+    return robot::LoadRobotParameters(ResolveDataPath(c.robot_file), &c.robot_overrides);
+  } catch (const InputError& e) {
+    // The robot file's fields as the sim config's robot_overrides patched them: the value may be either's.
+    if (c.robot_overrides.is_null() || c.robot_overrides.empty()) throw;
+    throw InputError(e, " (the robot file as patched by the sim config's /robot_overrides " +
+                            Excerpt(c.robot_overrides) + ")");
+  }
 }
 
 }  // namespace tempo::sim
