@@ -34,7 +34,8 @@ int main(int argc, char** argv) {
         app.add_flag("--realtime", options.realtime,
                      "pace the loop by the wall clock and report its latency");
         app.add_option("--seed", options.perturbation.seed, "seed of the sensor noise")
-            ->capture_default_str();
+            ->capture_default_str()
+            ->check(CLI::Range(0.0, 9007199254740992.0));  // 2^53: a JSON number holds it exactly
       },
       [&] {
         const tempo::run::RunConfig config = tempo::run::LoadRunConfig(config_file);
@@ -54,6 +55,7 @@ int main(int argc, char** argv) {
             {"record_config", tempo::record::RecordConfigToJson(config.record)},
             {"task", task},
             {"time_s", time_s},
+            {"seed", options.perturbation.seed},
             {"realtime", options.realtime},
             {"summary",
              summary}}.dump();

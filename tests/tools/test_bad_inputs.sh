@@ -230,6 +230,7 @@ bad 3 "trials_string.json: /trials: expected an integer" grid --model "$model" -
 bad 2 "--time: Value 0 not in range" run "$model" --time 0
 # NaN passes CLI11's range checks (every comparison with it is false): each floating-point option refuses it.
 bad 2 "--time: Value nan not in range" run "$model" --time nan
+bad 2 "--seed: Value -1 not in range" run "$model" --seed -1
 bad 2 "--time: Value nan not in range" import --time nan "$b/good.csv"
 bad 2 "--hand-stiffness: Value nan not in range" bilateral --hand-stiffness nan
 bad 2 "--hand-damping: Value inf not in range" bilateral --hand-damping inf

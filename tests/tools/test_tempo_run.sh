@@ -40,6 +40,8 @@ for name, out, held_ok in (("run", "rollout", True), ("relaxed", "relaxed", Fals
         assert s["model_steps"] == math.floor(hold["at_s"] * 50 + 1e-9) + 1, s
     with h5py.File(f"{tmp}/{out}.h5") as f:
         assert f.attrs["tempo_kind"] == "recording" and f.attrs["source"] == "rollout", dict(f.attrs)
+        made = json.loads(f.attrs["config"])
+        assert made["tool"] == "tempo-run" and made["seed"] == 0 and made["task"] == "A", made
         assert list(f["data"].keys()) == ["demo_0"], list(f["data"].keys())
         d = f["data/demo_0"]
         t = d["t_s"][()]
