@@ -11,7 +11,9 @@
 #include "core/tool_main.h"
 #include "core/version.h"
 #include "eval/grid_io.h"
+#include "eval/judge_files.h"
 #include "eval/offline.h"
+#include "record/record_config.h"
 
 namespace {
 
@@ -29,7 +31,10 @@ int main(int argc, char** argv) {
   bool quiet = false;
   int jobs = 0;
   double save_every_s = 5.0;
-  CLI::App *offline = nullptr, *merge = nullptr;
+  std::vector<std::string> judge_files;
+  std::string judge_config = tempo::DataDir() + "/configs/record.json", judge_task;
+  double judge_time_s = 0.0;
+  CLI::App *offline = nullptr, *merge = nullptr, *judge = nullptr;
   return tempo::ToolMain(
       argc, argv, "tempo-evaluate",
       "Evaluates trained models. Without a subcommand: the config's trial grid (default: A, B, C x 2..10 s x "
@@ -39,7 +44,7 @@ int main(int argc, char** argv) {
       "(Table II layout) and completion.md to --out, and the first trial of every condition under rollouts/. "
       "`merge` combines the outputs of --shard runs. `offline`: teacher-forced predictions on a dataset's "
       "validation "
-      "split with the per-joint RMSE.",
+      "split with the per-joint RMSE. `judge`: the letter judge's verdict on every group of recordings.",
       [&](CLI::App& app) {
         app.add_option("--config", config_file, "evaluate config (schemas/evaluate.schema.json)")
             ->capture_default_str();
@@ -65,6 +70,21 @@ int main(int argc, char** argv) {
         merge->add_option("parts", parts, "the shards' output directories")
             ->required()
             ->check(CLI::ExistingDirectory);
+        judge = app.add_subcommand(
+            "judge",
+            "judges every demonstration or rollout of recordings (tempo-record, tempo-record import, "
+            "tempo-run, a grid's rollouts/): one JSON verdict per group on stdout, a count on stderr");
+        judge->add_option("files", judge_files, "recordings (HDF5)")->required();
+        judge->add_option("--task", judge_task, "judge against this letter (default: each group's task)")
+            ->check(CLI::IsMember({"A", "B", "C"}));
+        judge
+            ->add_option("--time", judge_time_s,
+                         "the completion-time command, s (default: each group's commanded_time_s)")
+            ->check(tempo::FiniteRange(1e-3, 1e4));
+        judge
+            ->add_option("--config", judge_config,
+                         "record config whose judge settings and letters apply (schemas/record.schema.json)")
+            ->capture_default_str();
         offline = app.add_subcommand("offline", "teacher-forced predictions on a dataset's validation split");
         offline->add_option("--model", offline_model, "model artifact (model.h5 from tempo-train)")
             ->required();
@@ -88,6 +108,21 @@ int main(int argc, char** argv) {
           summary["model"] = offline_model;
           summary["variant"] = tempo::model::VariantName(model.spec.variant);
           std::cout << summary.dump(2) << "\n";
+          return 0;
+        }
+        if (judge->parsed()) {
+          const tempo::record::RecordConfig record = tempo::record::LoadRecordConfig(judge_config);
+          tempo::eval::JudgeFilesOptions options;
+          if (!judge_task.empty()) options.task = judge_task;
+          if (judge->count("--time") > 0) options.commanded_time_s = judge_time_s;
+          const std::vector<tempo::eval::JudgedGroup> judged =
+              tempo::eval::JudgeFiles(judge_files, tempo::eval::Judge(record.judge), options);
+          size_t passed = 0;
+          for (const auto& g : judged) {
+            std::cout << tempo::eval::JudgedGroupToJson(g).dump() << "\n";
+            passed += g.verdict.success;
+          }
+          std::cerr << "tempo-evaluate judge: " << passed << " of " << judged.size() << " pass\n";
           return 0;
         }
         if (merge->parsed()) {

@@ -290,19 +290,37 @@ TEST(TableMarkdown, MarksTrainedCellsInBoldAndCountsSuccesses) {
   }
   const nlohmann::json a = eval::Aggregate(c, ModelsJson(Models(c)), AllTrials(), "all");
   const std::string md = eval::TableMarkdown(a);
-  EXPECT_NE(
-      md.find("| model | task | 1 s | 2 s | 3 s (extrapolated) | success |\n|---|---|---|---|---|---|\n"),
-      std::string::npos)
+  EXPECT_NE(md.find("| model | task | 1 s | 2 s | 3 s (extrapolated) | success [Wilson 95 %] "
+                    "|\n|---|---|---|---|---|---|\n"),
+            std::string::npos)
       << md;
-  EXPECT_NE(md.find("| hold-A | A | 0/2 | 0/2 | 0/2 | 0% |\n"), std::string::npos) << md;
-  EXPECT_NE(md.find("| hold-A | C | 0/2 | 0/2 | 0/2 | 0% |\n"), std::string::npos) << md;
-  EXPECT_NE(md.find("| hold-C | A | **0/2** | 0/2 | 0/2 | 0% |\n"), std::string::npos) << md;
-  EXPECT_NE(md.find("| hold-C | C | 0/2 | **0/2** | 0/2 | 0% |\n"), std::string::npos) << md;
-  EXPECT_NE(md.find("| hold-C | 0/8 (0%) | 0/4 |\n"), std::string::npos) << md;
+  EXPECT_NE(md.find("| hold-A | A | 0/2 | 0/2 | 0/2 | 0% [0-49] |\n"), std::string::npos) << md;
+  EXPECT_NE(md.find("| hold-A | C | 0/2 | 0/2 | 0/2 | 0% [0-49] |\n"), std::string::npos) << md;
+  EXPECT_NE(md.find("| hold-C | A | **0/2** | 0/2 | 0/2 | 0% [0-49] |\n"), std::string::npos) << md;
+  EXPECT_NE(md.find("| hold-C | C | 0/2 | **0/2** | 0/2 | 0% [0-49] |\n"), std::string::npos) << md;
+  EXPECT_NE(md.find("| hold-C | 0/8 (0% [0-32.4]) | 0/4 (0% [0-49]) |\n"), std::string::npos) << md;
   const std::string csv = eval::TableCsv(a);
-  EXPECT_NE(csv.find("model,task,1 s,2 s,3 s (extrapolated),success\n"), std::string::npos) << csv;
-  EXPECT_NE(csv.find("hold-C,A,0/2*,0/2,0/2,0%\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("model,task,1 s,2 s,3 s (extrapolated),success,success_low,success_high\n"),
+            std::string::npos)
+      << csv;
+  EXPECT_NE(csv.find("hold-C,A,0/2*,0/2,0/2,0%,0%,49%\n"), std::string::npos) << csv;
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5);  // a header and a row per model and task
+}
+
+TEST(Wilson95, MatchesTheScoreIntervalAndItsBounds) {
+  // Closed form (Wilson 1927, z = 1.96) computed independently: 45/135 -> [25.94 %, 41.65 %].
+  const auto [low, high] = eval::Wilson95(45, 135);
+  EXPECT_NEAR(low, 0.259397, 1e-5);
+  EXPECT_NEAR(high, 0.416492, 1e-5);
+  EXPECT_EQ(eval::Wilson95(0, 8).first, 0.0);
+  EXPECT_NEAR(eval::Wilson95(0, 8).second, 0.324408, 1e-5);
+  EXPECT_EQ(eval::Wilson95(10, 10).second, 1.0);
+  EXPECT_NEAR(eval::Wilson95(10, 10).first, 0.722467, 1e-5);
+  EXPECT_EQ(eval::Wilson95(0, 0), std::make_pair(0.0, 1.0));
+  // The interval narrows as the trials grow at the same rate.
+  const auto wide = eval::Wilson95(5, 10), narrow = eval::Wilson95(50, 100);
+  EXPECT_LT(wide.first, narrow.first);
+  EXPECT_GT(wide.second, narrow.second);
 }
 
 TEST(RunTrials, KeepsTheRolloutOfTheFirstTrialOfEveryCondition) {

@@ -266,6 +266,34 @@ nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>&
   return so_far();
 }
 
+std::pair<double, double> Wilson95(int successes, int trials) {
+  if (trials <= 0) return {0.0, 1.0};
+  const double z = 1.959963984540054, n = trials, p = successes / n;
+  const double centre = (p + z * z / (2 * n)) / (1 + z * z / n);
+  const double half = z / (1 + z * z / n) * std::sqrt(p * (1 - p) / n + z * z / (4 * n * n));
+  // At 0 or n successes the bound is 0 or 1 exactly (the formula's rounding leaves 1e-15).
+  return {successes <= 0 ? 0.0 : std::max(0.0, centre - half),
+          successes >= trials ? 1.0 : std::min(1.0, centre + half)};
+}
+
+namespace {
+
+nlohmann::json WilsonJson(int successes, int trials) {
+  const auto [low, high] = Wilson95(successes, trials);
+  return nlohmann::json::array({low, high});
+}
+
+// "33.3% [25.9-41.7]": the rate and its Wilson 95 % interval, in percent, three significant digits.
+std::string RateWithInterval(int successes, int trials) {
+  const auto [low, high] = Wilson95(successes, trials);
+  std::ostringstream s;
+  s.precision(3);
+  s << (trials ? 100.0 * successes / trials : 0.0) << "% [" << 100.0 * low << "-" << 100.0 * high << "]";
+  return s.str();
+}
+
+}  // namespace
+
 nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, const nlohmann::json& trials,
                          const std::string& where) {
   const std::vector<TrialSpec> grid = ExpandTrials(c, models.size());
@@ -359,15 +387,19 @@ nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, 
                             {"successful_worst_relative_error", ok_worst}});
     }
     nlohmann::json kinds;
-    for (const auto& [kind, v] : by_kind) kinds[kind] = {{"successes", v.first}, {"trials", v.second}};
+    for (const auto& [kind, v] : by_kind)
+      kinds[kind] = {
+          {"successes", v.first}, {"trials", v.second}, {"wilson95", WilsonJson(v.first, v.second)}};
     out["models"].push_back({{"label", label},
                              {"file", m.at("file")},
                              {"variant", m.at("variant")},
                              {"grid_successes", grid_ok},
                              {"grid_trials", grid_n},
                              {"grid_success_rate", grid_n ? static_cast<double>(grid_ok) / grid_n : 0.0},
+                             {"grid_success_wilson95", WilsonJson(grid_ok, grid_n)},
                              {"extrapolation_successes", extra_ok},
                              {"extrapolation_trials", extra_n},
+                             {"extrapolation_success_wilson95", WilsonJson(extra_ok, extra_n)},
                              {"by_kind", kinds},
                              {"cells", cells},
                              {"completion_time", completion}});
@@ -390,7 +422,7 @@ std::string Table(const nlohmann::json& a, bool markdown) {
   const std::string sep = markdown ? " | " : ",";
   s << (markdown ? "| model | task" : "model,task");
   for (const auto& [t, x] : columns) s << sep << TimeLabel(t) << " s" << (x.empty() ? "" : " (extrapolated)");
-  s << sep << "success" << (markdown ? " |\n" : "\n");
+  s << sep << (markdown ? "success [Wilson 95 %] |\n" : "success,success_low,success_high\n");
   if (markdown) {
     s << "|---|---";
     for (size_t i = 0; i <= columns.size(); ++i) s << "|---";
@@ -417,10 +449,15 @@ std::string Table(const nlohmann::json& a, bool markdown) {
         s << sep << (trained ? (markdown ? "**" + v + "**" : v + "*") : v);
       }
       const auto [ok, n] = per_task[task];
-      std::ostringstream pct;
-      pct.precision(3);
-      pct << (n ? 100.0 * ok / n : 0.0) << "%";
-      s << sep << pct.str() << (markdown ? " |\n" : "\n");
+      if (markdown) {
+        s << sep << RateWithInterval(ok, n) << " |\n";
+      } else {
+        const auto [low, high] = Wilson95(ok, n);
+        std::ostringstream pct;
+        pct.precision(3);
+        pct << (n ? 100.0 * ok / n : 0.0) << "%," << 100.0 * low << "%," << 100.0 * high << "%";
+        s << sep << pct.str() << "\n";
+      }
     }
   }
   return s.str();
@@ -432,15 +469,16 @@ std::string TableMarkdown(const nlohmann::json& a) {
   std::ostringstream s;
   s << Table(a, true)
     << "\nCells: successes/trials; **bold**: a command the model was trained on; success: over the "
-       "grid without extrapolation.\n\n| model | success over the grid | extrapolation |\n|---|---|---|\n";
+       "grid without extrapolation, with its Wilson 95 % interval (two rates differ only where their "
+       "intervals do not overlap).\n\n| model | success over the grid [Wilson 95 %] | extrapolation [Wilson "
+       "95 "
+       "%] |\n|---|---|---|\n";
   for (const auto& m : a.at("models")) {
-    std::ostringstream line;
-    line.precision(3);
-    line << "| " << m.at("label").get<std::string>() << " | " << m.at("grid_successes").get<int>() << "/"
-         << m.at("grid_trials").get<int>() << " (" << 100.0 * m.at("grid_success_rate").get<double>()
-         << "%) | " << m.at("extrapolation_successes").get<int>() << "/"
-         << m.at("extrapolation_trials").get<int>() << " |\n";
-    s << line.str();
+    const int ok = m.at("grid_successes"), n = m.at("grid_trials");
+    const int x_ok = m.at("extrapolation_successes"), x_n = m.at("extrapolation_trials");
+    s << "| " << m.at("label").get<std::string>() << " | " << ok << "/" << n << " ("
+      << RateWithInterval(ok, n) << ") | " << x_ok << "/" << x_n << " (" << RateWithInterval(x_ok, x_n)
+      << ") |\n";
   }
   return s.str();
 }

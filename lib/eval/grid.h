@@ -83,13 +83,18 @@ nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>&
                          const std::function<void(size_t, size_t, const nlohmann::json&)>& on_done,
                          int jobs = 1);
 
+// The Wilson score interval of a success rate, 95 % (z = 1.96): {low, high} in [0, 1]; {0, 1} for no trials.
+// Two success rates differ only where their intervals do not overlap (docs/evaluation.md).
+std::pair<double, double> Wilson95(int successes, int trials);
+
 // Aggregates of complete trial lists: success per model x task x command, success rates over the grid
-// (extrapolation apart), completion-time error per model x task x kind. Throws DataError when trials are
-// missing or repeated (`where` names the inputs).
+// (extrapolation apart) with their Wilson 95 % intervals ("*_wilson95": [low, high]), completion-time error
+// per model x task x kind. Throws DataError when trials are missing or repeated (`where` names the inputs).
 nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, const nlohmann::json& trials,
                          const std::string& where);
 // The paper's Table II layout: one row per model and task, one column per command, "k/n" per cell, trained
-// commands marked (bold in Markdown, "*" in CSV), and the model's success over the grid.
+// commands marked (bold in Markdown, "*" in CSV), and the model's success over the grid; every rate with its
+// Wilson 95 % interval (Markdown "33.3% [25.9-41.7]", CSV columns success, success_low, success_high).
 std::string TableMarkdown(const nlohmann::json& aggregate);
 std::string TableCsv(const nlohmann::json& aggregate);
 // Completion time against command: per model, task and kind, mean and worst relative error.

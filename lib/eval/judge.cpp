@@ -112,6 +112,9 @@ nlohmann::json VerdictToJson(const Verdict& v) {
           {"completion_time_s",
            std::isfinite(v.completion_time_s) ? nlohmann::json(v.completion_time_s) : nlohmann::json()},
           {"strokes", v.strokes},
+          {"recognisable", v.recognisable},
+          {"in_order", v.in_order},
+          {"stopped", v.stopped},
           {"nearest_letter", v.nearest_letter},
           {"shape_distance", v.shape_distance},
           {"nearest_distance", v.nearest_distance},
@@ -199,23 +202,97 @@ double Judge::ShapeDistance(const std::vector<Polyline>& a, const std::vector<Po
   return sum / static_cast<double>(ra.size());
 }
 
+// The order check: as many strokes as the template, each nearer its own template stroke (forward) than any
+// other or reversed one. `recognisable_strokes`: every stroke within stroke_tolerance of some template
+// stroke.
+Judge::OrderCheck Judge::CheckOrder(const Normalised& trace, const Normalised& tmpl) const {
+  OrderCheck o;
+  const size_t n = trace.strokes.size(), m = tmpl.strokes.size();
+  if (n != m) {
+    o.prefix = n < m;
+    for (size_t i = 0; i < std::min(n, m); ++i)
+      o.prefix = o.prefix && ShapeDistance({trace.strokes[i]}, {tmpl.strokes[i]}) < config_.stroke_tolerance;
+    return o;
+  }
+  o.in_order = true;
+  o.recognisable_strokes = true;
+  for (size_t i = 0; i < n; ++i) {
+    const double own = ShapeDistance({trace.strokes[i]}, {tmpl.strokes[i]});
+    double best = std::numeric_limits<double>::infinity();
+    std::string best_name;
+    for (size_t j = 0; j < m; ++j)
+      for (int reversed = 0; reversed < 2; ++reversed) {
+        if (j == i && !reversed) continue;
+        Polyline t = tmpl.strokes[j];
+        if (reversed) std::reverse(t.begin(), t.end());
+        const double d = ShapeDistance({trace.strokes[i]}, {t});
+        if (d < best) {
+          best = d;
+          best_name = "template stroke " + std::to_string(j + 1) + (reversed ? " reversed" : "");
+        }
+      }
+    if (best < own) {
+      o.in_order = false;
+      o.detail +=
+          (o.detail.empty() ? "" : "; ") + ("stroke " + std::to_string(i + 1) + " matches " + best_name);
+    }
+    o.recognisable_strokes = o.recognisable_strokes && std::min(best, own) < config_.stroke_tolerance;
+  }
+  return o;
+}
+
+// Inside a stroke, away from its ends (by arc length), the longest time the tip is slower than `threshold`.
+double Judge::LongestSlow(const PenTrace& tr, const std::vector<Stroke>& strokes, double threshold) const {
+  // A 20 ms central difference at the log's rate (10 samples each side at 1 kHz), so that the verdict does
+  // not depend on the rate.
+  const double dt = (tr.t_s.back() - tr.t_s.front()) / static_cast<double>(tr.t_s.size() - 1);
+  const int w = dt > 0.0 ? std::max(1, static_cast<int>(std::lround(0.01 / dt))) : 1;
+  double longest = 0.0;
+  for (const Stroke& st : strokes) {
+    if (st.end - st.begin < 2) continue;
+    std::vector<double> arc(st.end - st.begin, 0.0);
+    for (size_t k = st.begin + 1; k < st.end; ++k)
+      arc[k - st.begin] = arc[k - 1 - st.begin] + (tr.tip_m[k] - tr.tip_m[k - 1]).head<2>().norm();
+    const double lo = config_.stall_edge_fraction * arc.back(), hi = arc.back() - lo;
+    double slow_since = -1.0;
+    for (size_t k = std::max(st.begin, static_cast<size_t>(w));
+         k < st.end && k + static_cast<size_t>(w) < tr.t_s.size(); ++k) {
+      if (arc[k - st.begin] < lo || arc[k - st.begin] > hi) {
+        slow_since = -1.0;
+        continue;
+      }
+      const double speed = (tr.tip_m[k + w] - tr.tip_m[k - w]).norm() * 1e3 / (tr.t_s[k + w] - tr.t_s[k - w]);
+      if (speed < threshold) {
+        if (slow_since < 0.0) slow_since = tr.t_s[k];
+        longest = std::max(longest, tr.t_s[k] - slow_since);
+      } else {
+        slow_since = -1.0;
+      }
+    }
+  }
+  return longest;
+}
+
 Verdict Judge::Evaluate(const PenTrace& tr, const std::string& task, double T) const {
   const JudgeConfig& c = config_;
   Verdict v;
-  const auto fail = [&](const char* reason, const std::string& detail) {
-    v.success = false;
-    v.reason = reason;
-    v.detail = detail;
-    return v;
-  };
   const auto it = letters_.find(task);
-  if (it == letters_.end()) return fail("not recognisable", "no template for task " + task);
+  if (it == letters_.end()) {
+    v.reason = "not recognisable";
+    v.detail = "no template for task " + task;
+    return v;
+  }
   const Normalised& tmpl = it->second;
 
+  // Measure everything first (each of the three questions on its own), then give the first failing reason.
   const std::vector<Stroke> strokes = SegmentStrokes(tr, c);
   v.strokes = static_cast<int>(strokes.size());
   v.completion_time_s = MeasureCompletionTime(tr, strokes, c);
-  if (strokes.empty()) return fail("unfinished", "no pen-down stroke");
+  if (strokes.empty()) {
+    v.reason = "unfinished";
+    v.detail = "no pen-down stroke";
+    return v;
+  }
   double force_sum = 0.0;
   size_t force_n = 0;
   std::vector<Polyline> paper;
@@ -230,16 +307,10 @@ Verdict Judge::Evaluate(const PenTrace& tr, const std::string& task, double T) c
   }
   v.contact_force_mean_N = force_sum / static_cast<double>(force_n);
   const double limit = c.time_limit_factor * T + c.time_limit_margin_s;
-  if (v.completion_time_s > limit)
-    return fail("unfinished", "the last stroke ends " + Fmt(v.completion_time_s) +
-                                  " s after onset, past the limit of " + Fmt(limit) + " s");
 
   const Normalised trace = Normalise(paper);
   v.size_ratio = trace.size_mm / tmpl.size_mm;
-  if (v.size_ratio < c.size_ratio_min || v.size_ratio > c.size_ratio_max)
-    return fail("not recognisable", "the letter is " + Fmt(trace.size_mm) + " mm, the template " +
-                                        Fmt(tmpl.size_mm) + " mm (ratio " + Fmt(v.size_ratio) + ")");
-
+  const bool size_ok = v.size_ratio >= c.size_ratio_min && v.size_ratio <= c.size_ratio_max;
   v.nearest_distance = std::numeric_limits<double>::infinity();
   for (const auto& [letter, t] : letters_) {
     const double d = ShapeDistance(trace.strokes, t.strokes);
@@ -249,91 +320,50 @@ Verdict Judge::Evaluate(const PenTrace& tr, const std::string& task, double T) c
       v.nearest_letter = letter;
     }
   }
-  if (v.nearest_letter != task && v.nearest_distance < c.shape_tolerance)
-    return fail("wrong letter", "the trace is nearest to " + v.nearest_letter + " (" +
-                                    Fmt(v.nearest_distance) + " vs " + Fmt(v.shape_distance) + " to " + task +
-                                    ")");
+  const bool other_letter = v.nearest_letter != task && v.nearest_distance < c.shape_tolerance;
+  v.recognisable = size_ok && v.nearest_letter == task && v.shape_distance <= c.shape_tolerance;
 
+  const OrderCheck order = CheckOrder(trace, tmpl);
+  v.in_order = order.in_order;
   const size_t n = trace.strokes.size(), m = tmpl.strokes.size();
-  if (n == m) {
-    // Each trace stroke must match its own template stroke, forward, better than any other or reversed.
-    bool in_order = true, recognisable_strokes = true;
-    std::string detail;
-    for (size_t i = 0; i < n; ++i) {
-      const double own = ShapeDistance({trace.strokes[i]}, {tmpl.strokes[i]});
-      double best = std::numeric_limits<double>::infinity();
-      std::string best_name;
-      for (size_t j = 0; j < m; ++j)
-        for (int reversed = 0; reversed < 2; ++reversed) {
-          if (j == i && !reversed) continue;
-          Polyline t = tmpl.strokes[j];
-          if (reversed) std::reverse(t.begin(), t.end());
-          const double d = ShapeDistance({trace.strokes[i]}, {t});
-          if (d < best) {
-            best = d;
-            best_name = "template stroke " + std::to_string(j + 1) + (reversed ? " reversed" : "");
-          }
-        }
-      if (best < own) {
-        in_order = false;
-        detail += "stroke " + std::to_string(i + 1) + " matches " + best_name + "; ";
-      }
-      recognisable_strokes = recognisable_strokes && std::min(best, own) < c.stroke_tolerance;
-    }
-    if (!in_order && recognisable_strokes) return fail("wrong order", detail.substr(0, detail.size() - 2));
-  } else if (n > m) {
-    return fail("wrong order", std::to_string(n) + " strokes, the letter has " + std::to_string(m));
-  } else {
-    bool prefix = true;
-    for (size_t i = 0; i < n; ++i)
-      prefix = prefix && ShapeDistance({trace.strokes[i]}, {tmpl.strokes[i]}) < c.stroke_tolerance;
-    if (prefix)
-      return fail("unfinished", std::to_string(n) + " of " + std::to_string(m) + " strokes written");
-    return fail("not recognisable",
-                std::to_string(n) + " strokes that do not match the letter's first strokes");
-  }
-  // The last stroke must be (nearly) complete.
   const double last_length = writing::PolylineLength(paper.back());
   const double last_template = tmpl.stroke_length_mm.back() * v.size_ratio;
-  if (last_length < c.last_stroke_min_fraction * last_template)
-    return fail("unfinished",
-                "the last stroke is " + Fmt(last_length) + " mm of " + Fmt(last_template) + " mm");
 
-  // Stall: inside a stroke, away from its ends, the tip slower than the threshold for longer than allowed.
   const double planned_speed_mm_s = tmpl.length_mm / T;
   const double threshold = std::max(c.stall_speed_fraction * planned_speed_mm_s, c.stall_speed_floor_mm_s);
   const double allowed = std::max(c.stall_min_s, c.stall_fraction_of_time * T);
-  // A 20 ms central difference at the log's rate (10 samples each side at 1 kHz), so that the verdict does
-  // not depend on the rate.
-  const double dt = (tr.t_s.back() - tr.t_s.front()) / static_cast<double>(tr.t_s.size() - 1);
-  const int w = dt > 0.0 ? std::max(1, static_cast<int>(std::lround(0.01 / dt))) : 1;
-  for (const Stroke& st : strokes) {
-    if (st.end - st.begin < 2) continue;
-    // Arc length along the stroke, to leave out its first and last stall_edge_fraction.
-    std::vector<double> arc(st.end - st.begin, 0.0);
-    for (size_t k = st.begin + 1; k < st.end; ++k)
-      arc[k - st.begin] = arc[k - 1 - st.begin] + (tr.tip_m[k] - tr.tip_m[k - 1]).head<2>().norm();
-    const double lo = c.stall_edge_fraction * arc.back(), hi = arc.back() - lo;
-    double slow_since = -1.0;
-    for (size_t k = std::max(st.begin, static_cast<size_t>(w));
-         k < st.end && k + static_cast<size_t>(w) < tr.t_s.size(); ++k) {
-      if (arc[k - st.begin] < lo || arc[k - st.begin] > hi) {
-        slow_since = -1.0;
-        continue;
-      }
-      const double speed = (tr.tip_m[k + w] - tr.tip_m[k - w]).norm() * 1e3 / (tr.t_s[k + w] - tr.t_s[k - w]);
-      if (speed < threshold) {
-        if (slow_since < 0.0) slow_since = tr.t_s[k];
-        v.longest_slow_s = std::max(v.longest_slow_s, tr.t_s[k] - slow_since);
-      } else {
-        slow_since = -1.0;
-      }
-    }
-  }
-  if (v.longest_slow_s > allowed)
+  v.longest_slow_s = LongestSlow(tr, strokes, threshold);
+  v.stopped = v.longest_slow_s > allowed;
+
+  const auto fail = [&](const char* reason, const std::string& detail) {
+    v.success = false;
+    v.reason = reason;
+    v.detail = detail;
+    return v;
+  };
+  if (v.completion_time_s > limit)
+    return fail("unfinished", "the last stroke ends " + Fmt(v.completion_time_s) +
+                                  " s after onset, past the limit of " + Fmt(limit) + " s");
+  if (!size_ok)
+    return fail("not recognisable", "the letter is " + Fmt(trace.size_mm) + " mm, the template " +
+                                        Fmt(tmpl.size_mm) + " mm (ratio " + Fmt(v.size_ratio) + ")");
+  if (other_letter)
+    return fail("wrong letter", "the trace is nearest to " + v.nearest_letter + " (" +
+                                    Fmt(v.nearest_distance) + " vs " + Fmt(v.shape_distance) + " to " + task +
+                                    ")");
+  if (n == m && !order.in_order && order.recognisable_strokes) return fail("wrong order", order.detail);
+  if (n > m) return fail("wrong order", std::to_string(n) + " strokes, the letter has " + std::to_string(m));
+  if (n < m && order.prefix)
+    return fail("unfinished", std::to_string(n) + " of " + std::to_string(m) + " strokes written");
+  if (n < m)
+    return fail("not recognisable",
+                std::to_string(n) + " strokes that do not match the letter's first strokes");
+  if (last_length < c.last_stroke_min_fraction * last_template)
+    return fail("unfinished",
+                "the last stroke is " + Fmt(last_length) + " mm of " + Fmt(last_template) + " mm");
+  if (v.stopped)
     return fail("stall", "inside a stroke the tip moved slower than " + Fmt(threshold) + " mm/s for " +
                              Fmt(v.longest_slow_s) + " s (allowed " + Fmt(allowed) + " s)");
-
   if (v.shape_distance > c.shape_tolerance)
     return fail("not recognisable", "mean distance to " + task + " is " + Fmt(v.shape_distance) +
                                         " letter sizes (tolerance " + Fmt(c.shape_tolerance) + ")");

@@ -78,6 +78,10 @@ struct Verdict {
   double longest_slow_s = 0.0;
   double size_ratio = 0.0;
   double contact_force_mean_N = 0.0;  // over pen-down samples
+  // The three questions a person answers (docs/judge.md), each measured on its own whatever the reason:
+  bool recognisable = false;  // the size in range, the commanded letter nearest and within shape_tolerance
+  bool in_order = false;      // the template's number of strokes, each nearest its own template stroke
+  bool stopped = false;       // inside a stroke, slower than the stall threshold for longer than allowed
 };
 
 nlohmann::json VerdictToJson(const Verdict& v);
@@ -106,6 +110,13 @@ class Judge {
   static Normalised Normalise(const std::vector<writing::Polyline>& strokes_mm);
   double ShapeDistance(const std::vector<writing::Polyline>& a,
                        const std::vector<writing::Polyline>& b) const;
+  struct OrderCheck {
+    bool in_order = false, recognisable_strokes = false;
+    bool prefix = false;  // fewer strokes than the template, each matching the template's stroke in turn
+    std::string detail;   // which strokes match another template stroke
+  };
+  OrderCheck CheckOrder(const Normalised& trace, const Normalised& tmpl) const;
+  double LongestSlow(const PenTrace& trace, const std::vector<Stroke>& strokes, double threshold) const;
 
   JudgeConfig config_;
   std::map<std::string, Normalised> letters_;

@@ -47,11 +47,13 @@ assert len(sm["cells"]) == 6 and all(c["trials"] == 2 for c in sm["cells"]), sm[
 assert sm["grid_successes"] == sum(c["successes"] for c in sm["cells"] if c["kind"] != "extrapolated"), sm
 assert sm["grid_successes"] == sum(x["success"] for x in trials if x["kind"] != "extrapolated"), sm
 md = open(f"{d}/table.md").read()
-assert "| model | task | 2 s | 3 s | 4 s (extrapolated) | success |" in md, md
+assert "| model | task | 2 s | 3 s | 4 s (extrapolated) | success [Wilson 95 %] |" in md, md
 assert "| SI-TL | A |" in md and "| SI-TL | C |" in md, md
 rows = list(csv.reader(open(f"{d}/table.csv")))
 assert len(rows) == 3, rows  # a header and a row per task
-assert rows[0] == ["model", "task", "2 s", "3 s", "4 s (extrapolated)", "success"], rows
+assert rows[0] == ["model", "task", "2 s", "3 s", "4 s (extrapolated)", "success", "success_low", "success_high"], rows
+lo, hi = sm["grid_success_wilson95"]
+assert 0 <= lo <= sm["grid_success_rate"] <= hi <= 1, sm
 assert [r[:2] for r in rows[1:]] == [["SI-TL", "A"], ["SI-TL", "C"]], rows
 assert open(f"{d}/completion.md").read().startswith("| model | task |")
 assert "| SI-TL | A |" in open(f"{tmp}/whole.out").read()
@@ -85,7 +87,8 @@ assert merged["trials"] == whole["trials"], "the merged trials differ"
 sw, sm = (json.load(open(f"{tmp}/{d}/summary.json")) for d in ("whole", "merged"))
 assert sm["config"] == sw["config"]
 assert len(sm["models"]) == len(sw["models"]) == 1
-keys = ("label", "variant", "cells", "grid_successes", "grid_trials", "grid_success_rate", "extrapolation_successes",
+keys = ("label", "variant", "cells", "grid_successes", "grid_trials", "grid_success_rate", "grid_success_wilson95",
+        "extrapolation_success_wilson95", "extrapolation_successes",
         "extrapolation_trials", "by_kind", "completion_time")
 for a, b in zip(sm["models"], sw["models"]):
     for key in keys:
@@ -183,4 +186,37 @@ PY
 "$bin/tempo-evaluate" --config "$tmp/edit_eval.json" --model "$model" --out "$tmp/edited" --quiet > /dev/null 2> "$tmp/err"
 [ $? -eq 4 ] && grep -q "trials.json: /inputs: --out holds trials made with other run, record" "$tmp/err" \
   || fail "a resume after the run config was edited: $(cat "$tmp/err")"
+
+# `tempo-evaluate judge`: one verdict per group of demonstrations and of a grid's rollouts; --task and --time
+# override the groups' own; a missing file, a non-recording and a group without a known task are exit 4.
+"$bin/tempo-evaluate" judge "$tmp/demos.h5" "$tmp/whole/rollouts/SI-TL/A_2s.h5" > "$tmp/judged.jsonl" 2> "$tmp/err" \
+  || fail "tempo-evaluate judge exited non-zero: $(cat "$tmp/err")"
+grep -q "^tempo-evaluate judge: [0-9]* of 5 pass$" "$tmp/err" || fail "tempo-evaluate judge count: $(cat "$tmp/err")"
+"$bin/tempo-evaluate" judge --task C --time 7 "$tmp/demos.h5" > "$tmp/judged_c.jsonl" 2> /dev/null \
+  || fail "tempo-evaluate judge --task C exited non-zero"
+"$py" - "$tmp" <<'PY' || fail "tempo-evaluate judge's verdicts"
+import json, sys
+tmp = sys.argv[1]
+v = [json.loads(line) for line in open(f"{tmp}/judged.jsonl")]
+assert [x["group"] for x in v] == ["demo_0", "demo_1", "demo_2", "demo_3", "demo_0"], v
+assert all(x["success"] for x in v[:4]), v  # tiny_model's demonstrations (A at 3 s, C at 2 s) pass
+assert v[0]["task"] == "A" and v[0]["commanded_time_s"] == 3 and v[0]["source"] == "simulation", v[0]
+assert v[4]["source"] == "rollout" and v[4]["file"].endswith("A_2s.h5"), v[4]
+trial = json.load(open(f"{tmp}/whole/trials.json"))["trials"][0]
+assert (v[4]["success"], v[4]["reason"]) == (trial["success"], trial["reason"]), (v[4], trial)
+c = [json.loads(line) for line in open(f"{tmp}/judged_c.jsonl")]
+assert all(x["task"] == "C" and x["commanded_time_s"] == 7 for x in c), c
+a_as_c = [x for x, y in zip(c, v) if y["task"] == "A"]
+assert a_as_c and not any(x["success"] for x in a_as_c), a_as_c  # an A is no C
+PY
+expect_error 4 "$tmp/none.h5: no such file" "$tmp/none.out" -- "$bin/tempo-evaluate" judge "$tmp/none.h5"
+expect_error 4 "dataset.h5: /tempo_kind: expected a tempo recording" "$tmp/none.out" -- \
+  "$bin/tempo-evaluate" judge "$tmp/dataset.h5"
+cp "$tmp/demos.h5" "$tmp/no_task.h5"
+"$py" -c "import h5py, sys; del h5py.File(sys.argv[1], 'a')['data/demo_1'].attrs['task']" "$tmp/no_task.h5"
+expect_error 4 "no_task.h5: /data/demo_1/task" "$tmp/none.out" -- "$bin/tempo-evaluate" judge "$tmp/no_task.h5"
+"$py" -c "import h5py, sys; h5py.File(sys.argv[1], 'a')['data/demo_1'].attrs['task'] = 'Q'" "$tmp/no_task.h5"
+expect_error 4 "no_task.h5: /data/demo_1/task: expected a letter the judge has a template for" "$tmp/none.out" -- \
+  "$bin/tempo-evaluate" judge "$tmp/no_task.h5"
+expect_error 2 "--time: Value -1 not in range" "$tmp/none.out" -- "$bin/tempo-evaluate" judge --time -1 "$tmp/demos.h5"
 echo "ok"

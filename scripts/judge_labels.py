@@ -1,0 +1,741 @@
+#!/usr/bin/env python3
+"""The labelled pen traces that calibrate the letter judge (tests/judge_labels/, docs/judge.md).
+
+usage:
+  judge_labels.py collect OUT.h5 KIND=RECORDING.h5 ... [--broken N] [--seed S]
+      pen traces of recordings (demonstrations, playbacks, rollouts), each tagged with its KIND, plus N
+      deliberately broken traces made from the demonstrations among them; stored compactly (tip in um,
+      normal force in mN, 200 Hz) under random ids, so that an id says nothing of where a trace came from
+  judge_labels.py render TRACES.h5 OUTDIR [--per-sheet 4]
+      one picture per trace as a person looks at it (pen-down strokes numbered in order with arrows, pen-up
+      moves faint, the 30 mm box of the letter; below, the pen speed with pen-down shaded), on sheets in a
+      random order; OUTDIR/sheets.json says which ids each sheet holds
+  judge_labels.py to-recording TRACES.h5 OUT.h5
+      the traces as a tempo recording (200 Hz; the robots' channels zero), for `tempo-evaluate judge`
+  judge_labels.py merge-labels TRACES.h5 LABELS.json --first A.jsonl... --second B.jsonl... [--third C.jsonl...]
+      the labellings in one file: each question settled where two agree, else by the third look; the
+      agreement between the first two (per question, Cohen's kappa); --disputed FILE lists what needs a third
+  judge_labels.py report TRACES.h5 LABELS.json VERDICTS.jsonl [--split calibration|held-out|all] [--by-kind]
+      people against the judge: agreement per question and on success, false accepts and rejects
+  judge_labels.py calibrate TRACES.h5 LABELS.json [--config record.json] [--binary tempo-evaluate]
+      the judge's thresholds fitted on the calibration half (coordinate descent), reported on the held-out
+Run with Debian's /usr/bin/python3 (h5py, numpy, matplotlib)."""
+import argparse
+import json
+import math
+import os
+import random
+import sys
+
+import h5py
+import numpy as np
+
+TOOL = "judge_labels.py"
+RATE_HZ = 200
+CONTACT_N = 0.05  # pen-down above this normal force (the judge's default)
+LETTER_CENTER_M = (0.215, 0.0)  # record.json's operator.letter_center_m
+QUESTIONS = ("recognisable", "order", "stopped", "success")
+
+
+def fail(msg):
+    sys.exit(f"{TOOL}: {msg}")
+
+
+# ---- reading recordings -----------------------------------------------------------------------------------
+
+
+def read_recording_traces(path, kind):
+    """(meta, tip_m [N,3], force_N [N]) per demonstration of a recording, at RATE_HZ."""
+    try:
+        f = h5py.File(path, "r")
+    except OSError as e:
+        fail(f"{path}: cannot open: {e}")
+    with f:
+        if f.attrs.get("tempo_kind") != "recording":
+            fail(f"{path}: /tempo_kind: expected a tempo recording")
+        rate = int(f.attrs["rate_hz"])
+        if rate % RATE_HZ:
+            fail(f"{path}: /rate_hz: expected a multiple of {RATE_HZ}, got {rate}")
+        step = rate // RATE_HZ
+        out = []
+        for name in sorted(f["data"].keys(), key=lambda s: int(s.split("_")[-1]) if s.split("_")[-1].isdigit() else s):
+            g = f["data"][name]
+            tip = g["replica/pen_tip_m"][::step]
+            force = g["replica/contact_force_N"][::step, 2]
+            meta = {
+                "kind": kind,
+                "task": str(g.attrs["task"]),
+                "commanded_time_s": float(g.attrs["commanded_time_s"]),
+                "source": f"{os.path.basename(path)}:{name}",
+            }
+            out.append((meta, tip, force))
+        return out
+
+
+# ---- deliberately broken traces ---------------------------------------------------------------------------
+
+
+def contact_runs(force, merge_samples=6):
+    """[begin, end) sample runs of contact, gaps of up to merge_samples merged."""
+    down = force > CONTACT_N
+    runs = []
+    i, n = 0, len(force)
+    while i < n:
+        if not down[i]:
+            i += 1
+            continue
+        j = i
+        while j < n and down[j]:
+            j += 1
+        if runs and i - runs[-1][1] <= merge_samples:
+            runs[-1][1] = j
+        else:
+            runs.append([i, j])
+        i = j
+    return [r for r in runs if r[1] - r[0] >= 10]
+
+
+def pen_up_move(a, b, lift_m, seconds):
+    """A lifted move from tip a to tip b (raised by lift_m in the middle), no force: a minimum-jerk profile
+    lasting `seconds` plus 1 s per 100 mm, as a hand moves between strokes."""
+    seconds += np.linalg.norm(b - a) / 0.1
+    n = max(2, int(seconds * RATE_HZ))
+    tau = np.linspace(0.0, 1.0, n)
+    s = (10 * tau**3 - 15 * tau**4 + 6 * tau**5)[:, None]
+    path = (1 - s) * a + s * b
+    path[:, 2] += lift_m * np.sin(np.pi * tau)
+    return path, np.zeros(n)
+
+
+def compose(lead_in, strokes, tail, lift_m=0.006, move_s=0.25):
+    """Concatenates the lead-in (tip, force), pen-down strokes (tip, force) joined by lifted moves, the tail."""
+    tips, forces = [lead_in[0]], [lead_in[1]]
+    last = lead_in[0][-1]
+    for k, (tip, force) in enumerate(strokes):
+        if k > 0 or np.linalg.norm(tip[0] - last) > 1e-4:
+            move, mf = pen_up_move(last, tip[0], lift_m, move_s)
+            tips.append(move)
+            forces.append(mf)
+        tips.append(tip)
+        forces.append(force)
+        last = tip[-1]
+    if tail is not None and len(tail[0]):
+        move, mf = pen_up_move(last, tail[0][0], lift_m, move_s)
+        tips += [move, tail[0]]
+        forces += [mf, tail[1]]
+    return np.concatenate(tips), np.concatenate(forces)
+
+
+def split(tip, force):
+    runs = contact_runs(force)
+    if not runs:
+        return None
+    lead = (tip[: runs[0][0]], force[: runs[0][0]])
+    strokes = [(tip[b:e].copy(), force[b:e].copy()) for b, e in runs]
+    tail = (tip[runs[-1][1] :], force[runs[-1][1] :])
+    return lead, strokes, tail
+
+
+def reverse_stroke(stroke):
+    tip, force = stroke
+    rev = tip[::-1].copy()
+    rev[:, 2] = tip[:, 2]  # the pen's height and force keep their course in time
+    return rev, force
+
+
+def letter_center(tip):
+    return 0.5 * (tip[:, :2].min(axis=0) + tip[:, :2].max(axis=0))
+
+
+def smooth_noise(rng, n, amplitude_m, knots):
+    """A smooth random displacement [n, 2] (cubic-ish interpolation of random knots)."""
+    xs = np.linspace(0, n - 1, knots)
+    out = np.zeros((n, 2))
+    for d in range(2):
+        ys = rng.normal(0.0, amplitude_m, knots)
+        out[:, d] = np.interp(np.arange(n), xs, ys)
+    k = max(1, n // (knots * 2))
+    kernel = np.ones(k) / k
+    for d in range(2):
+        out[:, d] = np.convolve(out[:, d], kernel, mode="same")
+    return out
+
+
+def break_trace(rng, tip, force, task, kind):
+    """One deliberately broken copy of a demonstration: (tip, force, task, description) or None."""
+    parts = split(tip, force)
+    if parts is None:
+        return None
+    lead, strokes, tail = parts
+    if kind == "swapped":
+        if len(strokes) < 2:
+            return None
+        order = list(range(len(strokes)))
+        while order == sorted(order):
+            rng.shuffle(order)
+        t, f = compose(lead, [strokes[i] for i in order], tail)
+        return t, f, task, f"strokes in order {[i + 1 for i in order]}"
+    if kind == "reversed":
+        i = int(rng.integers(len(strokes)))
+        strokes[i] = reverse_stroke(strokes[i])
+        t, f = compose(lead, strokes, tail)
+        return t, f, task, f"stroke {i + 1} reversed"
+    if kind == "cut":
+        fraction = float(rng.uniform(0.2, 0.7))
+        tip_l, f_l = strokes[-1]
+        keep = max(10, int(len(f_l) * fraction))
+        if len(strokes) > 1 and rng.random() < 0.4:
+            strokes = strokes[:-1]
+            what = "last stroke left out"
+        else:
+            strokes[-1] = (tip_l[:keep], f_l[:keep])
+            what = f"last stroke cut at {fraction:.2f}"
+        t, f = compose(lead, strokes, tail)
+        return t, f, task, what
+    if kind == "stuck":
+        hold_s = float(rng.uniform(0.2, 2.0))
+        i = int(rng.integers(len(strokes)))
+        tip_s, f_s = strokes[i]
+        at = int(len(f_s) * rng.uniform(0.3, 0.7))
+        n = int(hold_s * RATE_HZ)
+        held_tip = np.repeat(tip_s[at : at + 1], n, axis=0)
+        held_f = np.full(n, f_s[at]) * (1 + 0.05 * rng.normal(size=n))
+        strokes[i] = (np.concatenate([tip_s[:at], held_tip, tip_s[at:]]), np.concatenate([f_s[:at], held_f, f_s[at:]]))
+        t, f = compose(lead, strokes, tail)
+        return t, f, task, f"stroke {i + 1} stuck {hold_s:.2f} s"
+    if kind == "scaled":
+        s = float(rng.choice([rng.uniform(0.25, 0.6), rng.uniform(0.7, 1.4), rng.uniform(1.6, 2.6)]))
+        c = letter_center(np.concatenate([st[0] for st in strokes]))
+        out = tip.copy()
+        out[:, :2] = c + s * (tip[:, :2] - c)
+        return out, force.copy(), task, f"scaled x{s:.2f}"
+    if kind == "sloppy":
+        amp_mm = float(rng.uniform(0.5, 6.0))
+        out = tip.copy()
+        out[:, :2] += smooth_noise(rng, len(tip), amp_mm * 1e-3, knots=int(rng.integers(6, 30)))
+        return out, force.copy(), task, f"smooth wobble {amp_mm:.1f} mm"
+    if kind == "distorted":
+        sx, sy = (float(v) for v in rng.uniform(0.6, 1.5, 2))
+        shear = float(rng.uniform(-0.5, 0.5))
+        c = letter_center(np.concatenate([st[0] for st in strokes]))
+        d = tip[:, :2] - c
+        out = tip.copy()
+        out[:, 0] = c[0] + sx * d[:, 0] + shear * d[:, 1]
+        out[:, 1] = c[1] + sy * d[:, 1]
+        return out, force.copy(), task, f"stretched {sx:.2f} x {sy:.2f}, shear {shear:.2f}"
+    if kind == "other letter":
+        other = str(rng.choice([x for x in "ABC" if x != task]))
+        return tip.copy(), force.copy(), other, f"a {task} commanded as {other}"
+    raise ValueError(kind)
+
+
+BROKEN_KINDS = ("swapped", "reversed", "cut", "stuck", "scaled", "sloppy", "distorted", "other letter")
+
+
+def collect(a):
+    traces = []
+    for spec in a.recordings:
+        if "=" not in spec:
+            fail(f"{spec}: expected KIND=RECORDING.h5")
+        kind, path = spec.split("=", 1)
+        traces += read_recording_traces(path, kind)
+    rng = np.random.default_rng(a.seed)
+    demos = [t for t in traces if t[0]["kind"] == "demonstration"]
+    if a.broken and not demos:
+        fail("--broken needs demonstration=RECORDING.h5 among the inputs")
+    made = 0
+    while made < a.broken:
+        kind = BROKEN_KINDS[made % len(BROKEN_KINDS)]
+        meta, tip, force = demos[int(rng.integers(len(demos)))]
+        broken = break_trace(rng, tip, force, meta["task"], kind)
+        if broken is None:
+            continue
+        t, f, task, what = broken
+        traces.append(({"kind": f"broken: {kind}", "task": task, "commanded_time_s": meta["commanded_time_s"],
+                        "source": f"{meta['source']} ({what})"}, t, f))
+        made += 1
+    ids = random.Random(a.seed).sample(range(1000, 10000), len(traces))
+    tmp = a.out + ".tmp"
+    with h5py.File(tmp, "w") as f:
+        f.attrs["tempo_kind"] = "judge_traces"
+        f.attrs["rate_hz"] = RATE_HZ
+        f.attrs["units"] = "tip_um: replica pen tip in the base frame, micrometres; force_mN: normal force"
+        g = f.create_group("traces")
+        for (meta, tip, force), i in zip(traces, ids):
+            h = g.create_group(f"t{i}")
+            for k, v in meta.items():
+                h.attrs[k] = v
+            h.create_dataset("tip_um", data=np.round(tip * 1e6).astype(np.int32), compression="gzip",
+                             compression_opts=9, shuffle=True)
+            h.create_dataset("force_mN", data=np.round(np.clip(force, 0, 30) * 1e3).astype(np.int16),
+                             compression="gzip", compression_opts=9, shuffle=True)
+    os.replace(tmp, a.out)
+    kinds = {}
+    for meta, _, _ in traces:
+        kinds[meta["kind"]] = kinds.get(meta["kind"], 0) + 1
+    print(json.dumps({"out": a.out, "traces": len(traces), "kinds": kinds}, indent=2))
+
+
+# ---- reading the compact traces ---------------------------------------------------------------------------
+
+
+def read_traces(path):
+    try:
+        f = h5py.File(path, "r")
+    except OSError as e:
+        fail(f"{path}: cannot open: {e}")
+    with f:
+        if f.attrs.get("tempo_kind") != "judge_traces":
+            fail(f"{path}: /tempo_kind: expected judge_traces")
+        out = {}
+        for name, g in f["traces"].items():
+            meta = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in g.attrs.items()}
+            meta = {k: (float(v) if isinstance(v, np.floating) else v) for k, v in meta.items()}
+            out[name] = (meta, g["tip_um"][:] * 1e-6, g["force_mN"][:] * 1e-3)
+        return out
+
+
+def to_recording(a):
+    traces = read_traces(a.traces)
+    tmp = a.out + ".tmp"
+    with h5py.File(tmp, "w") as f:
+        f.attrs["tempo_kind"] = "recording"
+        f.attrs["tempo_schema_version"] = np.int64(1)
+        f.attrs["tempo_version"] = "judge_labels.py"
+        f.attrs["rate_hz"] = np.int64(RATE_HZ)
+        f.attrs["joint_names"] = "j1,j2,j3"
+        f.attrs["source"] = "import"
+        f.attrs["config"] = json.dumps({"tool": TOOL, "traces": a.traces})
+        f.attrs["inputs"] = ""
+        data = f.create_group("data")
+        for name, (meta, tip, force) in sorted(traces.items()):
+            g = data.create_group(name)
+            n = len(force)
+            g.attrs["task"] = meta["task"]
+            g.attrs["commanded_time_s"] = float(meta["commanded_time_s"])
+            g.attrs["measured_time_s"] = -1.0
+            g.attrs["trial"] = np.int64(0)
+            g.attrs["seed"] = np.int64(0)
+            g.attrs["saturation_ticks"] = np.int64(0)
+            g.attrs["contact_lost_ticks"] = np.int64(-1)
+            z = dict(compression="gzip", compression_opts=4, shuffle=True)
+            g.create_dataset("t_s", data=np.arange(n) / RATE_HZ)
+            zero = np.zeros((n, 3))
+            for robot in ("primary", "replica"):
+                for ds in ("q_rad", "dq_radps", "tau_res_Nm", "tau_ref_Nm"):
+                    g.create_dataset(f"{robot}/{ds}", data=zero, **z)
+            g.create_dataset("replica/pen_tip_m", data=tip, **z)
+            cf = np.zeros((n, 3))
+            cf[:, 2] = force
+            g.create_dataset("replica/contact_force_N", data=cf, **z)
+    os.replace(tmp, a.out)
+    print(a.out)
+
+
+# ---- pictures ---------------------------------------------------------------------------------------------
+
+
+def paper_mm(tip):
+    """Paper coordinates in mm about the letter's centre: u to the writer's right, v up the page."""
+    return np.stack([-(tip[:, 1] - LETTER_CENTER_M[1]) * 1e3, (tip[:, 0] - LETTER_CENTER_M[0]) * 1e3], axis=1)
+
+
+def draw_trace(ax_letter, ax_speed, name, meta, tip, force):
+    import matplotlib.pyplot as plt
+
+    p = paper_mm(tip)
+    t = np.arange(len(force)) / RATE_HZ
+    runs = contact_runs(force, merge_samples=6)
+    up = force <= CONTACT_N
+    pu = p.copy()
+    pu[~up] = np.nan
+    ax_letter.plot(pu[:, 0], pu[:, 1], color="0.8", lw=0.7, ls=":")
+    ax_letter.add_patch(plt.Rectangle((-15, -15), 30, 30, fill=False, ls="--", lw=0.6, ec="0.6"))
+    colors = plt.cm.tab10.colors
+    numbered = 0
+    labels = []  # where the stroke numbers stand, kept apart
+    for b, e in runs:
+        seg = p[b:e]
+        length = np.sum(np.linalg.norm(np.diff(seg, axis=0), axis=1))
+        if length < 1.0:
+            ax_letter.plot(seg[:, 0], seg[:, 1], ".", color="k", ms=2)
+            continue
+        numbered += 1
+        c = colors[(numbered - 1) % 10]
+        ax_letter.plot(seg[:, 0], seg[:, 1], color=c, lw=1.6)
+        arc = np.concatenate([[0], np.cumsum(np.linalg.norm(np.diff(seg, axis=0), axis=1))])
+        for frac in (0.3, 0.7):
+            k = int(np.searchsorted(arc, frac * arc[-1]))
+            k = min(max(k, 1), len(seg) - 2)
+            j = min(len(seg) - 1, k + 3)
+            if np.linalg.norm(seg[j] - seg[k - 1]) > 1e-6:
+                ax_letter.annotate("", xy=seg[j], xytext=seg[k - 1],
+                                   arrowprops=dict(arrowstyle="-|>", color=c, lw=1.2, mutation_scale=14))
+        # The number stands a little before the stroke's start, against its first direction, away from others.
+        k = min(len(seg) - 1, max(1, int(np.searchsorted(arc, min(2.0, 0.2 * arc[-1])))))
+        back = seg[0] - seg[k]
+        back = back / max(np.linalg.norm(back), 1e-9)
+        at = seg[0] + 3.5 * back
+        while any(np.linalg.norm(at - q) < 4.5 for q in labels):
+            at = at + 4.5 * back
+        labels.append(at)
+        ax_letter.plot(*seg[0], "o", ms=3, color=c)
+        ax_letter.plot(*at, "o", ms=11, mfc="white", mec=c, mew=1.5)
+        ax_letter.text(*at, str(numbered), ha="center", va="center", fontsize=8, color=c, weight="bold")
+        ax_speed.axvspan(t[b], t[e - 1], color=c, alpha=0.18, lw=0)
+        ax_speed.text(0.5 * (t[b] + t[e - 1]), 1.0, str(numbered), transform=ax_speed.get_xaxis_transform(),
+                      ha="center", va="bottom", fontsize=7, color=c, weight="bold")
+    ax_letter.set_xlim(-35, 35)
+    ax_letter.set_ylim(-35, 35)
+    ax_letter.set_aspect("equal")
+    ax_letter.tick_params(labelsize=6)
+    ax_letter.set_title(f"{name}: commanded letter {meta['task']}, {meta['commanded_time_s']:g} s", fontsize=9)
+    # Speed in the paper's plane over 20 ms (central difference), mm/s.
+    w = 2
+    v = np.zeros(len(p))
+    if len(p) > 2 * w:
+        v[w:-w] = np.linalg.norm(p[2 * w :] - p[: -2 * w], axis=1) / (2 * w / RATE_HZ)
+    ax_speed.plot(t, v, color="k", lw=0.7)
+    ax_speed.set_xlim(0, t[-1] if len(t) else 1)
+    ax_speed.set_ylim(0, max(10.0, np.percentile(v, 99.5) * 1.15))
+    ax_speed.set_ylabel("pen speed\nmm/s", fontsize=6)
+    ax_speed.set_xlabel("time, s (pen down shaded)", fontsize=6)
+    ax_speed.tick_params(labelsize=6)
+
+
+def render(a):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    traces = read_traces(a.traces)
+    names = sorted(traces)
+    if a.ids:
+        with open(a.ids) as f:
+            wanted = set(f.read().split())
+        names = [n for n in names if n in wanted]
+    random.Random(a.seed).shuffle(names)
+    os.makedirs(a.outdir, exist_ok=True)
+    sheets = {}
+    per = a.per_sheet
+    cols = 2
+    rows = math.ceil(per / cols)
+    for s in range(0, len(names), per):
+        chunk = names[s : s + per]
+        fig = plt.figure(figsize=(6.2 * cols, 7.0 * rows))
+        grid = fig.add_gridspec(rows * 2, cols, height_ratios=[3.2, 1] * rows, hspace=0.35, wspace=0.18)
+        for k, name in enumerate(chunk):
+            r, c = divmod(k, cols)
+            draw_trace(fig.add_subplot(grid[2 * r, c]), fig.add_subplot(grid[2 * r + 1, c]), name, *traces[name])
+        sheet = f"sheet_{s // per + 1:03d}.png"
+        fig.savefig(os.path.join(a.outdir, sheet), dpi=80, bbox_inches="tight")
+        plt.close(fig)
+        sheets[sheet] = chunk
+    with open(os.path.join(a.outdir, "sheets.json"), "w") as f:
+        json.dump(sheets, f, indent=1)
+    render_templates(os.path.join(a.outdir, "templates.png"))
+    print(json.dumps({"sheets": len(sheets), "traces": len(names), "outdir": a.outdir}))
+
+
+def render_templates(out):
+    """The three letters as the operator writes them (data/letters): strokes numbered, with direction."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    fig, axes = plt.subplots(1, 3, figsize=(10, 3.8))
+    for ax, letter in zip(axes, "ABC"):
+        with open(os.path.join(here, "..", "data", "letters", f"{letter}.json")) as f:
+            spec = json.load(f)
+        colors = plt.cm.tab10.colors
+        for k, stroke in enumerate(spec["strokes"]):
+            pts = [np.array(stroke["start"], float)]
+            for seg in stroke["segments"]:
+                if "line" in seg:
+                    pts += list(np.linspace(pts[-1], np.array(seg["line"], float), 20)[1:])
+                else:
+                    arc = seg["arc"]
+                    ang = np.radians(np.linspace(arc["from_deg"], arc["to_deg"], 60))
+                    c = np.array(arc["center"], float)
+                    pts += list(c + arc["radius"] * np.stack([np.cos(ang), np.sin(ang)], axis=1))[1:]
+            pts = np.array(pts)
+            c = colors[k]
+            ax.plot(pts[:, 0], pts[:, 1], color=c, lw=2)
+            arcl = np.concatenate([[0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+            for frac in (0.3, 0.7):
+                i = min(max(int(np.searchsorted(arcl, frac * arcl[-1])), 1), len(pts) - 3)
+                ax.annotate("", xy=pts[i + 2], xytext=pts[i - 1],
+                            arrowprops=dict(arrowstyle="-|>", color=c, lw=1.5, mutation_scale=16))
+            ax.plot(*pts[0], "o", ms=13, mfc="white", mec=c, mew=1.5)
+            ax.text(*pts[0], str(k + 1), ha="center", va="center", fontsize=9, color=c, weight="bold")
+        ax.add_patch(plt.Rectangle((-15, -15), 30, 30, fill=False, ls="--", lw=0.6, ec="0.6"))
+        ax.set_xlim(-25, 25)
+        ax.set_ylim(-25, 25)
+        ax.set_aspect("equal")
+        ax.set_title(f"{letter}: {len(spec['strokes'])} stroke(s)", fontsize=10)
+    fig.suptitle("The letters as taught: stroke order (numbers) and direction (arrows); dashed: 30 mm box")
+    fig.savefig(out, dpi=80, bbox_inches="tight")
+    plt.close(fig)
+
+
+# ---- people against the judge -----------------------------------------------------------------------------
+
+
+def split_of(name):
+    """The fixed calibration / held-out split: by the trace id's parity (ids are random)."""
+    return "calibration" if int(name[1:]) % 2 == 0 else "held-out"
+
+
+def cohen_kappa(a, b):
+    a, b = np.asarray(a, bool), np.asarray(b, bool)
+    po = np.mean(a == b)
+    pa, pb = a.mean(), b.mean()
+    pe = pa * pb + (1 - pa) * (1 - pb)
+    return float((po - pe) / (1 - pe)) if pe < 1 else 1.0
+
+
+def read_label_lines(paths, names):
+    out = {}
+    for path in paths:
+        with open(path) as f:
+            for k, line in enumerate(f, 1):
+                if not line.strip():
+                    continue
+                try:
+                    row = json.loads(line)
+                except json.JSONDecodeError as e:
+                    fail(f"{path}: line {k}: not JSON: {e}")
+                if row.get("id") not in names:
+                    fail(f"{path}: line {k}: id: no such trace: {row.get('id')!r}")
+                for q in QUESTIONS:
+                    if not isinstance(row.get(q), bool):
+                        fail(f"{path}: line {k}: {q}: expected true or false, got {row.get(q)!r}")
+                out[row["id"]] = {q: row[q] for q in QUESTIONS} | {"note": str(row.get("note", ""))}
+    return out
+
+
+def disputed(first, second):
+    return sorted(n for n in first if any(first[n][q] != second[n][q] for q in QUESTIONS))
+
+
+def merge_labels(a):
+    names = set(read_traces(a.traces))
+    first, second = read_label_lines(a.first, names), read_label_lines(a.second, names)
+    for which, got in (("--first", first), ("--second", second)):
+        missing = sorted(names - set(got))
+        if missing:
+            fail(f"{which}: {len(missing)} traces unlabelled, e.g. {missing[0]}")
+    third = read_label_lines(a.third, names) if a.third else {}
+    todo = disputed(first, second)
+    if a.disputed:
+        with open(a.disputed, "w") as f:
+            f.write("\n".join(todo) + "\n")
+    labels = {}
+    for n in sorted(names):
+        row = {"first": first[n], "second": second[n]}
+        if n in third:
+            row["third"] = third[n]
+        final = {}
+        for q in QUESTIONS:
+            votes = [first[n][q], second[n][q]] + ([third[n][q]] if n in third else [])
+            if votes[0] == votes[1]:
+                final[q] = votes[0]
+            elif len(votes) == 3:
+                final[q] = votes[2]  # the two disagree: the third look settles it
+            else:
+                final[q] = None
+        row["final"] = final
+        labels[n] = row
+    unsettled = [n for n in labels if any(v is None for v in labels[n]["final"].values())]
+    agreement = {}
+    for q in QUESTIONS:
+        x = [first[n][q] for n in sorted(names)]
+        y = [second[n][q] for n in sorted(names)]
+        agreement[q] = {"agreement": float(np.mean(np.array(x) == np.array(y))), "kappa": cohen_kappa(x, y)}
+    out = {
+        "what": "people's judgements of the pen traces in traces.h5 (tests/judge_labels/README.md): two blind "
+        "labellings and, where they differ on any question, a third look that settles each disputed question",
+        "questions": list(QUESTIONS),
+        "instructions": "INSTRUCTIONS.md",
+        "between_labellings": agreement,
+        "disputed": len(todo),
+        "unsettled": len(unsettled),
+        "labels": labels,
+    }
+    tmp = a.out + ".tmp"
+    with open(tmp, "w") as f:
+        json.dump(out, f, indent=1, sort_keys=True)
+    os.replace(tmp, a.out)
+    print(json.dumps({k: out[k] for k in ("between_labellings", "disputed", "unsettled")}, indent=2))
+
+
+def read_verdicts(path):
+    with open(path) as f:
+        return {v["group"]: v for v in (json.loads(line) for line in f if line.strip())}
+
+
+JUDGE_ANSWER = {"recognisable": "recognisable", "order": "in_order", "stopped": "stopped", "success": "success"}
+
+
+def compare(labels, verdicts, split):
+    """People (the final labels) against the judge on one split: per question and on success."""
+    rows = [n for n in sorted(labels) if split == "all" or split_of(n) == split]
+    missing = [n for n in rows if n not in verdicts]
+    if missing:
+        fail(f"no verdict for {len(missing)} labelled traces, e.g. {missing[0]}")
+    out = {"split": split, "traces": len(rows), "questions": {}}
+    for q in QUESTIONS:
+        people = np.array([labels[n]["final"][q] for n in rows], bool)
+        judge = np.array([verdicts[n][JUDGE_ANSWER[q]] for n in rows], bool)
+        out["questions"][q] = {
+            "agreement": float(np.mean(people == judge)),
+            "judge_yes_people_no": int(np.sum(judge & ~people)),
+            "judge_no_people_yes": int(np.sum(~judge & people)),
+            "people_yes": int(people.sum()),
+        }
+    s = out["questions"]["success"]
+    out["agreement_success"] = s["agreement"]
+    out["false_accepts"] = s["judge_yes_people_no"]
+    out["false_rejects"] = s["judge_no_people_yes"]
+    out["false_accept_rate"] = s["judge_yes_people_no"] / max(1, len(rows))
+    return out
+
+
+def report(a):
+    with open(a.labels) as f:
+        labels = json.load(f)["labels"]
+    verdicts = read_verdicts(a.verdicts)
+    out = compare(labels, verdicts, a.split)
+    if a.by_kind:
+        traces = read_traces(a.traces)
+        kinds = {}
+        for n in labels:
+            if a.split != "all" and split_of(n) != a.split:
+                continue
+            k = traces[n][0]["kind"]
+            d = kinds.setdefault(k, {"traces": 0, "people_success": 0, "judge_success": 0, "agree": 0,
+                                     "judge_reasons_of_people_failures": {}})
+            p, j = labels[n]["final"]["success"], verdicts[n]["success"]
+            d["traces"] += 1
+            d["people_success"] += p
+            d["judge_success"] += j
+            d["agree"] += p == j
+            if not p:
+                r = verdicts[n]["reason"]
+                d["judge_reasons_of_people_failures"][r] = d["judge_reasons_of_people_failures"].get(r, 0) + 1
+        out["by_kind"] = kinds
+    print(json.dumps(out, indent=2))
+
+
+def run_judge(binary, recording, config, overrides, workdir):
+    import subprocess
+
+    cfg = dict(config)
+    cfg["judge"] = dict(config.get("judge", {})) | overrides
+    path = os.path.join(workdir, "record.json")
+    with open(path, "w") as f:
+        json.dump(cfg, f)
+    r = subprocess.run([binary, "judge", "--config", path, recording], capture_output=True, text=True)
+    if r.returncode != 0:
+        fail(f"{binary} judge: exit {r.returncode}: {r.stderr.strip()}")
+    return {v["group"]: v for v in (json.loads(line) for line in r.stdout.splitlines() if line.strip())}
+
+
+# The thresholds the calibration may move, with the values it tries (the shipped defaults among them).
+SEARCH = {
+    "shape_tolerance": [0.08, 0.09, 0.10, 0.11, 0.12, 0.13, 0.14, 0.15, 0.16, 0.18, 0.20],
+    "stroke_tolerance": [0.10, 0.15, 0.20, 0.25],
+    "size_ratio_min": [0.4, 0.5, 0.6, 0.7, 0.8],
+    "size_ratio_max": [1.3, 1.4, 1.5, 1.6, 1.8, 2.0],
+    "last_stroke_min_fraction": [0.5, 0.6, 0.75, 0.85, 0.9],
+    "stall_speed_fraction": [0.05, 0.1, 0.15, 0.2],
+    "stall_min_s": [0.2, 0.3, 0.4, 0.6, 0.8],
+    "stall_fraction_of_time": [0.0, 0.04, 0.08, 0.12],
+    "stall_edge_fraction": [0.05, 0.1, 0.15],
+}
+
+
+def calibrate(a):
+    """Coordinate descent over SEARCH on the calibration split: most agreement on success, a false accept
+    counting twice a false reject; ties keep the value nearest the current one."""
+    import tempfile
+
+    with open(a.labels) as f:
+        labels = json.load(f)["labels"]
+    with open(a.config) as f:
+        config = json.load(f)
+    with tempfile.TemporaryDirectory() as work:
+        recording = os.path.join(work, "traces_recording.h5")
+        to_recording(argparse.Namespace(traces=a.traces, out=recording))
+
+        def score(overrides):
+            c = compare(labels, run_judge(a.binary, recording, config, overrides, work), "calibration")
+            return c["false_rejects"] + 2 * c["false_accepts"], c
+
+        current = dict(config.get("judge", {}))
+        best, best_c = score(current)
+        print(f"start: errors {best} ({best_c['false_accepts']} FA, {best_c['false_rejects']} FR)", file=sys.stderr)
+        for sweep in range(a.sweeps):
+            changed = False
+            for key, values in SEARCH.items():
+                for v in values:
+                    trial = current | {key: v}
+                    if trial.get("size_ratio_min", 0.6) >= trial.get("size_ratio_max", 1.6):
+                        continue
+                    e, c = score(trial)
+                    if e < best:
+                        best, best_c, current, changed = e, c, trial, True
+                        print(f"sweep {sweep + 1}: {key} = {v}: errors {e} ({c['false_accepts']} FA, "
+                              f"{c['false_rejects']} FR)", file=sys.stderr)
+            if not changed:
+                break
+        held = compare(labels, run_judge(a.binary, recording, config, current, work), "held-out")
+    print(json.dumps({"judge": current, "calibration": best_c, "held_out": held}, indent=2))
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+    c = sub.add_parser("collect")
+    c.add_argument("out")
+    c.add_argument("recordings", nargs="+", help="KIND=RECORDING.h5")
+    c.add_argument("--broken", type=int, default=0)
+    c.add_argument("--seed", type=int, default=1)
+    r = sub.add_parser("render")
+    r.add_argument("traces")
+    r.add_argument("outdir")
+    r.add_argument("--per-sheet", type=int, default=4)
+    r.add_argument("--seed", type=int, default=2)
+    r.add_argument("--ids", help="a file of trace ids (whitespace-separated): render only these")
+    t = sub.add_parser("to-recording")
+    t.add_argument("traces")
+    t.add_argument("out")
+    m = sub.add_parser("merge-labels")
+    m.add_argument("traces")
+    m.add_argument("out")
+    m.add_argument("--first", nargs="+", required=True, help="the first labelling's JSON-lines files")
+    m.add_argument("--second", nargs="+", required=True, help="the second labelling's")
+    m.add_argument("--third", nargs="+", help="the third look at the disputed traces")
+    m.add_argument("--disputed", help="write the ids the first two labellings disagree on to this file")
+    q = sub.add_parser("report")
+    q.add_argument("traces")
+    q.add_argument("labels")
+    q.add_argument("verdicts", help="JSON lines of `tempo-evaluate judge` on the to-recording file")
+    q.add_argument("--split", choices=["calibration", "held-out", "all"], default="held-out")
+    q.add_argument("--by-kind", action="store_true", help="also per kind of trace")
+    k = sub.add_parser("calibrate")
+    k.add_argument("traces")
+    k.add_argument("labels")
+    k.add_argument("--config", default="data/configs/record.json", help="record config whose judge is the start")
+    k.add_argument("--binary", default="build/apps/tempo-evaluate")
+    k.add_argument("--sweeps", type=int, default=3)
+    a = p.parse_args()
+    {"collect": collect, "render": render, "to-recording": to_recording, "merge-labels": merge_labels,
+     "report": report, "calibrate": calibrate}[a.command](a)
+
+
+if __name__ == "__main__":
+    main()
