@@ -66,7 +66,7 @@ def read_recording_traces(path, kind):
                 "kind": kind,
                 "task": str(g.attrs["task"]),
                 "commanded_time_s": float(g.attrs["commanded_time_s"]),
-                "source": f"{os.path.basename(path)}:{name}",
+                "source": f"{path}:{name}",
             }
             out.append((meta, tip, force))
         return out
