@@ -513,7 +513,8 @@ def read_label_lines(paths, names):
                 for q in QUESTIONS:
                     if not isinstance(row.get(q), bool):
                         fail(f"{path}: line {k}: {q}: expected true or false, got {row.get(q)!r}")
-                out[row["id"]] = {q: row[q] for q in QUESTIONS} | {"note": str(row.get("note", ""))}
+                out[row["id"]] = {q: row[q] for q in QUESTIONS} | {"note": str(row.get("note", "")),
+                                                                   "by": os.path.basename(path).split(".")[0]}
     return out
 
 
@@ -646,15 +647,17 @@ def run_judge(binary, recording, config, overrides, workdir):
 
 # The thresholds the calibration may move, with the values it tries (the shipped defaults among them).
 SEARCH = {
-    "shape_tolerance": [0.08, 0.09, 0.10, 0.11, 0.12, 0.13, 0.14, 0.15, 0.16, 0.18, 0.20],
-    "stroke_tolerance": [0.10, 0.15, 0.20, 0.25],
-    "size_ratio_min": [0.4, 0.5, 0.6, 0.7, 0.8],
-    "size_ratio_max": [1.3, 1.4, 1.5, 1.6, 1.8, 2.0],
+    "shape_tolerance": [round(0.06 + 0.01 * i, 2) for i in range(25)],
+    "shape_percentile": [75.0, 80.0, 85.0, 90.0, 95.0],
+    "stroke_tolerance": [0.10, 0.15, 0.20, 0.25, 0.30],
+    "size_ratio_min": [0.5, 0.6, 0.65, 0.7, 0.75, 0.8],
+    "size_ratio_max": [1.3, 1.4, 1.5, 1.6, 1.8],
     "last_stroke_min_fraction": [0.5, 0.6, 0.75, 0.85, 0.9],
-    "stall_speed_fraction": [0.05, 0.1, 0.15, 0.2],
-    "stall_min_s": [0.2, 0.3, 0.4, 0.6, 0.8],
-    "stall_fraction_of_time": [0.0, 0.04, 0.08, 0.12],
-    "stall_edge_fraction": [0.05, 0.1, 0.15],
+    "stall_speed_fraction": [0.05, 0.1, 0.15, 0.2, 0.3, 0.5],
+    "stall_speed_floor_mm_s": [1.0, 2.0, 3.0, 5.0],
+    "stall_min_s": [0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.8],
+    "stall_fraction_of_time": [0.0, 0.02, 0.04, 0.08],
+    "stall_edge_fraction": [0.02, 0.05, 0.1, 0.15],
 }
 
 
