@@ -12,9 +12,9 @@ usage:
       random order; OUTDIR/sheets.json says which ids each sheet holds
   judge_labels.py to-recording TRACES.h5 OUT.h5
       the traces as a tempo recording (200 Hz; the robots' channels zero), for `tempo-evaluate judge`
-  judge_labels.py merge-labels TRACES.h5 LABELS.json --first A.jsonl... --second B.jsonl... [--third C.jsonl...]
-      the labellings in one file: each question settled where two agree, else by the third look; the
-      agreement between the first two (per question, Cohen's kappa); --disputed FILE lists what needs a third
+  judge_labels.py merge-labels TRACES.h5 LABELS.json --labelling NAME A.jsonl... --labelling NAME B.jsonl...
+      the labellings in one file, each question's final answer the majority of its labels; the agreement
+      between labellings (per question, Cohen's kappa); --disputed FILE lists the ties for another look
   judge_labels.py report TRACES.h5 LABELS.json VERDICTS.jsonl [--split calibration|held-out|all] [--by-kind]
       people against the judge: agreement per question and on success, false accepts and rejects
   judge_labels.py calibrate TRACES.h5 LABELS.json [--config record.json] [--binary tempo-evaluate]
@@ -329,7 +329,8 @@ def to_recording(a):
             cf[:, 2] = force
             g.create_dataset("replica/contact_force_N", data=cf, **z)
     os.replace(tmp, a.out)
-    print(a.out)
+    if not getattr(a, "quiet", False):
+        print(a.out)
 
 
 # ---- pictures ---------------------------------------------------------------------------------------------
@@ -518,59 +519,61 @@ def read_label_lines(paths, names):
     return out
 
 
-def disputed(first, second):
-    return sorted(n for n in first if any(first[n][q] != second[n][q] for q in QUESTIONS))
-
-
 def merge_labels(a):
+    """Every labelling in one file. Each question's final answer is the majority of the labels it has; a tie
+    is unsettled (and listed by --disputed for another look). Agreement and Cohen's kappa are reported for
+    every pair of labellings that cover every trace."""
     names = set(read_traces(a.traces))
-    first, second = read_label_lines(a.first, names), read_label_lines(a.second, names)
-    for which, got in (("--first", first), ("--second", second)):
-        missing = sorted(names - set(got))
-        if missing:
-            fail(f"{which}: {len(missing)} traces unlabelled, e.g. {missing[0]}")
-    third = read_label_lines(a.third, names) if a.third else {}
-    todo = disputed(first, second)
+    passes = []
+    for group in a.labelling:
+        name, files = group[0], group[1:]
+        if not files:
+            fail(f"--labelling {name}: expected a name and at least one JSON-lines file")
+        passes.append((name, read_label_lines(files, names)))
+    complete = [(n, p) for n, p in passes if set(p) == names]
+    if len(complete) < 2:
+        fail("expected at least two --labelling of every trace")
+    labels, todo = {}, []
+    for t in sorted(names):
+        row = {n: p[t] for n, p in passes if t in p}
+        final = {}
+        for q in QUESTIONS:
+            yes = sum(r[q] for r in row.values())
+            no = len(row) - yes
+            final[q] = True if yes > no else False if no > yes else None
+        if any(v is None for v in final.values()):
+            todo.append(t)
+        row["final"] = final
+        labels[t] = row
     if a.disputed:
         with open(a.disputed, "w") as f:
             f.write("\n".join(todo) + "\n")
-    labels = {}
-    for n in sorted(names):
-        row = {"first": first[n], "second": second[n]}
-        if n in third:
-            row["third"] = third[n]
-        final = {}
-        for q in QUESTIONS:
-            votes = [first[n][q], second[n][q]] + ([third[n][q]] if n in third else [])
-            if votes[0] == votes[1]:
-                final[q] = votes[0]
-            elif len(votes) == 3:
-                final[q] = votes[2]  # the two disagree: the third look settles it
-            else:
-                final[q] = None
-        row["final"] = final
-        labels[n] = row
-    unsettled = [n for n in labels if any(v is None for v in labels[n]["final"].values())]
-    agreement = {}
-    for q in QUESTIONS:
-        x = [first[n][q] for n in sorted(names)]
-        y = [second[n][q] for n in sorted(names)]
-        agreement[q] = {"agreement": float(np.mean(np.array(x) == np.array(y))), "kappa": cohen_kappa(x, y)}
+    pairs = {}
+    for i in range(len(complete)):
+        for j in range(i + 1, len(complete)):
+            (ni, pi), (nj, pj) = complete[i], complete[j]
+            pairs[f"{ni} / {nj}"] = {
+                q: {"agreement": float(np.mean([pi[t][q] == pj[t][q] for t in sorted(names)])),
+                    "kappa": cohen_kappa([pi[t][q] for t in sorted(names)], [pj[t][q] for t in sorted(names)])}
+                for q in QUESTIONS}
+    mean = {q: {k: float(np.mean([p[q][k] for p in pairs.values()])) for k in ("agreement", "kappa")}
+            for q in QUESTIONS}
     out = {
-        "what": "people's judgements of the pen traces in traces.h5 (tests/judge_labels/README.md): two blind "
-        "labellings and, where they differ on any question, a third look that settles each disputed question",
+        "what": "people's judgements of the pen traces in traces.h5 (tests/judge_labels/README.md): blind "
+        "labellings, each trace's final answer per question the majority of its labels",
         "questions": list(QUESTIONS),
         "instructions": "INSTRUCTIONS.md",
-        "between_labellings": agreement,
-        "disputed": len(todo),
-        "unsettled": len(unsettled),
+        "labellings": {n: len(p) for n, p in passes},
+        "between_labellings": pairs,
+        "between_labellings_mean": mean,
+        "unsettled": len(todo),
         "labels": labels,
     }
     tmp = a.out + ".tmp"
     with open(tmp, "w") as f:
         json.dump(out, f, indent=1, sort_keys=True)
     os.replace(tmp, a.out)
-    print(json.dumps({k: out[k] for k in ("between_labellings", "disputed", "unsettled")}, indent=2))
+    print(json.dumps({k: out[k] for k in ("labellings", "between_labellings_mean", "unsettled")}, indent=2))
 
 
 def read_verdicts(path):
@@ -645,58 +648,117 @@ def run_judge(binary, recording, config, overrides, workdir):
     return {v["group"]: v for v in (json.loads(line) for line in r.stdout.splitlines() if line.strip())}
 
 
-# The thresholds the calibration may move, with the values it tries (the shipped defaults among them).
-SEARCH = {
-    "shape_tolerance": [round(0.06 + 0.01 * i, 2) for i in range(25)],
-    "shape_percentile": [75.0, 80.0, 85.0, 90.0, 95.0],
+def agreement_of(labels, verdicts, question, judge_answer, split="calibration"):
+    rows = [n for n in sorted(labels) if split_of(n) == split]
+    return float(np.mean([labels[n]["final"][question] == judge_answer(verdicts[n]) for n in rows]))
+
+
+def fit_recognisable(labels, judged):
+    """Shape and size thresholds: the judge's `recognisable` against people's. judged[percentile] holds the
+    verdicts at that shape percentile; the tolerance and the size range are searched on the verdicts."""
+    best = None
+    for percentile, verdicts in judged.items():
+        for tol in [round(0.05 + 0.005 * i, 3) for i in range(71)]:
+            for lo in (0.5, 0.6, 0.65, 0.7, 0.75, 0.8):
+                for hi in (1.3, 1.4, 1.5, 1.6, 1.7, 1.8):
+                    def answer(v, tol=tol, lo=lo, hi=hi):
+                        return (v["strokes"] > 0 and lo <= v["size_ratio"] <= hi and v["nearest_letter"] == v["task"]
+                                and v["shape_distance"] <= tol)
+                    a = agreement_of(labels, verdicts, "recognisable", answer)
+                    key = (a, -abs(tol - 0.1), -abs(percentile - 90))
+                    if best is None or key > best[0]:
+                        best = (key, {"shape_percentile": percentile, "shape_tolerance": tol, "size_ratio_min": lo,
+                                      "size_ratio_max": hi})
+    return best[1], best[0][0]
+
+
+def fit_stopped(labels, judged):
+    """Stall thresholds: the judge's `stopped` against people's. judged[(fraction, floor, edge)] holds the
+    verdicts with that slow-speed threshold and edge; the allowed slow time is searched on the verdicts."""
+    best = None
+    for (fraction, floor, edge), verdicts in judged.items():
+        for min_s in (0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.6, 0.8, 1.0):
+            for of_time in (0.0, 0.02, 0.04, 0.08):
+                def answer(v, min_s=min_s, of_time=of_time):
+                    return v["strokes"] > 0 and v["longest_slow_s"] > max(min_s, of_time * v["commanded_time_s"])
+                a = agreement_of(labels, verdicts, "stopped", answer)
+                if best is None or a > best[0]:
+                    best = (a, {"stall_speed_fraction": fraction, "stall_speed_floor_mm_s": floor,
+                                "stall_edge_fraction": edge, "stall_min_s": min_s, "stall_fraction_of_time": of_time})
+    return best[1], best[0]
+
+
+# Stage 2 moves these on success alone, from the per-question fits.
+SUCCESS_SEARCH = {
+    "shape_tolerance": [round(0.05 + 0.01 * i, 2) for i in range(36)],
     "stroke_tolerance": [0.10, 0.15, 0.20, 0.25, 0.30],
-    "size_ratio_min": [0.5, 0.6, 0.65, 0.7, 0.75, 0.8],
-    "size_ratio_max": [1.3, 1.4, 1.5, 1.6, 1.8],
     "last_stroke_min_fraction": [0.5, 0.6, 0.75, 0.85, 0.9],
-    "stall_speed_fraction": [0.05, 0.1, 0.15, 0.2, 0.3, 0.5],
-    "stall_speed_floor_mm_s": [1.0, 2.0, 3.0, 5.0],
-    "stall_min_s": [0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.8],
-    "stall_fraction_of_time": [0.0, 0.02, 0.04, 0.08],
-    "stall_edge_fraction": [0.02, 0.05, 0.1, 0.15],
+    "stall_min_s": [0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.6, 0.8, 1.0],
 }
 
 
 def calibrate(a):
-    """Coordinate descent over SEARCH on the calibration split: most agreement on success, a false accept
-    counting twice a false reject; ties keep the value nearest the current one."""
+    """Fits the judge to people on the calibration half: first each question on its own (recognisable: the
+    shape measure's percentile and tolerance, the size range; stopped: the stall's speed, edge and time),
+    then a coordinate descent on success (a false accept counting twice a false reject). Reports the start,
+    each stage, and the held-out half."""
     import tempfile
 
     with open(a.labels) as f:
         labels = json.load(f)["labels"]
     with open(a.config) as f:
         config = json.load(f)
+    start = dict(config.get("judge", {}))
     with tempfile.TemporaryDirectory() as work:
         recording = os.path.join(work, "traces_recording.h5")
-        to_recording(argparse.Namespace(traces=a.traces, out=recording))
+        to_recording(argparse.Namespace(traces=a.traces, out=recording, quiet=True))
 
-        def score(overrides):
-            c = compare(labels, run_judge(a.binary, recording, config, overrides, work), "calibration")
-            return c["false_rejects"] + 2 * c["false_accepts"], c
+        def judge(overrides):
+            return run_judge(a.binary, recording, config, overrides, work)
 
-        current = dict(config.get("judge", {}))
-        best, best_c = score(current)
-        print(f"start: errors {best} ({best_c['false_accepts']} FA, {best_c['false_rejects']} FR)", file=sys.stderr)
+        report_ = {"start": {"judge": start, "calibration": compare(labels, judge(start), "calibration"),
+                             "held_out": compare(labels, judge(start), "held-out")}}
+        current = dict(start)
+        if current.get("shape_measure", "closest_points") == "closest_points":
+            judged = {p: judge(current | {"shape_percentile": p}) for p in (75.0, 80.0, 85.0, 90.0, 95.0)}
+        else:
+            judged = {None: judge(current)}
+        fit, agreement = fit_recognisable(labels, judged)
+        if fit["shape_percentile"] is None:
+            del fit["shape_percentile"]
+        current |= fit
+        print(f"recognisable: {fit}: agreement {agreement:.3f}", file=sys.stderr)
+        judged = {}
+        for fraction in (0.1, 0.15, 0.3, 0.5):
+            for floor in (1.0, 3.0):
+                for edge in (0.02, 0.05, 0.1):
+                    judged[(fraction, floor, edge)] = judge(
+                        current | {"stall_speed_fraction": fraction, "stall_speed_floor_mm_s": floor,
+                                   "stall_edge_fraction": edge})
+        fit, agreement = fit_stopped(labels, judged)
+        current |= fit
+        print(f"stopped: {fit}: agreement {agreement:.3f}", file=sys.stderr)
+        report_["per_question"] = {"judge": dict(current), "calibration": compare(labels, judge(current), "calibration")}
+
+        def errors(c):
+            return c["false_rejects"] + 2 * c["false_accepts"]
+
+        best_c = report_["per_question"]["calibration"]
+        best = errors(best_c)
         for sweep in range(a.sweeps):
             changed = False
-            for key, values in SEARCH.items():
+            for key, values in SUCCESS_SEARCH.items():
                 for v in values:
-                    trial = current | {key: v}
-                    if trial.get("size_ratio_min", 0.6) >= trial.get("size_ratio_max", 1.6):
-                        continue
-                    e, c = score(trial)
-                    if e < best:
-                        best, best_c, current, changed = e, c, trial, True
-                        print(f"sweep {sweep + 1}: {key} = {v}: errors {e} ({c['false_accepts']} FA, "
-                              f"{c['false_rejects']} FR)", file=sys.stderr)
+                    c = compare(labels, judge(current | {key: v}), "calibration")
+                    if errors(c) < best:
+                        best, best_c, current, changed = errors(c), c, current | {key: v}, True
+                        print(f"success, sweep {sweep + 1}: {key} = {v}: {c['false_accepts']} FA, "
+                              f"{c['false_rejects']} FR", file=sys.stderr)
             if not changed:
                 break
-        held = compare(labels, run_judge(a.binary, recording, config, current, work), "held-out")
-    print(json.dumps({"judge": current, "calibration": best_c, "held_out": held}, indent=2))
+        report_["calibrated"] = {"judge": current, "calibration": best_c,
+                                 "held_out": compare(labels, judge(current), "held-out")}
+    print(json.dumps(report_, indent=2))
 
 
 def main():
@@ -719,10 +781,9 @@ def main():
     m = sub.add_parser("merge-labels")
     m.add_argument("traces")
     m.add_argument("out")
-    m.add_argument("--first", nargs="+", required=True, help="the first labelling's JSON-lines files")
-    m.add_argument("--second", nargs="+", required=True, help="the second labelling's")
-    m.add_argument("--third", nargs="+", help="the third look at the disputed traces")
-    m.add_argument("--disputed", help="write the ids the first two labellings disagree on to this file")
+    m.add_argument("--labelling", nargs="+", action="append", required=True, metavar="NAME FILE",
+                   help="a labelling's name and its JSON-lines files (repeat for each labelling)")
+    m.add_argument("--disputed", help="write the ids whose labels tie on any question to this file")
     q = sub.add_parser("report")
     q.add_argument("traces")
     q.add_argument("labels")
