@@ -44,15 +44,21 @@ def fail(msg):
 # ---- reading recordings -----------------------------------------------------------------------------------
 
 
-def read_recording_traces(path, kind):
-    """(meta, tip_m [N,3], force_N [N]) per demonstration of a recording, at RATE_HZ."""
+def open_h5(path, tempo_kind):
+    """The HDF5 file, or a one-line error naming it when it cannot be read or is of another kind."""
     try:
         f = h5py.File(path, "r")
     except OSError as e:
         fail(f"{path}: cannot open: {e}")
-    with f:
-        if f.attrs.get("tempo_kind") != "recording":
-            fail(f"{path}: /tempo_kind: expected a tempo recording")
+    if f.attrs.get("tempo_kind") != tempo_kind:
+        f.close()
+        fail(f"{path}: /tempo_kind: expected {tempo_kind}")
+    return f
+
+
+def read_recording_traces(path, kind):
+    """(meta, tip_m [N,3], force_N [N]) per demonstration of a recording, at RATE_HZ."""
+    with open_h5(path, "recording") as f:
         rate = int(f.attrs["rate_hz"])
         if rate % RATE_HZ:
             fail(f"{path}: /rate_hz: expected a multiple of {RATE_HZ}, got {rate}")
@@ -280,13 +286,7 @@ def collect(a):
 
 
 def read_traces(path):
-    try:
-        f = h5py.File(path, "r")
-    except OSError as e:
-        fail(f"{path}: cannot open: {e}")
-    with f:
-        if f.attrs.get("tempo_kind") != "judge_traces":
-            fail(f"{path}: /tempo_kind: expected judge_traces")
+    with open_h5(path, "judge_traces") as f:
         out = {}
         for name, g in f["traces"].items():
             meta = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in g.attrs.items()}
@@ -665,7 +665,7 @@ def fit_recognisable(labels, judged):
                         return (v["strokes"] > 0 and lo <= v["size_ratio"] <= hi and v["nearest_letter"] == v["task"]
                                 and v["shape_distance"] <= tol)
                     a = agreement_of(labels, verdicts, "recognisable", answer)
-                    key = (a, -abs(tol - 0.1), -abs(percentile - 90))
+                    key = (a, -abs(tol - 0.1), -abs((percentile or 90.0) - 90))
                     if best is None or key > best[0]:
                         best = (key, {"shape_percentile": percentile, "shape_tolerance": tol, "size_ratio_min": lo,
                                       "size_ratio_max": hi})

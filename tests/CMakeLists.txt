@@ -30,6 +30,10 @@ add_test(NAME TempoBilateralToolRunsAndRejectsBadInput
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tempo_bilateral.sh $<TARGET_FILE_DIR:tempo-bilateral> ${TEMPO_PYTHON}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 tempo_test(test_judge SOURCES test_judge.cpp DEPS tempo_record)
+# The judge against people's labels on the held-out half of tests/judge_labels/ (docs/judge.md).
+add_test(NAME JudgeAgreesWithPeopleOnTheHeldOutLabelsAsCalibrated
+         COMMAND ${TEMPO_PYTHON} tests/test_judge_labels.py $<TARGET_FILE_DIR:tempo-evaluate>
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 add_test(NAME TempoRecordToolRunsReproduciblyAndRejectsBadInput
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tempo_record.sh $<TARGET_FILE_DIR:tempo-record> ${TEMPO_PYTHON}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

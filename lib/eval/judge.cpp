@@ -53,6 +53,24 @@ Polyline ResampleStrokes(const std::vector<Polyline>& strokes, int count) {
   return out;
 }
 
+// The p-th percentile (0..100, linear between ranks) of every point of `from`'s distance to the nearest
+// point of `to`.
+double ClosestPointPercentile(const Polyline& from, const Polyline& to, double p) {
+  std::vector<double> d;
+  d.reserve(from.size());
+  for (const Point2& a : from) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const Point2& b : to) best = std::min(best, (a - b).squaredNorm());
+    d.push_back(std::sqrt(best));
+  }
+  if (d.empty()) return 0.0;
+  std::sort(d.begin(), d.end());
+  const double rank = p / 100.0 * static_cast<double>(d.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(rank));
+  const size_t hi = std::min(lo + 1, d.size() - 1);
+  return d[lo] + (rank - static_cast<double>(lo)) * (d[hi] - d[lo]);
+}
+
 }  // namespace
 
 JudgeConfig ReadJudgeConfig(JsonReader r) {
@@ -63,6 +81,10 @@ JudgeConfig ReadJudgeConfig(JsonReader r) {
   r.Read("min_stroke_mm", c.min_stroke_mm, Need::kOptional, Range::Closed(0.0, 50.0));
   r.Read("onset_displacement_mm", c.onset_displacement_mm, Need::kOptional, Range::Positive());
   r.Read("resample_points", c.resample_points, Need::kOptional, Range::Closed(8, 10000));
+  r.Read("shape_measure", c.shape_measure, Need::kOptional);
+  if (c.shape_measure != "closest_points" && c.shape_measure != "arc_length")
+    r.Fail("shape_measure", "expected \"closest_points\" or \"arc_length\", got \"" + c.shape_measure + "\"");
+  r.Read("shape_percentile", c.shape_percentile, Need::kOptional, Range::Closed(0.0, 100.0));
   r.Read("shape_tolerance", c.shape_tolerance, Need::kOptional, Range::Positive());
   r.Read("stroke_tolerance", c.stroke_tolerance, Need::kOptional, Range::Positive());
   r.Read("size_ratio_min", c.size_ratio_min, Need::kOptional, Range::Positive());
@@ -91,6 +113,8 @@ nlohmann::json JudgeConfigToJson(const JudgeConfig& c) {
           {"min_stroke_mm", c.min_stroke_mm},
           {"onset_displacement_mm", c.onset_displacement_mm},
           {"resample_points", c.resample_points},
+          {"shape_measure", c.shape_measure},
+          {"shape_percentile", c.shape_percentile},
           {"shape_tolerance", c.shape_tolerance},
           {"stroke_tolerance", c.stroke_tolerance},
           {"size_ratio_min", c.size_ratio_min},
@@ -200,6 +224,17 @@ double Judge::ShapeDistance(const std::vector<Polyline>& a, const std::vector<Po
   double sum = 0.0;
   for (size_t k = 0; k < ra.size(); ++k) sum += (ra[k] - rb[k]).norm();
   return sum / static_cast<double>(ra.size());
+}
+
+double Judge::LetterDistance(const std::vector<Polyline>& a, const std::vector<Polyline>& b) const {
+  if (config_.shape_measure == "arc_length") return ShapeDistance(a, b);
+  // Each side resampled at resample_points, matched against the other resampled four times as densely, so
+  // that the spacing of the points adds at most 1/8 of it to a distance.
+  const int n = config_.resample_points;
+  const Polyline ra = ResampleStrokes(a, n), rb = ResampleStrokes(b, n);
+  const Polyline da = ResampleStrokes(a, 4 * n), db = ResampleStrokes(b, 4 * n);
+  return std::max(ClosestPointPercentile(ra, db, config_.shape_percentile),
+                  ClosestPointPercentile(rb, da, config_.shape_percentile));
 }
 
 // The order check: as many strokes as the template, each nearer its own template stroke (forward) than any
@@ -313,7 +348,7 @@ Verdict Judge::Evaluate(const PenTrace& tr, const std::string& task, double T) c
   const bool size_ok = v.size_ratio >= c.size_ratio_min && v.size_ratio <= c.size_ratio_max;
   v.nearest_distance = std::numeric_limits<double>::infinity();
   for (const auto& [letter, t] : letters_) {
-    const double d = ShapeDistance(trace.strokes, t.strokes);
+    const double d = LetterDistance(trace.strokes, t.strokes);
     if (letter == task) v.shape_distance = d;
     if (d < v.nearest_distance) {
       v.nearest_distance = d;
@@ -365,8 +400,9 @@ Verdict Judge::Evaluate(const PenTrace& tr, const std::string& task, double T) c
     return fail("stall", "inside a stroke the tip moved slower than " + Fmt(threshold) + " mm/s for " +
                              Fmt(v.longest_slow_s) + " s (allowed " + Fmt(allowed) + " s)");
   if (v.shape_distance > c.shape_tolerance)
-    return fail("not recognisable", "mean distance to " + task + " is " + Fmt(v.shape_distance) +
-                                        " letter sizes (tolerance " + Fmt(c.shape_tolerance) + ")");
+    return fail("not recognisable", "distance to " + task + " is " + Fmt(v.shape_distance) +
+                                        " letter sizes (" + c.shape_measure + ", tolerance " +
+                                        Fmt(c.shape_tolerance) + ")");
   v.success = true;
   v.reason = "ok";
   return v;

@@ -6,9 +6,14 @@
 //    merge_gap_s are bounces within one stroke; runs shorter than min_stroke_s or min_stroke_mm are dabs.
 // 2. Completion time: from motion onset (the tip has moved onset_displacement_mm from where it started) to
 //    the end of the last stroke.
-// 3. Shapes are compared after normalising position and scale (bounding-box centre, larger side = 1): the
-//    pen-down strokes in order, resampled by their arc length (pen-up jumps count nothing), mean distance
-//    to the template resampled the same way, in letter sizes. Order and direction matter.
+// 3. Shapes are compared after normalising position and scale (bounding-box centre, larger side = 1), in
+//    letter sizes. The letter as a whole (is it recognisable, which letter is it): `closest_points` (the
+//    default) resamples the pen-down strokes and the template by arc length and takes, each way, the
+//    shape_percentile-th percentile of every point's distance to the nearest point of the other, then the
+//    larger of the two: a sloppy letter stays near its template, a missing part or extra ink does not, and
+//    the stroke order does not count (the order check below judges it). `arc_length` (tempo's first
+//    measure) pairs the two resamplings point by point in order. Single strokes, for the order check, are
+//    always paired point by point, so that direction matters.
 // 4. Verdict, first failing check wins: unfinished (no stroke, or past the time limit), not recognisable
 //    (size), wrong letter (another template is nearer and within tolerance), wrong order (the strokes match
 //    the template's strokes in another order or direction, or their number differs), unfinished (strokes
@@ -37,17 +42,20 @@ struct JudgeConfig {
   double min_stroke_mm = 1.0;
   double onset_displacement_mm = 0.5;
   int resample_points = 96;
-  double shape_tolerance = 0.10;   // mean distance to the commanded letter, letter sizes
-  double stroke_tolerance = 0.15;  // per-stroke mean distance for the order check
-  double size_ratio_min = 0.6;     // letter size against the template's
+  // The defaults are calibrated against people's judgements (docs/judge.md, tests/judge_labels/).
+  std::string shape_measure = "closest_points";  // or "arc_length" (the first judge's)
+  double shape_percentile = 80.0;                // closest_points: of the point distances, each way
+  double shape_tolerance = 0.14;                 // distance to the commanded letter, letter sizes
+  double stroke_tolerance = 0.15;                // per-stroke mean distance for the order check
+  double size_ratio_min = 0.75;                  // letter size against the template's
   double size_ratio_max = 1.6;
-  double last_stroke_min_fraction = 0.75;  // of the template's last stroke length
-  double stall_speed_fraction = 0.15;      // of the planned mean writing speed
-  double stall_speed_floor_mm_s = 1.0;
-  double stall_min_s = 0.4;
-  double stall_fraction_of_time = 0.08;  // allowed slow interval = max(stall_min_s, this x T)
-  double stall_edge_fraction = 0.10;     // of each stroke's length at both ends, not judged for stalls
-  double time_limit_factor = 2.0;        // the last stroke must end before factor x T + margin
+  double last_stroke_min_fraction = 0.5;  // of the template's last stroke length
+  double stall_speed_fraction = 0.1;      // of the planned mean writing speed
+  double stall_speed_floor_mm_s = 3.0;
+  double stall_min_s = 0.5;
+  double stall_fraction_of_time = 0.0;  // allowed slow interval = max(stall_min_s, this x T)
+  double stall_edge_fraction = 0.02;    // of each stroke's length at both ends, not judged for stalls
+  double time_limit_factor = 2.0;       // the last stroke must end before factor x T + margin
   double time_limit_margin_s = 2.0;
   std::string letters_dir = "letters";
 };
@@ -108,8 +116,12 @@ class Judge {
     std::vector<double> stroke_length_mm;
   };
   static Normalised Normalise(const std::vector<writing::Polyline>& strokes_mm);
+  // Point by point along the arc length, in order: single strokes and the `arc_length` measure.
   double ShapeDistance(const std::vector<writing::Polyline>& a,
                        const std::vector<writing::Polyline>& b) const;
+  // The letter as a whole, by config.shape_measure.
+  double LetterDistance(const std::vector<writing::Polyline>& a,
+                        const std::vector<writing::Polyline>& b) const;
   struct OrderCheck {
     bool in_order = false, recognisable_strokes = false;
     bool prefix = false;  // fewer strokes than the template, each matching the template's stroke in turn
