@@ -115,6 +115,28 @@ TEST_F(JudgeOnDemonstrations, FailsATraceWithAStrokeWrittenBackwardsAsTheWrongOr
   }
 }
 
+// The closest-point distance does not care in which direction the ink was laid down (the order
+// check does), and it grows with a smooth wobble of the letter.
+TEST_F(JudgeOnDemonstrations, MeasuresTheShapeWhateverTheDirectionOfAStrokeAndGrowsWithAWobble) {
+  const PenTrace t = record::PenTraceOf(Demo("A", 6.0));
+  const auto strokes = SegmentStrokes(t, config_->judge);
+  ASSERT_EQ(strokes.size(), 2u);
+  PenTrace swapped = t;  // the crossbar drawn backwards: the same ink
+  std::reverse(swapped.tip_m.begin() + static_cast<std::ptrdiff_t>(strokes[1].begin),
+               swapped.tip_m.begin() + static_cast<std::ptrdiff_t>(strokes[1].end));
+  const Verdict v = Check(t, "A", 6.0), w = Check(swapped, "A", 6.0);
+  EXPECT_NEAR(w.shape_distance, v.shape_distance, 0.01);
+  double last = v.shape_distance;
+  for (double amplitude_mm : {1.0, 3.0, 6.0}) {
+    PenTrace wobbly = t;
+    for (size_t k = 0; k < wobbly.tip_m.size(); ++k)
+      wobbly.tip_m[k].x() += amplitude_mm * 1e-3 * std::sin(2.0 * M_PI * static_cast<double>(k) / 1500.0);
+    const double d = Check(wobbly, "A", 6.0).shape_distance;
+    EXPECT_GT(d, last) << amplitude_mm << " mm";
+    last = d;
+  }
+}
+
 TEST_F(JudgeOnDemonstrations, FailsTheTraceOfAnotherLetterAsTheWrongLetter) {
   for (const auto& [written, commanded] :
        {std::pair<std::string, std::string>{"B", "A"}, {"C", "B"}, {"A", "C"}}) {
