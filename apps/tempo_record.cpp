@@ -127,8 +127,12 @@ int main(int argc, char** argv) {
     // averaged as a time.
     double sum = 0, worst = 0;
     int64_t sat = 0, lost = 0, judged_ok = 0, timed = 0;
+    nlohmann::json failed = nlohmann::json::object();  // the judge's reasons, counted
     for (const auto* d : demos) {
-      judged_ok += judge.Evaluate(tempo::record::PenTraceOf(*d), d->task, d->commanded_time_s).success;
+      const tempo::eval::Verdict v =
+          judge.Evaluate(tempo::record::PenTraceOf(*d), d->task, d->commanded_time_s);
+      judged_ok += v.success;
+      if (!v.success) failed[v.reason] = failed.value(v.reason, 0) + 1;
       sat += d->saturation_ticks;
       lost += d->contact_lost_ticks;
       if (d->measured_time_s < 0.0) continue;
@@ -145,7 +149,8 @@ int main(int argc, char** argv) {
                           {"worst_relative_error", timed > 0 ? nlohmann::json(worst) : nlohmann::json()},
                           {"saturation_ticks", sat},
                           {"contact_lost_ticks", lost},
-                          {"judged_ok", judged_ok}});
+                          {"judged_ok", judged_ok},
+                          {"judged_failed", failed}});
   }
   std::cout << nlohmann::json{{"out", out}, {"demonstrations", rec.demos.size()}, {"conditions", conditions}}
                    .dump(2)

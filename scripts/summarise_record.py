@@ -24,7 +24,8 @@ def main():
         untimed = c.get("untimed_demos", 0)
         print(f"{c['task']:<5}{c['commanded_time_s']:>7.2f}{c['demos']:>7}{c['judged_ok']:>11}{measured}{worst}"
               f"{c['saturation_ticks']:>6}{c['contact_lost_ticks']:>6}"
-              + (f"  ({untimed} without a completion time)" if untimed else ""))
+              + (f"  ({untimed} without a completion time)" if untimed else "")
+              + "".join(f"  {n} {reason}" for reason, n in sorted(c.get("judged_failed", {}).items())))
 
 
 if __name__ == "__main__":

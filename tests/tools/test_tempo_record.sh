@@ -22,7 +22,7 @@ echo '{"judge": {"contact_force_N": 50}, "grid": [{"task": "C", "completion_time
 import json, sys
 c = json.load(open(sys.argv[1]))["conditions"][0]
 assert c["untimed_demos"] == 1 and c["measured_time_mean_s"] is None and c["worst_relative_error"] is None, c
-assert c["judged_ok"] == 0, c
+assert c["judged_ok"] == 0 and c["judged_failed"] == {"unfinished": 1}, c
 PY
 "$py" "$(dirname "$0")/../../scripts/summarise_record.py" "$tmp/nopaper_summary.json" | grep -q "(1 without a completion time)" \
   || fail "summarise_record.py on a condition without a completion time"
@@ -33,7 +33,7 @@ s = json.load(open(sys.argv[1]))
 assert s["demonstrations"] == 2, s
 for c in s["conditions"]:
     assert abs(c["measured_time_mean_s"] - c["commanded_time_s"]) < 0.3 * c["commanded_time_s"], c
-    assert c["judged_ok"] == 1, c
+    assert c["judged_ok"] == 1 and c["judged_failed"] == {}, c
 with h5py.File(sys.argv[2]) as a, h5py.File(sys.argv[3]) as b:
     assert a.attrs["tempo_kind"] == "recording" and a.attrs["rate_hz"] == 1000
     assert "tiny.json" in a.attrs["inputs"][0]
