@@ -1,31 +1,22 @@
 #!/usr/bin/env python3
 """Table II of one grid under two judges, side by side: per model, successes per letter and over the grid
-(with Wilson 95 % intervals) and over the extrapolated commands, beside the paper's rates; and which of the
-models' differences the intervals support.
+(with the Wilson 95 % interval tempo-evaluate's summary gives) and over the extrapolated commands, beside
+the paper's rates; and which of the models' differences the intervals support.
 
 usage: compare_judges.py OLD_EVALUATE_DIR NEW_EVALUATE_DIR [--names "first judge" "calibrated judge"]
   each directory holds a finished tempo-evaluate grid (summary.json) of the same models and trials.
 Prints Markdown. Run with any python3."""
 import argparse
 import json
-import math
 import os
 import sys
 
 PAPER = {"SI-TI": 16, "SL-TL": 24, "SI-TL": 74, "SL-TI": 27}  # Table II, success over the 135 trials, %
 
 
-def wilson(k, n, z=1.959963984540054):
-    if n == 0:
-        return 0.0, 1.0
-    p = k / n
-    c = (p + z * z / (2 * n)) / (1 + z * z / n)
-    h = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
-    return (0.0 if k == 0 else max(0.0, c - h)), (1.0 if k == n else min(1.0, c + h))
-
-
-def rate(k, n):
-    lo, hi = wilson(k, n)
+def rate(m):
+    k, n = m["grid_successes"], m["grid_trials"]
+    lo, hi = m["grid_success_wilson95"]
     return f"{k}/{n} ({100 * k / n:.1f} % [{100 * lo:.1f}-{100 * hi:.1f}])" if n else "-"
 
 
@@ -65,15 +56,14 @@ def main():
             letters = per_letter(m)
             cells = " | ".join(f"{letters[t][0]}/{letters[t][1]}" if t in letters else "-" for t in "ABC")
             paper = f"{PAPER[m['variant']]} %" if m["variant"] in PAPER else "-"
-            print(f"| {m['label']} | {name} | {cells} | {rate(m['grid_successes'], m['grid_trials'])} | "
+            print(f"| {m['label']} | {name} | {cells} | {rate(m)} | "
                   f"{m['extrapolation_successes']}/{m['extrapolation_trials']} | {paper} |")
     for name, s in zip(a.names, (old, new)):
         ms = s["models"]
         apart = []
         for i in range(len(ms)):
             for j in range(i + 1, len(ms)):
-                li = wilson(ms[i]["grid_successes"], ms[i]["grid_trials"])
-                lj = wilson(ms[j]["grid_successes"], ms[j]["grid_trials"])
+                li, lj = ms[i]["grid_success_wilson95"], ms[j]["grid_success_wilson95"]
                 if li[1] < lj[0] or lj[1] < li[0]:
                     hi, lo = (ms[i], ms[j]) if li[0] > lj[1] else (ms[j], ms[i])
                     apart.append(f"{hi['label']} > {lo['label']}")

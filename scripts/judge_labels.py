@@ -716,8 +716,9 @@ def calibrate(a):
         def judge(overrides):
             return run_judge(a.binary, recording, config, overrides, work)
 
-        report_ = {"start": {"judge": start, "calibration": compare(labels, judge(start), "calibration"),
-                             "held_out": compare(labels, judge(start), "held-out")}}
+        verdicts = judge(start)
+        report_ = {"start": {"judge": start, "calibration": compare(labels, verdicts, "calibration"),
+                             "held_out": compare(labels, verdicts, "held-out")}}
         current = dict(start)
         if current.get("shape_measure", "closest_points") == "closest_points":
             judged = {p: judge(current | {"shape_percentile": p}) for p in (75.0, 80.0, 85.0, 90.0, 95.0)}

@@ -470,9 +470,8 @@ std::string TableMarkdown(const nlohmann::json& a) {
   s << Table(a, true)
     << "\nCells: successes/trials; **bold**: a command the model was trained on; success: over the "
        "grid without extrapolation, with its Wilson 95 % interval (two rates differ only where their "
-       "intervals do not overlap).\n\n| model | success over the grid [Wilson 95 %] | extrapolation [Wilson "
-       "95 "
-       "%] |\n|---|---|---|\n";
+       "intervals do not overlap).\n\n"
+       "| model | success over the grid [Wilson 95 %] | extrapolation [Wilson 95 %] |\n|---|---|---|\n";
   for (const auto& m : a.at("models")) {
     const int ok = m.at("grid_successes"), n = m.at("grid_trials");
     const int x_ok = m.at("extrapolation_successes"), x_n = m.at("extrapolation_trials");

@@ -84,7 +84,7 @@ nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>&
                          int jobs = 1);
 
 // The Wilson score interval of a success rate, 95 % (z = 1.96): {low, high} in [0, 1]; {0, 1} for no trials.
-// Two success rates differ only where their intervals do not overlap (docs/evaluation.md).
+// Two success rates differ only where their intervals do not overlap.
 std::pair<double, double> Wilson95(int successes, int trials);
 
 // Aggregates of complete trial lists: success per model x task x command, success rates over the grid
