@@ -221,6 +221,35 @@ TEST(Train, RefusesToResumeWithoutItsBestCheckpoint) {
   EXPECT_TRUE(std::filesystem::exists(dir + "/model_best.h5"));
 }
 
+// Killed after a new best (checkpoint_best.h5 at iteration 40) but before its next checkpoint: the last one
+// on disk is older (25). The resume replays 26 to 40, writes that best again, and ends as an uninterrupted
+// run.
+TEST(Train, ResumesAfterABestWrittenPastItsLastCheckpoint) {
+  const data::Dataset d = TinyDataset();
+  train::TrainConfig c = TinyConfig();
+  c.iterations = 60;
+  const std::string whole = FreshDir("whole_best"), dir = FreshDir("best_past_last");
+  train::Train(c, d, Options(whole));
+  train::TrainOptions first = Options(dir);
+  first.stop_after = 25;
+  train::Train(c, d, first);
+  std::filesystem::copy_file(dir + "/checkpoint_last.h5", dir + "/checkpoint_at_25.h5");
+  train::TrainOptions on = Options(dir);
+  on.resume = true;
+  on.stop_after = 45;
+  ASSERT_EQ(train::Train(c, d, on).best_iteration, 40);  // a new best at the row of 40
+  std::filesystem::copy_file(dir + "/checkpoint_at_25.h5", dir + "/checkpoint_last.h5",
+                             std::filesystem::copy_options::overwrite_existing);
+  train::TrainOptions last = Options(dir);
+  last.resume = true;
+  const train::TrainResult r = train::Train(c, d, last);
+  EXPECT_TRUE(r.finished);
+  for (const char* file : {"/model.h5", "/model_best.h5"}) {
+    const model::ModelArtifact a = model::ReadModel(whole + file), b = model::ReadModel(dir + file);
+    for (const auto& [name, t] : a.weights) EXPECT_EQ(b.weights.at(name).data, t.data) << file << " " << name;
+  }
+}
+
 TEST(Train, WindowsAndPaddingAreConfigChoices) {
   const data::Dataset d = TinyDataset();
   train::TrainConfig c = TinyConfig();

@@ -333,7 +333,7 @@ class Trainer {
     if (r.finished) {
       // The best weights, from their checkpoint, are read before either model is written.
       VariantLstm best(spec_);
-      LoadWeightsFrom(Path("checkpoint_best.h5"), best);
+      TakeBestWeights(best);
       r.model_file = Path("model.h5");
       model::WriteModel(r.model_file, Artifact(r));
       model::ModelArtifact a = Artifact(r);
@@ -420,13 +420,27 @@ class Trainer {
     return r;
   }
 
+  // The best weights, from checkpoint_best.h5, which must be of the best iteration this run recorded.
+  void TakeBestWeights(VariantLstm& module) const {
+    const std::string path = Path("checkpoint_best.h5");
+    const int64_t step = OpenCheckpoint(path).AttrInt("/", "step");
+    if (step != state_.best_iteration)
+      throw RuntimeFault("tempo-train " + model::VariantName(config_.variant) + ": " + path +
+                         " is of iteration " + std::to_string(step) +
+                         ", the best validation was at iteration " + std::to_string(state_.best_iteration) +
+                         "; no model written");
+    LoadWeightsFrom(path, module);
+  }
+
   void LoadWeightsFrom(const std::string& path, VariantLstm& module) const {
     const h5::Reader r = OpenCheckpoint(path);
     for (auto& p : module->named_parameters()) ReadTensor(r, WeightPath("/weights", p.key()), p.value());
   }
 
   // The end of a run writes model_best.h5 from checkpoint_best.h5: a resume checks it is there, at the best
-  // iteration the last checkpoint records, before hours of training rather than after them.
+  // iteration the last checkpoint records, before hours of training rather than after them. A run killed
+  // after a new best but before its next checkpoint leaves a best from past the last checkpoint: the resumed
+  // run replays those iterations bit for bit and writes that best again (TakeBestWeights checks it did).
   void CheckBestCheckpoint(const std::string& last) const {
     if (state_.best_iteration <= 0) return;
     const std::string best = Path("checkpoint_best.h5");
@@ -435,12 +449,11 @@ class Trainer {
                             "; copy checkpoint_best.h5 with it, or run without --resume";
     if (!std::filesystem::exists(best)) throw DataError(best, "", "no such file: " + why);
     const h5::Reader r = OpenCheckpoint(best);
-    if (r.AttrInt("/", "step") != state_.best_iteration ||
+    const int64_t step = r.AttrInt("/", "step");
+    if ((step != state_.best_iteration && step <= state_.step) ||
         r.AttrString("/", "identity") != Identity(config_).dump() ||
         r.AttrString("/", "dataset_sha256") != options_.dataset_sha256)
-      throw DataError(
-          best, "/step",
-          "is from another run (iteration " + std::to_string(r.AttrInt("/", "step")) + "): " + why);
+      throw DataError(best, "/step", "is from another run (iteration " + std::to_string(step) + "): " + why);
   }
 
   void Resume(const std::string& path) {
