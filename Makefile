@@ -8,7 +8,7 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 OUT ?= out
 BIN = $(BUILD)/apps
 
-.PHONY: all setup build test test-sanitize fuzz demo reproduce bench bench-train clean
+.PHONY: all setup build test test-sanitize fuzz demo reproduce study study-status bench bench-train clean
 
 all: build
 
@@ -109,6 +109,19 @@ $(RESULTS)/evaluate/shard_%/complete: $(MODELS) data/configs/evaluate.json data/
 	@touch $@
 $(RESULTS)/evaluate/summary.json: $(SHARD_STAMPS)
 	$(BIN)/tempo-evaluate merge --out $(@D) $(^D) > /dev/null
+
+# A study (scripts/study.py, docs/autonomy.md): the trainings of a study file (recipe x variant x seed), each
+# judged offline and on the study's grid, as independent make jobs (-j JOBS, a stopped one resumes), then one
+# table with Wilson intervals in $(STUDY_OUT)/table.md. The default is the quick study (under 45 minutes on
+# 2 cores).
+STUDY ?= data/studies/quick.json
+STUDY_OUT ?= results/$(basename $(notdir $(STUDY)))
+study: build
+	$(PYTHON) scripts/study.py plan $(STUDY) --out $(STUDY_OUT) --bin $(BIN)
+	$(MAKE) -f $(STUDY_OUT)/study.mk -j $(JOBS)
+	$(PYTHON) scripts/study.py table $(STUDY) --out $(STUDY_OUT)
+study-status:
+	@$(PYTHON) scripts/study.py status $(STUDY) --out $(STUDY_OUT)
 
 # Every benchmark in one table (scripts/bench_table.py): tempo's figure, the reference's measured in the same
 # run, the ratio. Google Benchmark binaries (simulation, the plant against MuJoCo, the engine against

@@ -57,6 +57,9 @@ tempo_test(test_grid SOURCES test_grid.cpp DEPS tempo_grid)
 add_test(NAME TempoEvaluateGridShardsMergeAndRejectsBadInput
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tempo_evaluate.sh $<TARGET_FILE_DIR:tempo-evaluate> ${TEMPO_PYTHON}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+add_test(NAME AStudyRunsItsRecipesAsResumableJobsAndTabulatesThem
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_study.sh $<TARGET_FILE_DIR:tempo-train> ${TEMPO_PYTHON} ${CMAKE_SOURCE_DIR}
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 add_test(NAME TempoTrainKilledAtAnyMomentResumesToTheSameWeights
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tempo_train_killed.sh $<TARGET_FILE_DIR:tempo-train> ${TEMPO_PYTHON}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

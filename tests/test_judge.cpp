@@ -259,5 +259,28 @@ TEST(Recorder, SameSeedAndConfigGiveTheSameDemonstration) {
       0.0);
 }
 
+// Disturbed demonstrations (DART): the same plan and draws as undisturbed until the first push (none before
+// the first stroke's onset), then pushes that move the pen by millimetres, not centimetres; the letter is
+// still the operator's.
+TEST(Recorder, DisturbedDemonstrationsPushTheReplicaAfterOnsetOnly) {
+  record::RecordConfig c = record::LoadRecordConfig(DataDir() + "/configs/record.json");
+  const robot::RobotModel truth(sim::LoadRobotOf(c.sim));
+  const auto letter = writing::LoadLetter(c.letters_dir, "A");
+  const auto spec = record::ExpandGrid(c)[0];  // A at 3 s
+  const data::Demonstration calm = record::RecordDemonstration(c, truth, letter, spec);
+  c.op.disturbance.force_N = 0.5;
+  const data::Demonstration pushed = record::RecordDemonstration(c, truth, letter, spec);
+  ASSERT_EQ(calm.size(), pushed.size());
+  const Eigen::Index onset = static_cast<Eigen::Index>(c.op.idle_before_s * 1000.0);
+  EXPECT_EQ(calm.pen_tip_m.topRows(onset), pushed.pen_tip_m.topRows(onset));
+  double largest_mm = 0.0;
+  for (Eigen::Index i = 0; i < calm.size(); ++i)
+    largest_mm = std::max(largest_mm, 1e3 * (calm.pen_tip_m.row(i) - pushed.pen_tip_m.row(i)).norm());
+  EXPECT_GT(largest_mm, 0.5);
+  EXPECT_LT(largest_mm, 10.0);
+  const Judge judge(c.judge);
+  EXPECT_TRUE(judge.Evaluate(record::PenTraceOf(pushed), "A", 3.0).recognisable);
+}
+
 }  // namespace
 }  // namespace tempo::eval

@@ -100,6 +100,34 @@ TEST(Train, AResumedRunEndsAtTheSameWeightsAsAnUninterruptedOne) {
   EXPECT_EQ(losses(CsvRows(parts + "/log.csv")), losses(CsvRows(whole + "/log.csv")));
 }
 
+// Input noise changes what is learnt, is drawn the same after a resume, and is part of what a resume must
+// share; a run without it still resumes checkpoints that never knew the key.
+TEST(Train, InputNoiseChangesTheWeightsAndResumesBitForBit) {
+  const data::Dataset d = TinyDataset();
+  train::TrainConfig clean = TinyConfig();
+  clean.iterations = 40;
+  train::TrainConfig noisy = clean;
+  noisy.input_noise = 0.05;
+  const std::string a = FreshDir("noise_clean"), whole = FreshDir("noise_whole"), parts = FreshDir("noise_parts");
+  train::Train(clean, d, Options(a));
+  train::Train(noisy, d, Options(whole));
+  train::TrainOptions first = Options(parts);
+  first.stop_after = 25;
+  train::Train(noisy, d, first);
+  train::TrainOptions second = Options(parts);
+  second.resume = true;
+  EXPECT_THROW(train::Train(clean, d, second), ConfigError);
+  EXPECT_TRUE(train::Train(noisy, d, second).finished);
+  const model::ModelArtifact wc = model::ReadModel(a + "/model.h5"), wn = model::ReadModel(whole + "/model.h5"),
+                             wp = model::ReadModel(parts + "/model.h5");
+  size_t differing = 0;
+  for (const auto& [name, t] : wn.weights) {
+    EXPECT_EQ(wp.weights.at(name).data, t.data) << name << " differs after the resume";
+    differing += wc.weights.at(name).data != t.data ? 1 : 0;
+  }
+  EXPECT_EQ(differing, wn.weights.size()) << "noise left weights as without it";
+}
+
 // A run resumed with --iterations at the checkpoint's step runs no iteration but still ends with a log row,
 // a validation and a model at that step.
 TEST(Train, ResumedAtItsLastIterationEndsWithARowThere) {

@@ -175,6 +175,11 @@ nlohmann::json RunTrial(const EvaluateConfig& c, const std::vector<ModelEntry>& 
        timed ? nlohmann::json((r.verdict.completion_time_s - t.commanded_time_s) / t.commanded_time_s)
              : nlohmann::json()},
       {"simulated_s", r.duration_s},
+      {"diagnostics",
+       {{"rest_pen_down_s", r.verdict.rest_pen_down_s},
+        {"peak_force_N", r.verdict.peak_force_N},
+        {"progress_at_command", r.verdict.progress_at_command},
+        {"progress_end", r.verdict.progress_end}}},
       {"safe_hold",
        r.held ? nlohmann::json{{"reason", r.hold_reason}, {"at_s", r.hold_at_s}} : nlohmann::json()},
       {"perturbation",

@@ -144,7 +144,11 @@ nlohmann::json VerdictToJson(const Verdict& v) {
           {"nearest_distance", v.nearest_distance},
           {"longest_slow_s", v.longest_slow_s},
           {"size_ratio", v.size_ratio},
-          {"contact_force_mean_N", v.contact_force_mean_N}};
+          {"contact_force_mean_N", v.contact_force_mean_N},
+          {"rest_pen_down_s", v.rest_pen_down_s},
+          {"peak_force_N", v.peak_force_N},
+          {"progress_at_command", v.progress_at_command},
+          {"progress_end", v.progress_end}};
 }
 
 std::vector<Stroke> SegmentStrokes(const PenTrace& tr, const JudgeConfig& c) {
@@ -276,12 +280,24 @@ Judge::OrderCheck Judge::CheckOrder(const Normalised& trace, const Normalised& t
   return o;
 }
 
+namespace {
+
+// Samples each side of a 20 ms central difference at the trace's rate (10 at 1 kHz), so that speeds and
+// lengths do not depend on the rate.
+int HalfWindow(const PenTrace& tr) {
+  const double dt = (tr.t_s.back() - tr.t_s.front()) / static_cast<double>(tr.t_s.size() - 1);
+  return dt > 0.0 ? std::max(1, static_cast<int>(std::lround(0.01 / dt))) : 1;
+}
+
+double StallThreshold(const JudgeConfig& c, double template_length_mm, double T) {
+  return std::max(c.stall_speed_fraction * template_length_mm / T, c.stall_speed_floor_mm_s);
+}
+
+}  // namespace
+
 // Inside a stroke, away from its ends (by arc length), the longest time the tip is slower than `threshold`.
 double Judge::LongestSlow(const PenTrace& tr, const std::vector<Stroke>& strokes, double threshold) const {
-  // A 20 ms central difference at the log's rate (10 samples each side at 1 kHz), so that the verdict does
-  // not depend on the rate.
-  const double dt = (tr.t_s.back() - tr.t_s.front()) / static_cast<double>(tr.t_s.size() - 1);
-  const int w = dt > 0.0 ? std::max(1, static_cast<int>(std::lround(0.01 / dt))) : 1;
+  const int w = HalfWindow(tr);
   double longest = 0.0;
   for (const Stroke& st : strokes) {
     if (st.end - st.begin < 2) continue;
@@ -308,6 +324,37 @@ double Judge::LongestSlow(const PenTrace& tr, const std::vector<Stroke>& strokes
   return longest;
 }
 
+void Judge::Diagnose(const PenTrace& tr, const std::vector<Stroke>& strokes, const Normalised& tmpl, double T,
+                     Verdict& v) const {
+  if (tr.t_s.size() < 2) return;
+  for (double f : tr.normal_force_N) v.peak_force_N = std::max(v.peak_force_N, f);
+  const size_t n = tr.t_s.size();
+  const auto w = static_cast<size_t>(HalfWindow(tr));
+  const double threshold = StallThreshold(config_, tmpl.length_mm, T);
+  for (size_t k = w; k + w < n; ++k) {
+    if (tr.normal_force_N[k] <= config_.contact_force_N) continue;
+    const double speed = (tr.tip_m[k + w] - tr.tip_m[k - w]).norm() * 1e3 / (tr.t_s[k + w] - tr.t_s[k - w]);
+    if (speed < threshold) v.rest_pen_down_s += 0.5 * (tr.t_s[k + 1] - tr.t_s[k - 1]);
+  }
+  double onset = tr.t_s.front();
+  for (size_t i = 0; i < n; ++i)
+    if ((tr.tip_m[i] - tr.tip_m[0]).norm() * 1e3 > config_.onset_displacement_mm) {
+      onset = tr.t_s[i];
+      break;
+    }
+  // Lengths over steps of the half window (10 ms), not of samples, so that the sensors' quantisation does
+  // not add up to a length of its own.
+  double drawn = 0.0, by_command = 0.0;
+  for (const Stroke& s : strokes)
+    for (size_t k = s.begin + w; k < s.end; k += w) {
+      const double step = (tr.tip_m[k] - tr.tip_m[k - w]).head<2>().norm() * 1e3;
+      drawn += step;
+      if (tr.t_s[k] <= onset + T) by_command += step;
+    }
+  v.progress_at_command = by_command / tmpl.length_mm;
+  v.progress_end = drawn / tmpl.length_mm;
+}
+
 Verdict Judge::Evaluate(const PenTrace& tr, const std::string& task, double T) const {
   const JudgeConfig& c = config_;
   Verdict v;
@@ -323,6 +370,7 @@ Verdict Judge::Evaluate(const PenTrace& tr, const std::string& task, double T) c
   const std::vector<Stroke> strokes = SegmentStrokes(tr, c);
   v.strokes = static_cast<int>(strokes.size());
   v.completion_time_s = MeasureCompletionTime(tr, strokes, c);
+  Diagnose(tr, strokes, tmpl, T, v);
   if (strokes.empty()) {
     v.reason = "unfinished";
     v.detail = "no pen-down stroke";
@@ -364,8 +412,7 @@ Verdict Judge::Evaluate(const PenTrace& tr, const std::string& task, double T) c
   const double last_length = writing::PolylineLength(paper.back());
   const double last_template = tmpl.stroke_length_mm.back() * v.size_ratio;
 
-  const double planned_speed_mm_s = tmpl.length_mm / T;
-  const double threshold = std::max(c.stall_speed_fraction * planned_speed_mm_s, c.stall_speed_floor_mm_s);
+  const double threshold = StallThreshold(c, tmpl.length_mm, T);
   const double allowed = std::max(c.stall_min_s, c.stall_fraction_of_time * T);
   v.longest_slow_s = LongestSlow(tr, strokes, threshold);
   v.stopped = v.longest_slow_s > allowed;

@@ -90,6 +90,14 @@ struct Verdict {
   bool recognisable = false;  // the size in range, the commanded letter nearest and within shape_tolerance
   bool in_order = false;      // the template's number of strokes, each nearest its own template stroke
   bool stopped = false;       // inside a stroke, slower than the stall threshold for longer than allowed
+  // Diagnostics, measured whatever the verdict (they decide nothing): where a rollout rests, presses, races
+  // or loops.
+  double rest_pen_down_s = 0.0;  // total time pen down and slower than the stall threshold
+  double peak_force_N = 0.0;     // the largest normal force of the trace
+  // Pen-down path length over the template's (at its own size): by onset + T (1 on schedule, below it
+  // behind, above it ahead or looping), and in all.
+  double progress_at_command = 0.0;
+  double progress_end = 0.0;
 };
 
 nlohmann::json VerdictToJson(const Verdict& v);
@@ -129,6 +137,8 @@ class Judge {
   };
   OrderCheck CheckOrder(const Normalised& trace, const Normalised& tmpl) const;
   double LongestSlow(const PenTrace& trace, const std::vector<Stroke>& strokes, double threshold) const;
+  void Diagnose(const PenTrace& trace, const std::vector<Stroke>& strokes, const Normalised& tmpl, double T,
+                Verdict& v) const;
 
   JudgeConfig config_;
   std::map<std::string, Normalised> letters_;

@@ -15,8 +15,13 @@ OfflineResult PredictOffline(const model::ModelArtifact& m, const std::string& m
   model::LstmEngine engine(m);
   const auto F = static_cast<size_t>(m.spec.output_features);
   std::vector<double> sq(F, 0.0);
-  double norm_sq = 0.0;
+  double norm_sq = 0.0, copy_sq = 0.0;
   int64_t rows = 0;
+  // The copy predictor needs inputs and targets that are the two robots' responses, in the same order.
+  const bool response = d.input_names == data::ResponseFeatureNames("replica") &&
+                        d.target_names == data::ResponseFeatureNames("primary");
+  constexpr int kJoints = 3;
+  std::vector<double> lead_sum(kJoints, 0.0), lead_sq(kJoints, 0.0), lead_res(kJoints, 0.0);
   for (const data::Sequence& s : d.sequences) {
     if (!s.validation) continue;
     engine.Reset();
@@ -30,7 +35,21 @@ OfflineResult PredictOffline(const model::ModelArtifact& m, const std::string& m
         const double en = m.normalisation.Target(static_cast<int>(f), p(k, c)) -
                           m.normalisation.Target(static_cast<int>(f), s.targets(k, c));
         norm_sq += en * en;
+        if (response) {
+          // Angles and velocities copied, torques mirrored (the bilateral law's tau_p = -tau_r).
+          const double copy = (f < 2 * kJoints ? 1.0 : -1.0) * s.inputs(k, c);
+          const double ec = m.normalisation.Target(static_cast<int>(f), copy) -
+                            m.normalisation.Target(static_cast<int>(f), s.targets(k, c));
+          copy_sq += ec * ec;
+        }
       }
+      if (response)
+        for (int j = 0; j < kJoints; ++j) {
+          const double lead = s.targets(k, j) - s.inputs(k, j);
+          lead_sum[j] += lead;
+          lead_sq[j] += lead * lead;
+          lead_res[j] += (p(k, j) - s.targets(k, j)) * (p(k, j) - s.targets(k, j));
+        }
     }
     rows += s.length();
     r.sequences.push_back(&s);
@@ -38,7 +57,13 @@ OfflineResult PredictOffline(const model::ModelArtifact& m, const std::string& m
   }
   if (rows == 0) throw DataError(dataset_file, "/sequences/validation", "no validation sequence to predict");
   for (double v : sq) r.rmse.push_back(std::sqrt(v / static_cast<double>(rows)));
-  r.normalised_mse = norm_sq / static_cast<double>(rows * static_cast<int64_t>(F));
+  const auto N = static_cast<double>(rows);
+  r.normalised_mse = norm_sq / (N * static_cast<double>(F));
+  r.copy_normalised_mse = response ? copy_sq / (N * static_cast<double>(F)) : std::nan("");
+  for (int j = 0; j < kJoints; ++j) {
+    const double total = lead_sq[j] - lead_sum[j] * lead_sum[j] / N;
+    r.lead_r2.push_back(response && total > 0.0 ? 1.0 - lead_res[j] / total : std::nan(""));
+  }
   return r;
 }
 
@@ -81,8 +106,21 @@ void WritePredictions(const std::string& path, const OfflineResult& r, const dat
   w.SetAttr("/rmse", "dq_radps", std::vector<double>(r.rmse.begin() + 3, r.rmse.begin() + 6));
   w.SetAttr("/rmse", "tau_res_Nm", std::vector<double>(r.rmse.begin() + 6, r.rmse.begin() + 9));
   w.SetAttr("/rmse", "normalised_mse", r.normalised_mse);
+  w.SetAttr("/rmse", "copy_normalised_mse", r.copy_normalised_mse);
+  w.SetAttr("/rmse", "lead_r2", r.lead_r2);
   w.Commit();
 }
+
+namespace {
+
+nlohmann::json Finite(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+nlohmann::json FiniteAll(const std::vector<double>& v) {
+  nlohmann::json j = nlohmann::json::array();
+  for (double x : v) j.push_back(Finite(x));
+  return j;
+}
+
+}  // namespace
 
 nlohmann::json OfflineSummary(const OfflineResult& r, const data::Dataset&) {
   int64_t steps = 0;
@@ -93,7 +131,9 @@ nlohmann::json OfflineSummary(const OfflineResult& r, const data::Dataset&) {
            {{"q_rad", std::vector<double>(r.rmse.begin(), r.rmse.begin() + 3)},
             {"dq_radps", std::vector<double>(r.rmse.begin() + 3, r.rmse.begin() + 6)},
             {"tau_res_Nm", std::vector<double>(r.rmse.begin() + 6, r.rmse.begin() + 9)}}},
-          {"normalised_mse", r.normalised_mse}};
+          {"normalised_mse", r.normalised_mse},
+          {"copy_predictor", {{"normalised_mse", Finite(r.copy_normalised_mse)}}},
+          {"lead_r2", {{"q", FiniteAll(r.lead_r2)}}}};
 }
 
 }  // namespace tempo::eval

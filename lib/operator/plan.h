@@ -28,6 +28,17 @@ struct Variability {
   double start_pose_rad = 0.01;            // sd of each joint of the start pose
 };
 
+// Disturbed demonstrations (DART, Laskey et al. 2017): while the letter is written, seeded pushes on the
+// replica's stylus tip (as a person's finger would give, or the controller as a torque), each a half-sine of
+// force_N peak in a random direction in the paper's plane lasting pulse_s, one in every interval_s from the
+// first stroke's onset to the last stroke's end. The operator feels them through the bilateral law and
+// corrects; the labels (the primary's response) are the correction. force_N = 0 (the default) is off.
+struct Disturbance {
+  double force_N = 0.0;
+  double pulse_s = 0.2;
+  double interval_s = 1.0;
+};
+
 struct OperatorConfig {
   double hand_stiffness_Npm = 200.0;
   double hand_damping_Nspm = 4.0;
@@ -38,6 +49,7 @@ struct OperatorConfig {
   double tail_s = 1.0;
   std::array<double, 2> letter_center_m{0.215, 0.0};  // base-frame (x, y) of the letter's centre
   Variability variability;
+  Disturbance disturbance;
 };
 
 struct PlanSegment {

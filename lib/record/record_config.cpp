@@ -24,6 +24,13 @@ writing::OperatorConfig ReadOperatorConfig(JsonReader r) {
   v.Read("press_depth_fraction", var.press_depth_fraction, Need::kOptional, Range::Closed(0.0, 0.5));
   v.Read("start_pose_rad", var.start_pose_rad, Need::kOptional, Range::Closed(0.0, 0.1));
   v.Finish();
+  JsonReader d = r.Object("disturbance", Need::kOptional);
+  d.Read("force_N", o.disturbance.force_N, Need::kOptional, Range::Closed(0.0, 5.0));
+  d.Read("pulse_s", o.disturbance.pulse_s, Need::kOptional, Range::Closed(0.01, 2.0));
+  d.Read("interval_s", o.disturbance.interval_s, Need::kOptional, Range::Closed(0.05, 60.0));
+  if (o.disturbance.pulse_s > o.disturbance.interval_s)
+    d.Fail("pulse_s", "a pulse must fit in its interval (pulse_s <= interval_s)");
+  d.Finish();
   r.Finish();
   return o;
 }
@@ -45,7 +52,11 @@ nlohmann::json OperatorConfigToJson(const writing::OperatorConfig& o) {
             {"scale_fraction", v.scale_fraction},
             {"stroke_offset_mm", v.stroke_offset_mm},
             {"press_depth_fraction", v.press_depth_fraction},
-            {"start_pose_rad", v.start_pose_rad}}}};
+            {"start_pose_rad", v.start_pose_rad}}},
+          {"disturbance",
+           {{"force_N", o.disturbance.force_N},
+            {"pulse_s", o.disturbance.pulse_s},
+            {"interval_s", o.disturbance.interval_s}}}};
 }
 
 RecordConfig ReadRecordConfig(JsonReader r) {

@@ -1,6 +1,8 @@
 #include "record/recorder.h"
 
 #include <cmath>
+#include <optional>
+#include <random>
 
 #include "core/error.h"
 #include "core/random.h"
@@ -49,6 +51,39 @@ Vec3 StartPose(const RecordConfig& c, const robot::RobotModel& truth, const writ
   return q0;
 }
 
+namespace {
+
+// The pushes of a disturbed demonstration (writing::Disturbance), drawn from their own generator so that the
+// rest of the demonstration draws what it would undisturbed.
+class PulsePush : public sim::StylusForce {
+ public:
+  PulsePush(const writing::Disturbance& d, const writing::WritingPlan& plan, uint64_t seed) : d_(d) {
+    std::mt19937_64 rng(SplitMix64(seed ^ 0xd15707bedULL));
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (double t = plan.onset_s(); t < plan.end_of_last_stroke_s(); t += d.interval_s) {
+      const double start = t + (d.interval_s - d.pulse_s) * unit(rng);
+      const double angle = 2.0 * M_PI * unit(rng);
+      pulses_.push_back({start, Vec3(std::cos(angle), std::sin(angle), 0.0)});
+    }
+  }
+  Vec3 Force(double t_s, const Vec3&, const Vec3&) override {
+    for (const Pulse& p : pulses_)
+      if (t_s >= p.start_s && t_s < p.start_s + d_.pulse_s)
+        return d_.force_N * std::sin(M_PI * (t_s - p.start_s) / d_.pulse_s) * p.direction;
+    return Vec3::Zero();
+  }
+
+ private:
+  struct Pulse {
+    double start_s;
+    Vec3 direction;
+  };
+  writing::Disturbance d_;
+  std::vector<Pulse> pulses_;
+};
+
+}  // namespace
+
 data::Demonstration RecordDemonstration(const RecordConfig& c, const robot::RobotModel& truth,
                                         const writing::LetterTemplate& letter, const DemoSpec& spec) {
   std::mt19937_64 rng(static_cast<uint64_t>(spec.seed));
@@ -65,6 +100,9 @@ data::Demonstration RecordDemonstration(const RecordConfig& c, const robot::Robo
       writing::PlanLetter(letter, spec.commanded_time_s, c.op, paper, start_tip, rng);
   sim::ImpedanceHand<const writing::WritingPlan&> hand(plan, c.op.hand_stiffness_Npm, c.op.hand_damping_Nspm);
 
+  std::optional<PulsePush> push;
+  if (c.op.disturbance.force_N > 0.0) push.emplace(c.op.disturbance, plan, static_cast<uint64_t>(spec.seed));
+
   const int64_t ticks = c.sim.rates.SecondsToTicks(plan.duration_s());
   data::Demonstration d;
   d.task = spec.task;
@@ -74,7 +112,7 @@ data::Demonstration RecordDemonstration(const RecordConfig& c, const robot::Robo
   d.Resize(ticks);
   for (int64_t k = 0; k < ticks; ++k) {
     const double t_mid = c.sim.rates.TickToSeconds(k);
-    const sim::PairSample& s = pair.Tick(&hand);
+    const sim::PairSample& s = pair.Tick(&hand, push ? &*push : nullptr);
     sim::LogPairSample(s, k, d);
     // Contact lost while the plan holds the pen down, past the first 100 ms of a stroke (touch-down).
     if (plan.PenDownAt(t_mid) && plan.PenDownAt(t_mid - 0.1) && !s.replica.in_contact) ++d.contact_lost_ticks;

@@ -14,7 +14,7 @@ void BilateralPair::Reset(const Vec3& q_primary, const Vec3& q_replica) {
   sample_ = PairSample{};
 }
 
-const PairSample& BilateralPair::Tick(StylusForce* hand) {
+const PairSample& BilateralPair::Tick(StylusForce* hand, StylusForce* replica_push) {
   const double t0 = config_.rates.TickToSeconds(tick_);
   const control::JointResponse& p = primary_.Sense();
   const control::JointResponse& r = replica_.Sense();
@@ -23,7 +23,7 @@ const PairSample& BilateralPair::Tick(StylusForce* hand) {
   primary_.Actuate(control::PrimaryTorqueReference(Jp, config_.gains, p, r));
   replica_.Actuate(control::ReplicaTorqueReference(Jr, config_.gains, p, r));
   primary_.Advance(t0, hand);
-  replica_.Advance(t0, nullptr);
+  replica_.Advance(t0, replica_push);
   ++tick_;
   sample_.tick = tick_;
   sample_.t_s = config_.rates.TickToSeconds(tick_);

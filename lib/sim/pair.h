@@ -23,8 +23,9 @@ class BilateralPair {
 
   // Both arms at rest, the replica at q_replica, the primary at q_primary.
   void Reset(const Vec3& q_primary, const Vec3& q_replica);
-  // One control period: sense both, bilateral law, actuate, integrate under the hand force.
-  const PairSample& Tick(StylusForce* hand);
+  // One control period: sense both, bilateral law, actuate, integrate under the hand force (on the
+  // primary) and `replica_push` (on the replica's stylus, if any).
+  const PairSample& Tick(StylusForce* hand, StylusForce* replica_push = nullptr);
 
   const PairSample& sample() const { return sample_; }
   const SimulatedArm& primary() const { return primary_; }

@@ -22,6 +22,7 @@ TrainConfig ReadTrainConfig(JsonReader r, std::optional<model::Variant> variant_
   c.seed = seed;
   r.Read("threads", c.threads, Need::kOptional, Range::Closed(0, 256));
   r.ReadChoice("lstm", c.lstm, Need::kOptional, {"fused", "libtorch"});
+  r.Read("input_noise", c.input_noise, Need::kOptional, Range::Closed(0.0, 1.0));
   model::ModelSpec spec;
   spec.variant = c.variant;
   spec.layers = c.layers;
@@ -53,7 +54,8 @@ nlohmann::json TrainConfigToJson(const TrainConfig& c) {
           {"checkpoint_every", c.checkpoint_every},
           {"seed", c.seed},
           {"threads", c.threads},
-          {"lstm", c.lstm}};
+          {"lstm", c.lstm},
+          {"input_noise", c.input_noise}};
 }
 
 }  // namespace tempo::train

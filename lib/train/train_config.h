@@ -12,6 +12,12 @@
 //                          random 2 s windows)
 //   pad "mask"            past a sequence's end nothing is learnt (excluded from the loss)
 //
+// input_noise (0 = off, the default) adds Gaussian noise to the replica's response inputs of every training
+// batch, its standard deviation that fraction of each feature's normalised range, drawn afresh at every step
+// of every iteration (seeded by the seed and the iteration, so a resumed run draws the same). The targets
+// stay clean: copying the input stops being the best prediction, and the model must lean on what it
+// remembers of the letter (issue "autonomy", remedy 2). Validation losses are of clean inputs.
+//
 // lstm picks the implementation of the LSTM stacks: "fused" (train/fused_lstm.h, the default) or "libtorch"
 // (torch::nn::LSTM, the reference). Both compute the same function from the same initial weights.
 #pragma once
@@ -41,6 +47,7 @@ struct TrainConfig {
   int64_t seed = 1;
   int threads = 0;             // torch intra-op threads; 0 = torch's default
   std::string lstm = "fused";  // or "libtorch"
+  double input_noise = 0.0;    // std of the noise on the response inputs, fraction of the normalised range
 };
 
 // `variant`, when given, overrides the config's (tempo-train --variant) before the layers are checked

@@ -132,10 +132,27 @@ model::ModelSpec SpecOf(const TrainConfig& c, const data::Dataset& d) {
 }
 
 // The settings a resumed run must share with the run it continues (iterations and intervals may change).
+// A remedy left off is left out, so that checkpoints from before it existed still resume.
 nlohmann::json Identity(const TrainConfig& c) {
   nlohmann::json j = TrainConfigToJson(c);
   for (const char* k : {"iterations", "validation_every", "checkpoint_every", "threads"}) j.erase(k);
+  if (c.input_noise == 0.0) j.erase("input_noise");
   return j;
+}
+
+// Gaussian noise of standard deviation `sd` on every element of `x`, from a generator seeded by the training
+// seed and the iteration (Box-Muller on SplitMix64), so that a resumed run draws what the first would have.
+void AddInputNoise(torch::Tensor& x, double sd, int64_t seed, int64_t iteration) {
+  uint64_t state = SplitMix64(static_cast<uint64_t>(seed) ^ SplitMix64(static_cast<uint64_t>(iteration)));
+  float* v = x.data_ptr<float>();
+  const int64_t n = x.numel();
+  constexpr double kTwoPi = 6.283185307179586;
+  for (int64_t i = 0; i < n; i += 2) {
+    const double u1 = 1.0 - SplitMixUniform(state), u2 = SplitMixUniform(state);
+    const double r = sd * std::sqrt(-2.0 * std::log(u1));
+    v[i] += static_cast<float>(r * std::cos(kTwoPi * u2));
+    if (i + 1 < n) v[i + 1] += static_cast<float>(r * std::sin(kTwoPi * u2));
+  }
 }
 
 struct LogRow {
@@ -361,7 +378,11 @@ class Trainer {
       }
       if (config_.window_steps == 0) steps = std::max(steps, s.length);
     }
-    const Batch batch = MakeBatch(train_, which, starts, steps, config_.pad == "hold", spec_);
+    Batch batch = MakeBatch(train_, which, starts, steps, config_.pad == "hold", spec_);
+    if (config_.input_noise > 0.0) {
+      const data::Normalisation& n = dataset_.normalisation;
+      AddInputNoise(batch.x, config_.input_noise * (n.hi - n.lo), config_.seed, state_.step);
+    }
     const torch::Tensor out = module_->forward(batch.x, batch.time, batch.task);
     const torch::Tensor loss = MaskedMse(out, batch.y, batch.mask);
     for (auto& p : params_) p.mutable_grad() = torch::Tensor();

@@ -1,0 +1,401 @@
+#!/usr/bin/env python3
+"""A study: trainings (recipe x variant x seed), each judged on the same trial grid, in one table.
+
+  study.py plan  STUDY --out DIR [--bin BIN]   write DIR/study.mk (and the configs it runs); run it with
+                                               make -f DIR/study.mk -j N (independent jobs, resumable)
+  study.py table STUDY --out DIR               DIR/table.md and DIR/table.json from what has finished
+  study.py status STUDY --out DIR              what is done, left or failed, one line each
+
+`make study STUDY=FILE STUDY_OUT=DIR` does the three in turn. The study file (schemas/study.schema.json)
+names the record, prepare and evaluate configs, a base train config, and recipes: each a set of keys laid
+over the base train config (and optionally a record config of its own, for a remedy that changes the
+demonstrations). Paths are relative to the study file's folder.
+
+A recipe's trainings are tempo-train runs (a stopped one resumes from its checkpoint), each followed by
+`tempo-evaluate offline` (validation MSE, the copy predictor's, the angle lead's R^2) and the study's grid
+(`tempo-evaluate`); the baseline (the demonstrations played back) gets the same grid once. The table
+compares recipes by closed-loop success with Wilson 95 % intervals, never by loss alone.
+"""
+import argparse
+import hashlib
+import json
+import math
+import os
+import sys
+
+STUDY_KEYS = {"description", "record", "prepare", "evaluate", "train", "recipes", "variants", "seeds",
+              "baseline"}
+RECIPE_KEYS = {"description", "train", "record"}
+VARIANTS = ["SI-TI", "SL-TL", "SI-TL", "SL-TI"]
+# Command bands of the table: fast, middle, slow (extrapolated 1, 11, 12 s included where they fall).
+BANDS = [("1-3 s", 0.0, 3.0), ("4-8 s", 3.5, 8.0), ("9-12 s", 8.5, 99.0)]
+
+
+class StudyError(Exception):
+    pass
+
+
+def fail(path, field, why):
+    raise StudyError(f"{path}: {field}: {why}")
+
+
+def load_json(path, what):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except OSError as e:
+        raise StudyError(f"{path}: cannot read the {what}: {e.strerror}")
+    except json.JSONDecodeError as e:
+        raise StudyError(f"{path}: line {e.lineno}: not JSON: {e.msg}")
+
+
+def load_study(path):
+    s = load_json(path, "study")
+    if not isinstance(s, dict):
+        fail(path, "/", "expected an object")
+    for k in s:
+        if k not in STUDY_KEYS:
+            fail(path, k, f"unknown key (known: {', '.join(sorted(STUDY_KEYS))})")
+    here = os.path.dirname(os.path.abspath(path))
+
+    def file_of(obj, key, where, required=True):
+        if key not in obj:
+            if required:
+                fail(path, where + key, "missing")
+            return None
+        v = obj[key]
+        if not isinstance(v, str) or not v:
+            fail(path, where + key, f"expected a file name, got {json.dumps(v)}")
+        f = os.path.normpath(os.path.join(here, v))
+        if not os.path.isfile(f):
+            fail(path, where + key, f"no such file: {f}")
+        return f
+
+    study = {"file": os.path.abspath(path), "description": s.get("description", "")}
+    for key in ("record", "prepare", "evaluate", "train"):
+        study[key] = file_of(s, key, "")
+    variants = s.get("variants", ["SI-TL"])
+    if not isinstance(variants, list) or not variants or any(v not in VARIANTS for v in variants):
+        fail(path, "variants", f"expected a list of {', '.join(VARIANTS)}, got {json.dumps(variants)}")
+    seeds = s.get("seeds", [1])
+    if (not isinstance(seeds, list) or not seeds or
+            any(not isinstance(x, int) or isinstance(x, bool) or x < 0 for x in seeds)):
+        fail(path, "seeds", f"expected a list of integers >= 0, got {json.dumps(seeds)}")
+    baseline = s.get("baseline", True)
+    if not isinstance(baseline, bool):
+        fail(path, "baseline", f"expected true or false, got {json.dumps(baseline)}")
+    recipes = s.get("recipes")
+    if not isinstance(recipes, dict) or not recipes:
+        fail(path, "recipes", "expected an object of named recipes")
+    base = load_json(study["train"], "train config")
+    study["recipes"] = {}
+    for name, r in recipes.items():
+        where = f"recipes/{name}/"
+        if not name or any(c not in "abcdefghijklmnopqrstuvwxyz0123456789-_." for c in name):
+            fail(path, f"recipes/{name}", "a recipe's name is lower-case letters, digits, '-', '_' or '.'")
+        if not isinstance(r, dict):
+            fail(path, f"recipes/{name}", "expected an object")
+        for k in r:
+            if k not in RECIPE_KEYS:
+                fail(path, where + k, f"unknown key (known: {', '.join(sorted(RECIPE_KEYS))})")
+        over = r.get("train", {})
+        if not isinstance(over, dict):
+            fail(path, where + "train", "expected an object of train config keys")
+        for k in ("variant", "seed"):
+            if k in over:
+                fail(path, where + "train/" + k, "set by the study's variants and seeds")
+        study["recipes"][name] = {"description": r.get("description", ""), "train": {**base, **over},
+                                  "record": file_of(r, "record", where, required=False) or study["record"]}
+    study["variants"], study["seeds"], study["baseline"] = variants, seeds, baseline
+    return study
+
+
+def write_if_changed(path, text):
+    """Writes only when the content differs, so that make sees an unchanged config as up to date."""
+    try:
+        with open(path) as f:
+            if f.read() == text:
+                return
+    except OSError:
+        pass
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
+def data_key(record_file):
+    return hashlib.sha256(os.path.abspath(record_file).encode()).hexdigest()[:10]
+
+
+def runs(study, out):
+    for recipe in study["recipes"]:
+        for variant in study["variants"]:
+            for seed in study["seeds"]:
+                yield recipe, variant, seed, os.path.join(out, "runs", recipe, f"{variant}-s{seed}")
+
+
+def plan(study, out, bin_dir):
+    out = os.path.abspath(out)
+    bin_dir = os.path.abspath(bin_dir)
+    for d in ("configs", "data", "runs"):
+        os.makedirs(os.path.join(out, d), exist_ok=True)
+    write_if_changed(os.path.join(out, "study.json"),
+                     json.dumps({k: v for k, v in study.items()}, indent=1, sort_keys=True) + "\n")
+    rules, targets = [], []
+    datasets = {}
+    for r in study["recipes"].values():
+        key = data_key(r["record"])
+        if key in datasets:
+            continue
+        d = os.path.join(out, "data", key)
+        datasets[key] = d
+        rules.append(f"{d}/demos.h5: {r['record']}\n\t@mkdir -p {d}\n"
+                     f"\t$(BIN)/tempo-record --config {r['record']} --out $@ --quiet > {d}/record.json\n")
+        rules.append(f"{d}/dataset.h5: {d}/demos.h5 {study['prepare']}\n"
+                     f"\t$(BIN)/tempo-prepare --config {study['prepare']} --in $< --out $@ > {d}/prepare.json\n")
+    for recipe, variant, seed, run in runs(study, out):
+        r = study["recipes"][recipe]
+        config = os.path.join(out, "configs", f"{recipe}-s{seed}.json")
+        write_if_changed(config, json.dumps({**r["train"], "seed": seed}, indent=1, sort_keys=True) + "\n")
+        d = datasets[data_key(r["record"])]
+        ckpt = f"{run}/checkpoint_last.h5"
+        # A checkpoint older than the config or the dataset is of another training: it starts afresh.
+        rules.append(
+            f"{run}/model.h5: {d}/dataset.h5 {config}\n\t@mkdir -p {run}\n"
+            f"\t$(BIN)/tempo-train --config {config} --variant {variant} --threads 1 --data {d}/dataset.h5 "
+            f"--out {run} --quiet $$([ {ckpt} -nt {config} ] && [ {ckpt} -nt {d}/dataset.h5 ] && echo --resume)"
+            f" > {run}/train.json.tmp && mv {run}/train.json.tmp {run}/train.json\n")
+        rules.append(f"{run}/offline.json: {run}/model.h5\n"
+                     f"\t$(BIN)/tempo-evaluate offline --model $< --data {d}/dataset.h5 --out {run}/offline.h5 "
+                     f"> $@.tmp && mv $@.tmp $@\n")
+        rules.append(grid_rule(f"{run}/grid", f"--model {run}/model.h5", f"{run}/model.h5", study))
+        targets += [f"{run}/offline.json", f"{run}/grid/complete"]
+    if study["baseline"]:
+        d = datasets[data_key(study["record"])]
+        rules.append(grid_rule(os.path.join(out, "baseline", "grid"), f"--baseline {d}/demos.h5",
+                               f"{d}/demos.h5", study))
+        targets.append(os.path.join(out, "baseline", "grid", "complete"))
+        # The demonstrations' own verdicts: their peak pen force is the table's reference.
+        rules.append(f"{out}/baseline/demos_judged.jsonl: {d}/demos.h5\n\t@mkdir -p $(@D)\n"
+                     f"\t$(BIN)/tempo-evaluate judge $< --config {study['record']} > $@.tmp 2> /dev/null "
+                     f"&& mv $@.tmp $@\n")
+        targets.append(f"{out}/baseline/demos_judged.jsonl")
+    mk = (f"# Made by scripts/study.py plan from {study['file']}; run with make -f THIS -j N.\n"
+          f"BIN ?= {bin_dir}\n.SECONDARY:\n.PHONY: all\nall: {' '.join(targets)}\n\n" + "\n".join(rules))
+    write_if_changed(os.path.join(out, "study.mk"), mk)
+    return os.path.join(out, "study.mk")
+
+
+def grid_rule(grid, what, dep, study):
+    # A stamp older than what it judged is of another model: the grid starts afresh. A killed grid leaves its
+    # trials.json and no stamp; tempo-evaluate resumes it.
+    return (f"{grid}/complete: {dep} {study['evaluate']}\n"
+            f"\t@if [ -f $@ ]; then rm -rf {grid}; fi\n"
+            f"\t$(BIN)/tempo-evaluate --config {study['evaluate']} {what} --out {grid} --jobs 1 --quiet\n"
+            f"\t@touch $@\n")
+
+
+# ------------------------------------------------------------------------------------------------------
+# The table
+
+
+def wilson(k, n, z=1.959963984540054):
+    if n == 0:
+        return (0.0, 1.0)
+    p = k / n
+    d = 1 + z * z / n
+    c = (p + z * z / (2 * n)) / d
+    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
+    return (max(0.0, c - h), min(1.0, c + h))
+
+
+def rate(trials):
+    k, n = sum(1 for t in trials if t["success"]), len(trials)
+    lo, hi = wilson(k, n)
+    return {"successes": k, "trials": n, "rate": k / n if n else None, "wilson95": [lo, hi]}
+
+
+def fmt_rate(r):
+    if not r["trials"]:
+        return "-"
+    return f"{100 * r['rate']:.0f}% [{100 * r['wilson95'][0]:.0f}-{100 * r['wilson95'][1]:.0f}] ({r['successes']}/{r['trials']})"
+
+
+def at_rest(t):
+    """A failure where the pen rested on the paper for more than half the commanded time."""
+    d = t.get("diagnostics")
+    return not t["success"] and d is not None and d["rest_pen_down_s"] > 0.5 * t["commanded_time_s"]
+
+
+def summarise_trials(trials):
+    grid = [t for t in trials if t["kind"] != "extrapolated"]
+    s = {"grid": rate(grid), "extrapolated": rate([t for t in trials if t["kind"] == "extrapolated"]),
+         "letters": {L: rate([t for t in trials if t["task"] == L]) for L in sorted({t["task"] for t in trials})},
+         "bands": {b: rate([t for t in trials if lo <= t["commanded_time_s"] <= hi]) for b, lo, hi in BANDS}}
+    ok = [abs(t["relative_error"]) for t in trials if t["success"] and t["relative_error"] is not None]
+    s["time_error_mean"] = sum(ok) / len(ok) if ok else None
+    reasons = {}
+    for t in trials:
+        if not t["success"]:
+            key = t["reason"] + (" (safe hold)" if t.get("safe_hold") else "")
+            reasons[key] = reasons.get(key, 0) + 1
+    s["failures"] = dict(sorted(reasons.items(), key=lambda kv: -kv[1]))
+    diag = [t["diagnostics"] for t in trials if t.get("diagnostics")]
+    if diag:
+        slow = [t for t in trials if t["commanded_time_s"] >= 9 and not t["success"]]
+        s["at_rest_share_slow"] = (sum(1 for t in slow if at_rest(t)) / len(slow)) if slow else None
+        s["peak_force_N_max"] = max(d["peak_force_N"] for d in diag)
+        prog = sorted(d["progress_at_command"] for d in diag)
+        s["progress_at_command_median"] = prog[len(prog) // 2]
+    return s
+
+
+def read_trials(grid):
+    path = os.path.join(grid, "trials.json")
+    if not os.path.isfile(os.path.join(grid, "complete")):
+        return None
+    return load_json(path, "trials")["trials"]
+
+
+def collect(study, out):
+    rows, missing = [], []
+    for recipe in study["recipes"]:
+        for variant in study["variants"]:
+            seeds, pooled, offline = [], [], []
+            for r_, v, seed, run in runs(study, out):
+                if r_ != recipe or v != variant:
+                    continue
+                trials = read_trials(os.path.join(run, "grid"))
+                if trials is None:
+                    missing.append(run)
+                    continue
+                o = os.path.join(run, "offline.json")
+                off = load_json(o, "offline summary") if os.path.isfile(o) else None
+                seeds.append({"seed": seed, **summarise_trials(trials), "offline": off})
+                pooled += trials
+                if off:
+                    offline.append(off)
+            if not seeds:
+                continue
+            row = {"recipe": recipe, "variant": variant, "seeds": seeds, "pooled": summarise_trials(pooled)}
+            if offline:
+                row["validation_mse"] = sum(o["normalised_mse"] for o in offline) / len(offline)
+                row["copy_mse"] = offline[0]["copy_predictor"]["normalised_mse"]
+                row["lead_r2"] = [sum(o["lead_r2"]["q"][j] for o in offline) / len(offline) for j in range(3)]
+            rows.append(row)
+    base = None
+    if study["baseline"]:
+        trials = read_trials(os.path.join(out, "baseline", "grid"))
+        if trials is None:
+            missing.append(os.path.join(out, "baseline"))
+        else:
+            base = summarise_trials(trials)
+    demo_force = None
+    judged = os.path.join(out, "baseline", "demos_judged.jsonl")
+    if os.path.isfile(judged):
+        with open(judged) as f:
+            forces = [json.loads(line)["peak_force_N"] for line in f if line.strip()]
+        demo_force = max(forces) if forces else None
+    return rows, base, demo_force, missing
+
+
+def table(study, out):
+    rows, base, demo_force, missing = collect(study, out)
+    letters = ["A", "B", "C"]
+    lines = [f"# Study: {os.path.relpath(study['file'])}", ""]
+    if study["description"]:
+        lines += [study["description"], ""]
+    lines += [f"Seeds {', '.join(map(str, study['seeds']))}, pooled; success of the grid's trained and untrained "
+              "commands, then the extrapolated ones; Wilson 95 % intervals. A difference counts only where the "
+              "intervals separate.", ""]
+    head = (["recipe", "variant", "grid", "extrapolated"] + [f"letter {L}" for L in letters] +
+            [b for b, _, _ in BANDS] + ["time error", "per seed (grid)"])
+    lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+
+    def cells(s):
+        return ([fmt_rate(s["grid"]), fmt_rate(s["extrapolated"])] +
+                [fmt_rate(s["letters"].get(L, {"trials": 0})) for L in letters] +
+                [fmt_rate(s["bands"][b]) for b, _, _ in BANDS] +
+                [f"{100 * s['time_error_mean']:.1f}%" if s["time_error_mean"] is not None else "-"])
+
+    for r in rows:
+        per_seed = ", ".join(f"s{x['seed']}: {x['grid']['successes']}" for x in r["seeds"])
+        lines.append("| " + " | ".join([r["recipe"], r["variant"]] + cells(r["pooled"]) + [per_seed]) + " |")
+    if base:
+        lines.append("| " + " | ".join(["baseline", "playback"] + cells(base) + ["-"]) + " |")
+    lines += ["", "## Diagnostics", "",
+              "Validation MSE (normalised, teacher-forced) beside the copy predictor's; R^2 of the angle lead "
+              "q_p(k+1) - q_r(k) per joint; among failures at 9 s and slower, the share at rest (pen down and "
+              "still for more than half the command); the largest pen force of any trial"
+              + (f" (demonstrations: {demo_force:.2f} N)" if demo_force is not None else "") +
+              "; the median progress at the command (pen-down length by onset + T over the letter's, 1 on "
+              "schedule).", "",
+              "| recipe | variant | validation MSE | copy MSE | lead R^2 (q1, q2, q3) | at rest, slow failures | "
+              "peak force | progress at T | failures |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows + ([{"recipe": "baseline", "variant": "playback", "pooled": base}] if base else []):
+        p = r["pooled"]
+        lead = ", ".join(f"{x:+.2f}" for x in r["lead_r2"]) if r.get("lead_r2") else "-"
+        val = f"{r['validation_mse']:.2e}" if r.get("validation_mse") is not None else "-"
+        copy = f"{r['copy_mse']:.2e}" if r.get("copy_mse") is not None else "-"
+        rest = f"{100 * p['at_rest_share_slow']:.0f}%" if p.get("at_rest_share_slow") is not None else "-"
+        force = f"{p['peak_force_N_max']:.2f} N" if "peak_force_N_max" in p else "-"
+        prog = f"{p['progress_at_command_median']:.2f}" if "progress_at_command_median" in p else "-"
+        fails = ", ".join(f"{k} {v}" for k, v in p["failures"].items()) or "-"
+        lines.append(f"| {r['recipe']} | {r['variant']} | {val} | {copy} | {lead} | {rest} | {force} | {prog} | "
+                     f"{fails} |")
+    if missing:
+        lines += ["", "Not finished yet: " + ", ".join(os.path.relpath(m, out) for m in missing)]
+    lines.append("")
+    write_if_changed(os.path.join(out, "table.md"), "\n".join(lines))
+    write_if_changed(os.path.join(out, "table.json"),
+                     json.dumps({"study": study["file"], "rows": rows, "baseline": base,
+                                 "demonstrations_peak_force_N": demo_force, "missing": missing},
+                                indent=1) + "\n")
+    return "\n".join(lines), missing
+
+
+def status(study, out):
+    left = 0
+    for recipe, variant, seed, run in runs(study, out):
+        name = os.path.relpath(run, out)
+        if os.path.isfile(os.path.join(run, "grid", "complete")):
+            state = "done"
+        elif os.path.isfile(os.path.join(run, "model.h5")):
+            state = "grid running or left"
+        elif os.path.isfile(os.path.join(run, "checkpoint_last.h5")):
+            log = os.path.join(run, "log.csv")
+            last = open(log).read().strip().splitlines()[-1].split(",")[0] if os.path.isfile(log) else "?"
+            state = f"training, at iteration {last} of {study['recipes'][recipe]['train'].get('iterations', '?')}"
+        else:
+            state = "left"
+        left += state != "done"
+        print(f"{name}: {state}")
+    return left
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("command", choices=["plan", "table", "status"])
+    ap.add_argument("study")
+    ap.add_argument("--out", required=True, help="the study's folder")
+    ap.add_argument("--bin", default="build/apps", help="folder of the tempo tools (plan)")
+    a = ap.parse_args()
+    try:
+        study = load_study(a.study)
+        if a.command == "plan":
+            print(plan(study, a.out, a.bin))
+        elif a.command == "table":
+            text, missing = table(study, os.path.abspath(a.out))
+            print(text)
+            return 1 if missing else 0
+        else:
+            return 1 if status(study, os.path.abspath(a.out)) else 0
+    except StudyError as e:
+        print(f"study.py: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
