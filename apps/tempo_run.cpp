@@ -1,18 +1,25 @@
-// tempo-run: the replica writes one letter autonomously with a trained model in the loop (lib/run/rollout.h).
+// tempo-run: the replica writes one letter autonomously with a trained model in the loop (lib/run/rollout.h);
+// `tempo-run playback`: demonstrations played back at other speeds, as training data (lib/run/playback.h).
 #include <CLI/CLI.hpp>
 #include <iostream>
 
 #include "core/atomic_file.h"
 #include "core/cli_checks.h"
+#include "core/progress.h"
 #include "core/sha256.h"
 #include "core/tool_main.h"
 #include "core/version.h"
+#include "run/playback.h"
 #include "run/rollout.h"
 
 int main(int argc, char** argv) {
   std::string config_file = tempo::DataDir() + "/configs/run.json", model_file, task, out;
   double time_s = 0.0;
   tempo::run::RolloutOptions options;
+  CLI::App* playback = nullptr;
+  std::string demos_file;
+  tempo::run::PlaybackOptions playback_options;
+  bool quiet = false;
   return tempo::ToolMain(
       argc, argv, "tempo-run",
       "Runs the replica autonomously: the model predicts the primary's response from the replica's, the "
@@ -25,19 +32,95 @@ int main(int argc, char** argv) {
       [&](CLI::App& app) {
         app.add_option("--config", config_file, "run config (schemas/run.schema.json)")
             ->capture_default_str();
-        app.add_option("--model", model_file, "model artifact (model.h5 from tempo-train)")->required();
-        app.add_option("--task", task, "letter to write")->required()->check(CLI::IsMember({"A", "B", "C"}));
-        app.add_option("--time", time_s, "completion-time command, s")
-            ->required()
+        app.add_option("--model", model_file, "model artifact (model.h5 from tempo-train); required");
+        app.add_option("--task", task, "letter to write; required")->check(CLI::IsMember({"A", "B", "C"}));
+        app.add_option("--time", time_s, "completion-time command, s; required")
             ->check(tempo::FiniteRange(0.1, 60.0));
-        app.add_option("--out", out, "output rollout (HDF5, recording layout)")->required();
+        app.add_option("--out", out, "output rollout (HDF5, recording layout); required");
         app.add_flag("--realtime", options.realtime,
                      "pace the loop by the wall clock and report its latency");
         app.add_option("--seed", options.perturbation.seed, "seed of the sensor noise")
             ->capture_default_str()
             ->check(CLI::Range(0.0, 9007199254740992.0));  // 2^53: a JSON number holds it exactly
+        playback = app.add_subcommand(
+            "playback",
+            "Plays demonstrations back on the replica at other completion times (each task's nearest "
+            "recorded "
+            "time, time-scaled, as tempo-evaluate's baseline), seeded perturbations like the grid's; writes "
+            "the playbacks the judge passes as a recording (the command in the primary's place) for "
+            "tempo-prepare. Progress on stderr, a JSON summary on stdout.");
+        playback->add_option("--demos", demos_file, "the demonstrations (a recording)")->required();
+        playback->add_option("--out", out, "output recording of the playbacks (HDF5)")->required();
+        playback->add_option("--tasks", playback_options.tasks, "tasks (default: every task of --demos)")
+            ->delimiter(',')
+            ->check(CLI::IsMember({"A", "B", "C"}));
+        playback->add_option("--times", playback_options.times_s, "completion times to play at, s")
+            ->delimiter(',')
+            ->capture_default_str()
+            ->check(tempo::FiniteRange(0.1, 60.0));
+        playback->add_option("--per-time", playback_options.per_time, "playbacks of each task at each time")
+            ->capture_default_str()
+            ->check(CLI::Range(1, 1000));
+        playback->add_option("--seed", playback_options.seed, "seed of the perturbations")
+            ->capture_default_str()
+            ->check(CLI::Range(0, 2147483647));
+        playback->add_flag("--keep-failed", playback_options.keep_failed,
+                           "keep the playbacks the judge fails too");
+        playback
+            ->add_option("--min-per-time", playback_options.min_per_time,
+                         "write a task and time only with at least this many kept playbacks (tempo-prepare "
+                         "splits each into training and validation)")
+            ->capture_default_str()
+            ->check(CLI::Range(1, 1000));
+        playback->add_flag("--quiet", quiet, "no progress on stderr");
+        playback->callback([&app] {
+          for (const char* o : {"--model", "--task", "--time", "--seed", "--realtime"})
+            if (app.count(o) > 0)
+              throw CLI::ValidationError(o, "is the rollout's; playback takes no " + std::string(o));
+        });
       },
       [&] {
+        if (playback->parsed()) {
+          const tempo::run::RunConfig config = tempo::run::LoadRunConfig(config_file);
+          const tempo::data::Recording demos = tempo::data::ReadRecording(demos_file);
+          tempo::CheckCanCreate(out);
+          const long total = tempo::run::PlaybackCount(demos, playback_options);
+          tempo::Progress progress("tempo-run playback", total, quiet);
+          tempo::run::PlaybackResult r = tempo::run::PlayBack(
+              demos, demos_file, config, playback_options, [&](int done, int) { progress.Update(done, ""); });
+          progress.Finish(total);
+          nlohmann::json summary{{"out", out},         {"played", r.played},
+                                 {"passed", r.passed}, {"written", r.recording.demos.size()},
+                                 {"failed", r.failed}, {"dropped", r.dropped}};
+          r.recording.config_json = nlohmann::json{
+              {"tool", "tempo-run playback"},
+              {"config_file", config_file},
+              {"config", tempo::run::RunConfigToJson(config)},
+              {"tasks", playback_options.tasks},
+              {"times_s", playback_options.times_s},
+              {"per_time", playback_options.per_time},
+              {"seed", playback_options.seed},
+              {"keep_failed", playback_options.keep_failed},
+              {"min_per_time", playback_options.min_per_time},
+              {"summary", summary}}.dump();
+          r.recording.inputs = {demos_file + " " + tempo::Sha256OfFile(demos_file),
+                                config_file + " " + tempo::Sha256OfFile(config_file)};
+          if (r.recording.demos.empty())
+            throw tempo::DataError(demos_file, "/data",
+                                   "no task and time with " + std::to_string(playback_options.min_per_time) +
+                                       " playbacks the judge passes (of " + std::to_string(r.played) +
+                                       " played); nothing written (--keep-failed keeps them)");
+          tempo::data::WriteRecording(out, r.recording);
+          std::cout << summary.dump(2) << "\n";
+          return 0;
+        }
+        for (const auto& [name, missing] :
+             {std::pair{"--model", model_file.empty()}, std::pair{"--task", task.empty()},
+              std::pair{"--time", time_s == 0.0}, std::pair{"--out", out.empty()}})
+          if (missing) {
+            std::cerr << "tempo-run: " << name << " is required (see tempo-run --help)\n";
+            return static_cast<int>(tempo::ExitCode::kUsage);
+          }
         const tempo::run::RunConfig config = tempo::run::LoadRunConfig(config_file);
         const tempo::model::ModelArtifact model = tempo::model::ReadModel(model_file);
         tempo::CheckCanCreate(out);

@@ -9,7 +9,8 @@
 `make study STUDY=FILE STUDY_OUT=DIR` does the three in turn. The study file (schemas/study.schema.json)
 names the record, prepare and evaluate configs, a base train config, and recipes: each a set of keys laid
 over the base train config (and optionally a record config of its own, for a remedy that changes the
-demonstrations). Paths are relative to the study file's folder.
+demonstrations), and optionally playbacks of the demonstrations at other speeds added to its training set
+(`tempo-run playback`, those the judge passes). Paths are relative to the study file's folder.
 
 A recipe's trainings are tempo-train runs (a stopped one resumes from its checkpoint), each followed by
 `tempo-evaluate offline` (validation MSE, the copy predictor's, the angle lead's R^2) and the study's grid
@@ -21,11 +22,13 @@ import hashlib
 import json
 import math
 import os
+import signal
 import sys
 
 STUDY_KEYS = {"description", "record", "prepare", "evaluate", "train", "recipes", "variants", "seeds",
               "baseline"}
-RECIPE_KEYS = {"description", "train", "record"}
+RECIPE_KEYS = {"description", "train", "record", "playback"}
+PLAYBACK_KEYS = {"times_s", "per_time", "seed"}
 VARIANTS = ["SI-TI", "SL-TL", "SI-TL", "SL-TI"]
 # Command bands of the table: fast, middle, slow (extrapolated 1, 11, 12 s included where they fall).
 BANDS = [("1-3 s", 0.0, 3.0), ("4-8 s", 3.5, 8.0), ("9-12 s", 8.5, 99.0)]
@@ -104,8 +107,25 @@ def load_study(path):
         for k in ("variant", "seed"):
             if k in over:
                 fail(path, where + "train/" + k, "set by the study's variants and seeds")
+        playback = r.get("playback")
+        if playback is not None:
+            if not isinstance(playback, dict):
+                fail(path, where + "playback", "expected an object with times_s, per_time, seed")
+            for k in playback:
+                if k not in PLAYBACK_KEYS:
+                    fail(path, where + "playback/" + k, f"unknown key (known: {', '.join(sorted(PLAYBACK_KEYS))})")
+            times = playback.get("times_s")
+            if (not isinstance(times, list) or not times or
+                    any(not isinstance(t, (int, float)) or isinstance(t, bool) or not 0.1 <= t <= 60 for t in times)):
+                fail(path, where + "playback/times_s", f"expected a list of times in [0.1, 60] s, got {json.dumps(times)}")
+            for k, lo, hi in (("per_time", 1, 1000), ("seed", 0, 2147483647)):
+                v = playback.get(k, 5 if k == "per_time" else 1001)
+                if not isinstance(v, int) or isinstance(v, bool) or not lo <= v <= hi:
+                    fail(path, where + "playback/" + k, f"expected an integer in [{lo}, {hi}], got {json.dumps(v)}")
+            playback = {"times_s": times, "per_time": playback.get("per_time", 5), "seed": playback.get("seed", 1001)}
         study["recipes"][name] = {"description": r.get("description", ""), "train": {**base, **over},
-                                  "record": file_of(r, "record", where, required=False) or study["record"]}
+                                  "record": file_of(r, "record", where, required=False) or study["record"],
+                                  "playback": playback}
     study["variants"], study["seeds"], study["baseline"] = variants, seeds, baseline
     return study
 
@@ -128,6 +148,13 @@ def data_key(record_file):
     return hashlib.sha256(os.path.abspath(record_file).encode()).hexdigest()[:10]
 
 
+def dataset_key(recipe):
+    """The folder of a recipe's dataset under its demonstrations' (one per playback set)."""
+    if not recipe["playback"]:
+        return "plain"
+    return "playback-" + hashlib.sha256(json.dumps(recipe["playback"], sort_keys=True).encode()).hexdigest()[:10]
+
+
 def runs(study, out):
     for recipe in study["recipes"]:
         for variant in study["variants"]:
@@ -143,22 +170,32 @@ def plan(study, out, bin_dir):
     write_if_changed(os.path.join(out, "study.json"),
                      json.dumps({k: v for k, v in study.items()}, indent=1, sort_keys=True) + "\n")
     rules, targets = [], []
-    datasets = {}
+    demos, datasets = set(), set()
     for r in study["recipes"].values():
-        key = data_key(r["record"])
-        if key in datasets:
+        d = os.path.join(out, "data", data_key(r["record"]))
+        if d not in demos:
+            demos.add(d)
+            rules.append(f"{d}/demos.h5: {r['record']}\n\t@mkdir -p {d}\n"
+                         f"\t$(BIN)/tempo-record --config {r['record']} --out $@ --quiet > {d}/record.json\n")
+        ds = os.path.join(d, dataset_key(r))
+        if ds in datasets:
             continue
-        d = os.path.join(out, "data", key)
-        datasets[key] = d
-        rules.append(f"{d}/demos.h5: {r['record']}\n\t@mkdir -p {d}\n"
-                     f"\t$(BIN)/tempo-record --config {r['record']} --out $@ --quiet > {d}/record.json\n")
-        rules.append(f"{d}/dataset.h5: {d}/demos.h5 {study['prepare']}\n"
-                     f"\t$(BIN)/tempo-prepare --config {study['prepare']} --in $< --out $@ > {d}/prepare.json\n")
+        datasets.add(ds)
+        inputs = f"{d}/demos.h5"
+        if r["playback"]:
+            p = r["playback"]
+            rules.append(f"{ds}/playbacks.h5: {d}/demos.h5\n\t@mkdir -p {ds}\n"
+                         f"\t$(BIN)/tempo-run playback --demos $< --out $@ --quiet "
+                         f"--times {','.join(str(t) for t in p['times_s'])} --per-time {p['per_time']} "
+                         f"--seed {p['seed']} > {ds}/playback.json\n")
+            inputs += f" {ds}/playbacks.h5"
+        rules.append(f"{ds}/dataset.h5: {inputs} {study['prepare']}\n\t@mkdir -p {ds}\n"
+                     f"\t$(BIN)/tempo-prepare --config {study['prepare']} --in {inputs} --out $@ > {ds}/prepare.json\n")
     for recipe, variant, seed, run in runs(study, out):
         r = study["recipes"][recipe]
         config = os.path.join(out, "configs", f"{recipe}-s{seed}.json")
         write_if_changed(config, json.dumps({**r["train"], "seed": seed}, indent=1, sort_keys=True) + "\n")
-        d = datasets[data_key(r["record"])]
+        d = os.path.join(out, "data", data_key(r["record"]), dataset_key(r))
         ckpt = f"{run}/checkpoint_last.h5"
         # A checkpoint older than the config or the dataset is of another training: it starts afresh.
         rules.append(
@@ -172,7 +209,7 @@ def plan(study, out, bin_dir):
         rules.append(grid_rule(f"{run}/grid", f"--model {run}/model.h5", f"{run}/model.h5", study))
         targets += [f"{run}/offline.json", f"{run}/grid/complete"]
     if study["baseline"]:
-        d = datasets[data_key(study["record"])]
+        d = os.path.join(out, "data", data_key(study["record"]))
         rules.append(grid_rule(os.path.join(out, "baseline", "grid"), f"--baseline {d}/demos.h5",
                                f"{d}/demos.h5", study))
         targets.append(os.path.join(out, "baseline", "grid", "complete"))
@@ -381,6 +418,7 @@ def main():
     ap.add_argument("--out", required=True, help="the study's folder")
     ap.add_argument("--bin", default="build/apps", help="folder of the tempo tools (plan)")
     a = ap.parse_args()
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # quietly, into `| head`
     try:
         study = load_study(a.study)
         if a.command == "plan":

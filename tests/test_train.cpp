@@ -108,7 +108,8 @@ TEST(Train, InputNoiseChangesTheWeightsAndResumesBitForBit) {
   clean.iterations = 40;
   train::TrainConfig noisy = clean;
   noisy.input_noise = 0.05;
-  const std::string a = FreshDir("noise_clean"), whole = FreshDir("noise_whole"), parts = FreshDir("noise_parts");
+  const std::string a = FreshDir("noise_clean"), whole = FreshDir("noise_whole"),
+                    parts = FreshDir("noise_parts");
   train::Train(clean, d, Options(a));
   train::Train(noisy, d, Options(whole));
   train::TrainOptions first = Options(parts);
@@ -118,7 +119,8 @@ TEST(Train, InputNoiseChangesTheWeightsAndResumesBitForBit) {
   second.resume = true;
   EXPECT_THROW(train::Train(clean, d, second), ConfigError);
   EXPECT_TRUE(train::Train(noisy, d, second).finished);
-  const model::ModelArtifact wc = model::ReadModel(a + "/model.h5"), wn = model::ReadModel(whole + "/model.h5"),
+  const model::ModelArtifact wc = model::ReadModel(a + "/model.h5"),
+                             wn = model::ReadModel(whole + "/model.h5"),
                              wp = model::ReadModel(parts + "/model.h5");
   size_t differing = 0;
   for (const auto& [name, t] : wn.weights) {

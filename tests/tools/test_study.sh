@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# A tiny study end to end (scripts/study.py, `make study`): two recipes x one variant x two seeds, each
+# A tiny study end to end (scripts/study.py, `make study`): three recipes (one with playbacks added to its
+# data) x one variant x two seeds, each
 # trained, judged offline and on a small grid, the baseline beside them; the table agrees with the trials;
 # a rerun has nothing to do; a recipe whose keys change is trained again and the others are not; an
 # unfinished study says what is missing; bad study files give one line naming the file and the field.
@@ -23,7 +24,8 @@ write_study() {  # write_study NOISE
   cat > "$tmp/study.json" <<JSON
 {"description": "tiny", "record": "record.json", "prepare": "prepare.json", "evaluate": "evaluate.json",
  "train": "train.json", "variants": ["SI-TL"], "seeds": [1, 2],
- "recipes": {"plain": {}, "noisy": {"train": {"input_noise": $1}}}}
+ "recipes": {"plain": {}, "noisy": {"train": {"input_noise": $1}},
+             "played": {"playback": {"times_s": [2, 3], "per_time": 2}}}}
 JSON
 }
 write_study 0.1
@@ -33,7 +35,7 @@ mk=$("$py" "$study" plan "$tmp/study.json" --out "$out" --bin "$bin") || fail "p
 make -s -f "$mk" -j 2 > "$tmp/make.log" 2>&1 || fail "the study's make: $(tail -5 "$tmp/make.log")"
 "$py" "$study" table "$tmp/study.json" --out "$out" > "$tmp/table.out" || fail "table exited non-zero"
 "$py" "$study" status "$tmp/study.json" --out "$out" > "$tmp/status.out" || fail "status of a finished study"
-[ "$(grep -c ': done$' "$tmp/status.out")" -eq 4 ] || fail "status: $(cat "$tmp/status.out")"
+[ "$(grep -c ': done$' "$tmp/status.out")" -eq 6 ] || fail "status: $(cat "$tmp/status.out")"
 
 "$py" - "$out" <<'PY' || fail "the table does not agree with the trials"
 import json, sys
@@ -41,7 +43,7 @@ out = sys.argv[1]
 t = json.load(open(f"{out}/table.json"))
 assert not t["missing"], t["missing"]
 rows = {(r["recipe"], r["variant"]): r for r in t["rows"]}
-assert set(rows) == {("plain", "SI-TL"), ("noisy", "SI-TL")}, rows.keys()
+assert set(rows) == {("plain", "SI-TL"), ("noisy", "SI-TL"), ("played", "SI-TL")}, rows.keys()
 for (recipe, variant), r in rows.items():
     seeds = [s["seed"] for s in r["seeds"]]
     assert seeds == [1, 2], seeds
@@ -62,6 +64,14 @@ for (recipe, variant), r in rows.items():
         f"{out}/runs/{recipe}/{variant}-s{s}/grid/trials.json"))["trials"] if x["success"] and x["kind"] == "extrapolated")
 assert t["baseline"]["grid"]["trials"] == 4, t["baseline"]
 assert t["demonstrations_peak_force_N"] > 0.1, t["demonstrations_peak_force_N"]
+# The played recipe trains on the demonstrations and the playbacks the judge passed, the others on the
+# demonstrations alone.
+import glob, h5py
+(plain_dir,) = glob.glob(f"{out}/data/*/plain/dataset.h5")
+(played_dir,) = glob.glob(f"{out}/data/*/playback-*/dataset.h5")
+n = lambda p: len(h5py.File(p, "r")["sequences"]["length"])
+played = json.load(open(played_dir.replace("dataset.h5", "playback.json")))
+assert played["passed"] > 0 and n(played_dir) > n(plain_dir), (played, n(played_dir), n(plain_dir))
 md = open(f"{out}/table.md").read()
 assert "| plain | SI-TL |" in md and "| noisy | SI-TL |" in md and "| baseline | playback |" in md, md
 PY
@@ -89,8 +99,8 @@ PY
 rm "$out/runs/plain/SI-TL-s2/grid/complete"
 "$py" "$study" table "$tmp/study.json" --out "$out" > "$tmp/table2.out" && fail "table of an unfinished study exited 0"
 grep -q "Not finished yet: runs/plain/SI-TL-s2" "$tmp/table2.out" || fail "missing run not named: $(tail -2 "$tmp/table2.out")"
-"$py" "$study" status "$tmp/study.json" --out "$out" | grep -q "runs/plain/SI-TL-s2: grid running or left" \
-  || fail "status of an unfinished run"
+"$py" "$study" status "$tmp/study.json" --out "$out" > "$tmp/status2.out" && fail "status of an unfinished study exited 0"
+grep -q "runs/plain/SI-TL-s2: grid running or left" "$tmp/status2.out" || fail "status of an unfinished run"
 
 # Bad study files: one line, exit 2, naming the file and the field.
 bad() {  # bad PATTERN JSON

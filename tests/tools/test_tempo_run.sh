@@ -68,4 +68,32 @@ expect_error 3 "badrun.json: /realtime: unknown key" "$tmp/bad.h5" -- \
   "$bin/tempo-run" --config "$tmp/badrun.json" --model "$tmp/run/model.h5" --task A --time 2.0 --out "$tmp/bad.h5"
 expect_error 4 "missing.h5: no such file" "$tmp/bad.h5" -- \
   "$bin/tempo-run" --model "$tmp/missing.h5" --task A --time 2.0 --out "$tmp/bad.h5"
+expect_error 2 "tempo-run: --model is required" "$tmp/bad.h5" -- "$bin/tempo-run" --task A --time 2.0 --out "$tmp/bad.h5"
+
+# Playback: the demonstrations (A at 3 s, C at 2 s) played at 2 and 3 s, two of each; the ones the judge
+# passes are written as a recording at the times they were played at, which tempo-prepare takes beside the
+# demonstrations.
+"$bin/tempo-run" playback --demos "$tmp/demos.h5" --times 2,3 --per-time 2 --out "$tmp/playbacks.h5" --quiet \
+  > "$tmp/playback.out" || fail "tempo-run playback exited non-zero: $(cat "$tmp/playback.out")"
+"$py" - "$tmp" <<'PY' || fail "the playbacks or their summary do not parse or do not agree"
+import json, sys, h5py
+tmp = sys.argv[1]
+s = json.load(open(f"{tmp}/playback.out"))
+assert s["played"] == 8 and s["written"] == s["passed"] and 0 < s["passed"] == 8 - len(s["failed"]), s
+with h5py.File(f"{tmp}/playbacks.h5", "r") as f:
+    assert f.attrs["source"] in ("playback", b"playback"), dict(f.attrs)
+    groups = [f["data"][g] for g in f["data"]]
+    assert len(groups) == s["written"], len(groups)
+    played = sorted((g.attrs["task"] if isinstance(g.attrs["task"], str) else g.attrs["task"].decode(),
+                     float(g.attrs["commanded_time_s"])) for g in groups)
+    assert set(played) <= {("A", 2.0), ("A", 3.0), ("C", 2.0), ("C", 3.0)}, played
+PY
+"$bin/tempo-prepare" --in "$tmp/demos.h5" "$tmp/playbacks.h5" --out "$tmp/with_playbacks.h5" > /dev/null \
+  || fail "tempo-prepare does not take the playbacks"
+expect_error 4 "dataset.h5: /tempo_kind" "$tmp/bad.h5" -- \
+  "$bin/tempo-run" playback --demos "$tmp/dataset.h5" --out "$tmp/bad.h5"
+expect_error 2 "--model: is the rollout's" "$tmp/bad.h5" -- \
+  "$bin/tempo-run" --model "$tmp/run/model.h5" playback --demos "$tmp/demos.h5" --out "$tmp/bad.h5"
+expect_error 2 "--times" "$tmp/bad.h5" -- \
+  "$bin/tempo-run" playback --demos "$tmp/demos.h5" --times 0 --out "$tmp/bad.h5"
 echo "ok"
