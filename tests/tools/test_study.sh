@@ -72,6 +72,20 @@ import glob, h5py
 n = lambda p: len(h5py.File(p, "r")["sequences"]["length"])
 played = json.load(open(played_dir.replace("dataset.h5", "playback.json")))
 assert played["passed"] > 0 and n(played_dir) > n(plain_dir), (played, n(played_dir), n(plain_dir))
+# The copy predictor's MSE, computed here from the dataset: angles and velocities copied, torques mirrored,
+# on the validation split, in the normalised units of the targets.
+import numpy as np
+ds = h5py.File(plain_dir, "r")
+norm, seq = ds["normalisation"].attrs, ds["sequences"]
+lo, hi = norm["range"]
+scale = lambda v, f: lo + (hi - lo) * (v - norm["target_min"][f]) / (norm["target_max"][f] - norm["target_min"][f])
+x, y = seq["inputs"][()], seq["targets"][()]
+rows = np.concatenate([np.arange(o, o + n) for o, n, v in zip(seq["offset"], seq["length"], seq["validation"]) if v])
+copy = np.concatenate([x[rows, :6], -x[rows, 6:]], axis=1)
+expected = np.mean([(scale(copy[:, f], f) - scale(y[rows, f], f)) ** 2 for f in range(9)])
+off = json.load(open(f"{out}/runs/plain/SI-TL-s1/offline.json"))
+assert abs(off["copy_predictor"]["normalised_mse"] - expected) < 1e-9 * max(1, expected), (off, expected)
+assert all(r2 <= 1 for r2 in off["lead_r2"]["q"]), off
 md = open(f"{out}/table.md").read()
 assert "| plain | SI-TL |" in md and "| noisy | SI-TL |" in md and "| baseline | playback |" in md, md
 PY
