@@ -130,6 +130,35 @@ TEST(Train, InputNoiseChangesTheWeightsAndResumesBitForBit) {
   EXPECT_EQ(differing, wn.weights.size()) << "noise left weights as without it";
 }
 
+// Windows from the first step (a share of random windows) change the batches, and resume bit for bit.
+TEST(Train, FirstWindowsChangeTheWeightsAndResumeBitForBit) {
+  const data::Dataset d = TinyDataset();
+  train::TrainConfig random = TinyConfig();
+  random.iterations = 40;
+  random.window_steps = 4;
+  random.window_start = "random";
+  train::TrainConfig first = random;
+  first.first_window_fraction = 0.5;
+  const std::string a = FreshDir("first_none"), whole = FreshDir("first_whole"),
+                    parts = FreshDir("first_parts");
+  train::Train(random, d, Options(a));
+  train::Train(first, d, Options(whole));
+  train::TrainOptions stopped = Options(parts);
+  stopped.stop_after = 25;
+  train::Train(first, d, stopped);
+  train::TrainOptions resumed = Options(parts);
+  resumed.resume = true;
+  EXPECT_THROW(train::Train(random, d, resumed), ConfigError);
+  EXPECT_TRUE(train::Train(first, d, resumed).finished);
+  const model::ModelArtifact wr = model::ReadModel(a + "/model.h5"),
+                             wf = model::ReadModel(whole + "/model.h5"),
+                             wp = model::ReadModel(parts + "/model.h5");
+  for (const auto& [name, t] : wf.weights) {
+    EXPECT_EQ(wp.weights.at(name).data, t.data) << name << " differs after the resume";
+    EXPECT_NE(wr.weights.at(name).data, t.data) << name << " as without first windows";
+  }
+}
+
 // A run resumed with --iterations at the checkpoint's step runs no iteration but still ends with a log row,
 // a validation and a model at that step.
 TEST(Train, ResumedAtItsLastIterationEndsWithARowThere) {

@@ -22,6 +22,7 @@ TrainConfig ReadTrainConfig(JsonReader r, std::optional<model::Variant> variant_
   c.seed = seed;
   r.Read("threads", c.threads, Need::kOptional, Range::Closed(0, 256));
   r.ReadChoice("lstm", c.lstm, Need::kOptional, {"fused", "libtorch"});
+  r.Read("first_window_fraction", c.first_window_fraction, Need::kOptional, Range::Closed(0.0, 1.0));
   r.Read("input_noise", c.input_noise, Need::kOptional, Range::Closed(0.0, 1.0));
   model::ModelSpec spec;
   spec.variant = c.variant;
@@ -31,6 +32,8 @@ TrainConfig ReadTrainConfig(JsonReader r, std::optional<model::Variant> variant_
            problem + (variant_override ? " (with --variant " + model::VariantName(c.variant) + ")" : ""));
   if (c.window_start == "random" && c.window_steps == 0)
     r.Fail("window_start", "random windows need window_steps > 0 (0 means whole sequences)");
+  if (c.first_window_fraction > 0.0 && c.window_start != "random")
+    r.Fail("first_window_fraction", "is a share of random windows (window_start \"random\")");
   r.Finish();
   return c;
 }
@@ -55,6 +58,7 @@ nlohmann::json TrainConfigToJson(const TrainConfig& c) {
           {"seed", c.seed},
           {"threads", c.threads},
           {"lstm", c.lstm},
+          {"first_window_fraction", c.first_window_fraction},
           {"input_noise", c.input_noise}};
 }
 

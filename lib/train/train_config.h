@@ -11,6 +11,8 @@
 //   window_start "random" windows anywhere in their sequence, still from a zero state (the prototype's
 //                          random 2 s windows)
 //   pad "mask"            past a sequence's end nothing is learnt (excluded from the loss)
+//   first_window_fraction with random windows, this share of a batch's windows from the first step (the
+//                          start from rest, which random windows rarely hold); 0 = none
 //
 // input_noise (0 = off, the default) adds Gaussian noise to the replica's response inputs of every training
 // batch, its standard deviation that fraction of each feature's normalised range, drawn afresh at every step
@@ -45,9 +47,10 @@ struct TrainConfig {
   int validation_every = 200;
   int checkpoint_every = 500;
   int64_t seed = 1;
-  int threads = 0;             // torch intra-op threads; 0 = torch's default
-  std::string lstm = "fused";  // or "libtorch"
-  double input_noise = 0.0;    // std of the noise on the response inputs, fraction of the normalised range
+  int threads = 0;                     // torch intra-op threads; 0 = torch's default
+  std::string lstm = "fused";          // or "libtorch"
+  double first_window_fraction = 0.0;  // of random windows, those from the sequence's first step
+  double input_noise = 0.0;  // std of the noise on the response inputs, fraction of the normalised range
 };
 
 // `variant`, when given, overrides the config's (tempo-train --variant) before the layers are checked

@@ -136,7 +136,8 @@ model::ModelSpec SpecOf(const TrainConfig& c, const data::Dataset& d) {
 nlohmann::json Identity(const TrainConfig& c) {
   nlohmann::json j = TrainConfigToJson(c);
   for (const char* k : {"iterations", "validation_every", "checkpoint_every", "threads"}) j.erase(k);
-  if (c.input_noise == 0.0) j.erase("input_noise");
+  for (const char* k : {"input_noise", "first_window_fraction"})
+    if (j[k].get<double>() == 0.0) j.erase(k);
   return j;
 }
 
@@ -375,6 +376,9 @@ class Trainer {
       if (config_.window_start == "random") {
         const int64_t span = std::max<int64_t>(1, s.length - config_.window_steps + 1);
         starts[b] = static_cast<int64_t>(SplitMixNext(state_.rng) % static_cast<uint64_t>(span));
+        if (config_.first_window_fraction > 0.0 &&
+            SplitMixUniform(state_.rng) < config_.first_window_fraction)
+          starts[b] = 0;
       }
       if (config_.window_steps == 0) steps = std::max(steps, s.length);
     }
