@@ -260,9 +260,11 @@ def fmt_rate(r):
 
 
 def at_rest(t):
-    """A failure where the pen rested on the paper for more than half the commanded time."""
+    """A failure that came to rest: the pen on the paper and still for more than half the commanded time, and
+    less than half the letter drawn (a slow, stick-slip letter is still for long spells too, but gets on)."""
     d = t.get("diagnostics")
-    return not t["success"] and d is not None and d["rest_pen_down_s"] > 0.5 * t["commanded_time_s"]
+    return (not t["success"] and d is not None and d["rest_pen_down_s"] > 0.5 * t["commanded_time_s"] and
+            d["progress_end"] < 0.5)
 
 
 def summarise_trials(trials):
@@ -364,7 +366,7 @@ def table(study, out):
     lines += ["", "## Diagnostics", "",
               "Validation MSE (normalised, teacher-forced) beside the copy predictor's; R^2 of the angle lead "
               "q_p(k+1) - q_r(k) per joint; among failures at 9 s and slower, the share at rest (pen down and "
-              "still for more than half the command); the largest pen force of any trial"
+              "still for more than half the command, less than half the letter drawn); the largest pen force of any trial"
               + (f" (demonstrations: {demo_force:.2f} N)" if demo_force is not None else "") +
               "; the median progress at the command (pen-down length by onset + T over the letter's, 1 on "
               "schedule).", "",
