@@ -346,8 +346,10 @@ def table(study, out):
     if study["description"]:
         lines += [study["description"], ""]
     lines += [f"Seeds {', '.join(map(str, study['seeds']))}, pooled; success of the grid's trained and untrained "
-              "commands, then the extrapolated ones; Wilson 95 % intervals. A difference counts only where the "
-              "intervals separate.", ""]
+              "commands, then the extrapolated ones, then per letter and per command band over all commands "
+              "(extrapolated included); Wilson 95 % intervals. A difference counts only where the intervals "
+              "separate. Time error: the mean |measured - commanded| / commanded completion time of the "
+              "successes.", ""]
     head = (["recipe", "variant", "grid", "extrapolated"] + [f"letter {L}" for L in letters] +
             [b for b, _, _ in BANDS] + ["time error", "per seed (grid)"])
     lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
