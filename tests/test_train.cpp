@@ -100,63 +100,48 @@ TEST(Train, AResumedRunEndsAtTheSameWeightsAsAnUninterruptedOne) {
   EXPECT_EQ(losses(CsvRows(parts + "/log.csv")), losses(CsvRows(whole + "/log.csv")));
 }
 
-// Input noise changes what is learnt, is drawn the same after a resume, and is part of what a resume must
-// share; a run without it still resumes checkpoints that never knew the key.
-TEST(Train, InputNoiseChangesTheWeightsAndResumesBitForBit) {
+// A remedy (`with` against `without`, 40 iterations each) changes every weight, resumes bit for bit from a
+// stop at iteration 25, and is part of what a resume must share.
+void ExpectRemedyChangesWeightsAndResumes(train::TrainConfig without, train::TrainConfig with,
+                                          const std::string& name) {
   const data::Dataset d = TinyDataset();
-  train::TrainConfig clean = TinyConfig();
-  clean.iterations = 40;
-  train::TrainConfig noisy = clean;
-  noisy.input_noise = 0.05;
-  const std::string a = FreshDir("noise_clean"), whole = FreshDir("noise_whole"),
-                    parts = FreshDir("noise_parts");
-  train::Train(clean, d, Options(a));
-  train::Train(noisy, d, Options(whole));
-  train::TrainOptions first = Options(parts);
-  first.stop_after = 25;
-  train::Train(noisy, d, first);
-  train::TrainOptions second = Options(parts);
-  second.resume = true;
-  EXPECT_THROW(train::Train(clean, d, second), ConfigError);
-  EXPECT_TRUE(train::Train(noisy, d, second).finished);
-  const model::ModelArtifact wc = model::ReadModel(a + "/model.h5"),
-                             wn = model::ReadModel(whole + "/model.h5"),
+  without.iterations = with.iterations = 40;
+  const std::string a = FreshDir(name + "_without"), whole = FreshDir(name + "_whole"),
+                    parts = FreshDir(name + "_parts");
+  train::Train(without, d, Options(a));
+  train::Train(with, d, Options(whole));
+  train::TrainOptions stopped = Options(parts);
+  stopped.stop_after = 25;
+  train::Train(with, d, stopped);
+  train::TrainOptions resumed = Options(parts);
+  resumed.resume = true;
+  EXPECT_THROW(train::Train(without, d, resumed), ConfigError);
+  EXPECT_TRUE(train::Train(with, d, resumed).finished);
+  const model::ModelArtifact wa = model::ReadModel(a + "/model.h5"),
+                             ww = model::ReadModel(whole + "/model.h5"),
                              wp = model::ReadModel(parts + "/model.h5");
-  size_t differing = 0;
-  for (const auto& [name, t] : wn.weights) {
-    EXPECT_EQ(wp.weights.at(name).data, t.data) << name << " differs after the resume";
-    differing += wc.weights.at(name).data != t.data ? 1 : 0;
+  for (const auto& [weight, t] : ww.weights) {
+    EXPECT_EQ(wp.weights.at(weight).data, t.data) << name << ": " << weight << " differs after the resume";
+    EXPECT_NE(wa.weights.at(weight).data, t.data) << name << ": " << weight << " as without the remedy";
   }
-  EXPECT_EQ(differing, wn.weights.size()) << "noise left weights as without it";
 }
 
-// Windows from the first step (a share of random windows) change the batches, and resume bit for bit.
+// Input noise is drawn the same after a resume; a run without it still resumes checkpoints that never knew
+// the key (its identity leaves the key out at 0).
+TEST(Train, InputNoiseChangesTheWeightsAndResumesBitForBit) {
+  train::TrainConfig noisy = TinyConfig();
+  noisy.input_noise = 0.05;
+  ExpectRemedyChangesWeightsAndResumes(TinyConfig(), noisy, "noise");
+}
+
+// Windows from the first step (a share of random windows) change the batches.
 TEST(Train, FirstWindowsChangeTheWeightsAndResumeBitForBit) {
-  const data::Dataset d = TinyDataset();
   train::TrainConfig random = TinyConfig();
-  random.iterations = 40;
   random.window_steps = 4;
   random.window_start = "random";
   train::TrainConfig first = random;
   first.first_window_fraction = 0.5;
-  const std::string a = FreshDir("first_none"), whole = FreshDir("first_whole"),
-                    parts = FreshDir("first_parts");
-  train::Train(random, d, Options(a));
-  train::Train(first, d, Options(whole));
-  train::TrainOptions stopped = Options(parts);
-  stopped.stop_after = 25;
-  train::Train(first, d, stopped);
-  train::TrainOptions resumed = Options(parts);
-  resumed.resume = true;
-  EXPECT_THROW(train::Train(random, d, resumed), ConfigError);
-  EXPECT_TRUE(train::Train(first, d, resumed).finished);
-  const model::ModelArtifact wr = model::ReadModel(a + "/model.h5"),
-                             wf = model::ReadModel(whole + "/model.h5"),
-                             wp = model::ReadModel(parts + "/model.h5");
-  for (const auto& [name, t] : wf.weights) {
-    EXPECT_EQ(wp.weights.at(name).data, t.data) << name << " differs after the resume";
-    EXPECT_NE(wr.weights.at(name).data, t.data) << name << " as without first windows";
-  }
+  ExpectRemedyChangesWeightsAndResumes(random, first, "first");
 }
 
 // A run resumed with --iterations at the checkpoint's step runs no iteration but still ends with a log row,
