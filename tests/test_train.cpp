@@ -47,6 +47,21 @@ train::TrainOptions Options(const std::string& dir) {
   return o;
 }
 
+// A run stopped after iteration `at`, with a checkpoint, as if interrupted.
+train::TrainOptions StoppedAt(const std::string& dir, int64_t at) {
+  train::TrainOptions o = Options(dir);
+  o.stop_after = at;
+  return o;
+}
+
+// A run resumed from dir's last checkpoint (stopped again after iteration `stop_after` if it is > 0).
+train::TrainOptions Resumed(const std::string& dir, int64_t stop_after = 0) {
+  train::TrainOptions o = Options(dir);
+  o.resume = true;
+  o.stop_after = stop_after;
+  return o;
+}
+
 std::vector<std::string> CsvRows(const std::string& path) {
   std::ifstream in(path);
   std::vector<std::string> rows;
@@ -77,14 +92,13 @@ TEST(Train, AResumedRunEndsAtTheSameWeightsAsAnUninterruptedOne) {
   c.iterations = 60;
   const std::string whole = FreshDir("whole"), parts = FreshDir("parts");
   train::Train(c, d, Options(whole));
-  train::TrainOptions first = Options(parts);
-  first.stop_after = 25;  // between checkpoints: the checkpoint at the stop is what resumes
+  // Between checkpoints: the checkpoint at the stop is what resumes.
+  const train::TrainOptions first = StoppedAt(parts, 25);
   const train::TrainResult stopped = train::Train(c, d, first);
   EXPECT_FALSE(stopped.finished);
   EXPECT_EQ(stopped.iteration, 25);
   EXPECT_FALSE(std::filesystem::exists(parts + "/model.h5"));
-  train::TrainOptions second = Options(parts);
-  second.resume = true;
+  const train::TrainOptions second = Resumed(parts);
   const train::TrainResult resumed = train::Train(c, d, second);
   EXPECT_TRUE(resumed.finished);
   const model::ModelArtifact a = model::ReadModel(whole + "/model.h5"),
@@ -110,11 +124,9 @@ void ExpectRemedyChangesWeightsAndResumes(train::TrainConfig without, train::Tra
                     parts = FreshDir(name + "_parts");
   train::Train(without, d, Options(a));
   train::Train(with, d, Options(whole));
-  train::TrainOptions stopped = Options(parts);
-  stopped.stop_after = 25;
+  const train::TrainOptions stopped = StoppedAt(parts, 25);
   train::Train(with, d, stopped);
-  train::TrainOptions resumed = Options(parts);
-  resumed.resume = true;
+  const train::TrainOptions resumed = Resumed(parts);
   EXPECT_THROW(train::Train(without, d, resumed), ConfigError);
   EXPECT_TRUE(train::Train(with, d, resumed).finished);
   const model::ModelArtifact wa = model::ReadModel(a + "/model.h5"),
@@ -151,12 +163,10 @@ TEST(Train, ResumedAtItsLastIterationEndsWithARowThere) {
   train::TrainConfig c = TinyConfig();
   c.iterations = 60;
   const std::string dir = FreshDir("at_last");
-  train::TrainOptions first = Options(dir);
-  first.stop_after = 30;  // rows at 20 and 40 of 60; stopped between them
+  const train::TrainOptions first = StoppedAt(dir, 30);  // rows at 20 and 40 of 60; stopped between them
   train::Train(c, d, first);
   c.iterations = 30;
-  train::TrainOptions second = Options(dir);
-  second.resume = true;
+  const train::TrainOptions second = Resumed(dir);
   const train::TrainResult r = train::Train(c, d, second);
   EXPECT_TRUE(r.finished);
   EXPECT_EQ(r.iteration, 30);
@@ -212,8 +222,7 @@ TEST(Train, RefusesToResumeWithAnotherConfigOrDataset) {
   c.iterations = 10;
   const std::string dir = FreshDir("mismatch");
   train::Train(c, d, Options(dir));
-  train::TrainOptions o = Options(dir);
-  o.resume = true;
+  train::TrainOptions o = Resumed(dir);
   train::TrainConfig other = c;
   other.hidden = 13;
   EXPECT_THROW(train::Train(other, d, o), ConfigError);
@@ -236,12 +245,10 @@ TEST(Train, RefusesToResumeWithoutItsBestCheckpoint) {
   train::TrainConfig c = TinyConfig();
   c.iterations = 60;
   const std::string dir = FreshDir("no_best");
-  train::TrainOptions first = Options(dir);
-  first.stop_after = 50;  // best at a row of 20 or 40
+  const train::TrainOptions first = StoppedAt(dir, 50);  // best at a row of 20 or 40
   train::Train(c, d, first);
   std::filesystem::rename(dir + "/checkpoint_best.h5", dir + "/saved_best.h5");
-  train::TrainOptions second = Options(dir);
-  second.resume = true;
+  const train::TrainOptions second = Resumed(dir);
   try {
     train::Train(c, d, second);
     FAIL() << "no error";
@@ -274,18 +281,14 @@ TEST(Train, ResumesAfterABestWrittenPastItsLastCheckpoint) {
   c.iterations = 60;
   const std::string whole = FreshDir("whole_best"), dir = FreshDir("best_past_last");
   train::Train(c, d, Options(whole));
-  train::TrainOptions first = Options(dir);
-  first.stop_after = 25;
+  const train::TrainOptions first = StoppedAt(dir, 25);
   train::Train(c, d, first);
   std::filesystem::copy_file(dir + "/checkpoint_last.h5", dir + "/checkpoint_at_25.h5");
-  train::TrainOptions on = Options(dir);
-  on.resume = true;
-  on.stop_after = 45;
+  const train::TrainOptions on = Resumed(dir, 45);
   ASSERT_EQ(train::Train(c, d, on).best_iteration, 40);  // a new best at the row of 40
   std::filesystem::copy_file(dir + "/checkpoint_at_25.h5", dir + "/checkpoint_last.h5",
                              std::filesystem::copy_options::overwrite_existing);
-  train::TrainOptions last = Options(dir);
-  last.resume = true;
+  const train::TrainOptions last = Resumed(dir);
   const train::TrainResult r = train::Train(c, d, last);
   EXPECT_TRUE(r.finished);
   for (const char* file : {"/model.h5", "/model_best.h5"}) {

@@ -11,7 +11,6 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
-#include "core/random.h"
 #include "core/version.h"
 #include "data/recording.h"
 #include "record/recorder.h"
@@ -113,13 +112,8 @@ std::vector<TrialSpec> ExpandTrials(const EvaluateConfig& c, size_t models) {
 
 run::Perturbation TrialPerturbation(const EvaluateConfig& c, const std::string& task, double time_s,
                                     int trial) {
-  uint64_t h = static_cast<uint64_t>(record::DemoSeed(c.seed, task, time_s, trial));
-  run::Perturbation p;
-  p.seed = h;
-  for (double& q : p.start_offset_rad) q = c.perturbation.start_pose_rad * (2.0 * SplitMixUniform(h) - 1.0);
-  p.friction_scale = 1.0 + c.perturbation.friction_fraction * (2.0 * SplitMixUniform(h) - 1.0);
-  p.encoder_noise_rad = c.perturbation.encoder_noise_rad * SplitMixUniform(h);
-  return p;
+  return run::DrawPerturbation(c.perturbation,
+                               static_cast<uint64_t>(record::DemoSeed(c.seed, task, time_s, trial)));
 }
 
 std::string CommandKind(const EvaluateConfig& c, const model::ModelArtifact& m, const std::string& task,

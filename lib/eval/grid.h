@@ -24,11 +24,7 @@
 
 namespace tempo::eval {
 
-struct PerturbationRanges {
-  double start_pose_rad = 0.01;     // offset per joint, uniform in [-x, x]
-  double friction_fraction = 0.10;  // scale uniform in [1 - x, 1 + x]
-  double encoder_noise_rad = 2e-4;  // standard deviation uniform in [0, x]
-};
+using run::PerturbationRanges;
 
 struct EvaluateConfig {
   run::RunConfig run;

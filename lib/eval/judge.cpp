@@ -180,15 +180,21 @@ std::vector<Stroke> SegmentStrokes(const PenTrace& tr, const JudgeConfig& c) {
   return strokes;
 }
 
+namespace {
+
+// The motion's onset: the first sample whose tip is onset_displacement_mm from the first's (the first
+// sample's time if none is).
+double MotionOnset(const PenTrace& tr, const JudgeConfig& c) {
+  for (size_t i = 0; i < tr.t_s.size(); ++i)
+    if ((tr.tip_m[i] - tr.tip_m[0]).norm() * 1e3 > c.onset_displacement_mm) return tr.t_s[i];
+  return tr.t_s.front();
+}
+
+}  // namespace
+
 double MeasureCompletionTime(const PenTrace& tr, const std::vector<Stroke>& strokes, const JudgeConfig& c) {
   if (strokes.empty() || tr.t_s.empty()) return std::numeric_limits<double>::quiet_NaN();
-  double onset = tr.t_s.front();
-  for (size_t i = 0; i < tr.t_s.size(); ++i)
-    if ((tr.tip_m[i] - tr.tip_m[0]).norm() * 1e3 > c.onset_displacement_mm) {
-      onset = tr.t_s[i];
-      break;
-    }
-  return strokes.back().t_end_s - onset;
+  return strokes.back().t_end_s - MotionOnset(tr, c);
 }
 
 Judge::Normalised Judge::Normalise(const std::vector<Polyline>& strokes) {
@@ -289,6 +295,11 @@ int HalfWindow(const PenTrace& tr) {
   return dt > 0.0 ? std::max(1, static_cast<int>(std::lround(0.01 / dt))) : 1;
 }
 
+// The tip's speed at sample k, mm/s, by the central difference over k - w .. k + w.
+double TipSpeedMmS(const PenTrace& tr, size_t k, size_t w) {
+  return (tr.tip_m[k + w] - tr.tip_m[k - w]).norm() * 1e3 / (tr.t_s[k + w] - tr.t_s[k - w]);
+}
+
 double StallThreshold(const JudgeConfig& c, double template_length_mm, double T) {
   return std::max(c.stall_speed_fraction * template_length_mm / T, c.stall_speed_floor_mm_s);
 }
@@ -312,7 +323,7 @@ double Judge::LongestSlow(const PenTrace& tr, const std::vector<Stroke>& strokes
         slow_since = -1.0;
         continue;
       }
-      const double speed = (tr.tip_m[k + w] - tr.tip_m[k - w]).norm() * 1e3 / (tr.t_s[k + w] - tr.t_s[k - w]);
+      const double speed = TipSpeedMmS(tr, k, static_cast<size_t>(w));
       if (speed < threshold) {
         if (slow_since < 0.0) slow_since = tr.t_s[k];
         longest = std::max(longest, tr.t_s[k] - slow_since);
@@ -333,15 +344,9 @@ void Judge::Diagnose(const PenTrace& tr, const std::vector<Stroke>& strokes, con
   const double threshold = StallThreshold(config_, tmpl.length_mm, T);
   for (size_t k = w; k + w < n; ++k) {
     if (tr.normal_force_N[k] <= config_.contact_force_N) continue;
-    const double speed = (tr.tip_m[k + w] - tr.tip_m[k - w]).norm() * 1e3 / (tr.t_s[k + w] - tr.t_s[k - w]);
-    if (speed < threshold) v.rest_pen_down_s += 0.5 * (tr.t_s[k + 1] - tr.t_s[k - 1]);
+    if (TipSpeedMmS(tr, k, w) < threshold) v.rest_pen_down_s += 0.5 * (tr.t_s[k + 1] - tr.t_s[k - 1]);
   }
-  double onset = tr.t_s.front();
-  for (size_t i = 0; i < n; ++i)
-    if ((tr.tip_m[i] - tr.tip_m[0]).norm() * 1e3 > config_.onset_displacement_mm) {
-      onset = tr.t_s[i];
-      break;
-    }
+  const double onset = MotionOnset(tr, config_);
   // Lengths over steps of the half window (10 ms), not of samples, so that the sensors' quantisation does
   // not add up to a length of its own.
   double drawn = 0.0, by_command = 0.0;

@@ -21,7 +21,7 @@ OfflineResult PredictOffline(const model::ModelArtifact& m, const std::string& m
   const bool response = d.input_names == data::ResponseFeatureNames("replica") &&
                         d.target_names == data::ResponseFeatureNames("primary");
   constexpr int kJoints = 3;
-  std::vector<double> lead_sum(kJoints, 0.0), lead_sq(kJoints, 0.0), lead_res(kJoints, 0.0);
+  std::vector<double> lead_sum(kJoints, 0.0), lead_sq(kJoints, 0.0);  // the residual is sq's (units)
   for (const data::Sequence& s : d.sequences) {
     if (!s.validation) continue;
     engine.Reset();
@@ -48,7 +48,6 @@ OfflineResult PredictOffline(const model::ModelArtifact& m, const std::string& m
           const double lead = s.targets(k, j) - s.inputs(k, j);
           lead_sum[j] += lead;
           lead_sq[j] += lead * lead;
-          lead_res[j] += (p(k, j) - s.targets(k, j)) * (p(k, j) - s.targets(k, j));
         }
     }
     rows += s.length();
@@ -62,7 +61,7 @@ OfflineResult PredictOffline(const model::ModelArtifact& m, const std::string& m
   r.copy_normalised_mse = response ? copy_sq / (N * static_cast<double>(F)) : std::nan("");
   for (int j = 0; j < kJoints; ++j) {
     const double total = lead_sq[j] - lead_sum[j] * lead_sum[j] / N;
-    r.lead_r2.push_back(response && total > 0.0 ? 1.0 - lead_res[j] / total : std::nan(""));
+    r.lead_r2.push_back(response && total > 0.0 ? 1.0 - sq[static_cast<size_t>(j)] / total : std::nan(""));
   }
   return r;
 }

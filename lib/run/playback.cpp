@@ -2,7 +2,6 @@
 
 #include <algorithm>
 
-#include "core/random.h"
 #include "record/recorder.h"
 
 namespace tempo::run {
@@ -34,12 +33,9 @@ PlaybackResult PlayBack(const data::Recording& demos, const std::string& demos_f
     for (double T : o.times_s) {
       std::vector<data::Demonstration> kept;
       for (int k = 0; k < o.per_time; ++k) {
-        uint64_t h = static_cast<uint64_t>(record::DemoSeed(o.seed, task, T, k));
         RolloutOptions ro;
-        ro.perturbation.seed = h;
-        for (double& q : ro.perturbation.start_offset_rad) q = 0.01 * (2.0 * SplitMixUniform(h) - 1.0);
-        ro.perturbation.friction_scale = 1.0 + 0.1 * (2.0 * SplitMixUniform(h) - 1.0);
-        ro.perturbation.encoder_noise_rad = 2e-4 * SplitMixUniform(h);
+        ro.perturbation = DrawPerturbation(PerturbationRanges{},
+                                           static_cast<uint64_t>(record::DemoSeed(o.seed, task, T, k)));
         RolloutResult p = RolloutBaseline(demos, demos_file, config, task, T, k, ro);
         ++r.played;
         if (p.verdict.success || o.keep_failed) {

@@ -6,7 +6,7 @@
 // the replica along the letter when nothing but the command moves it, which is the loop the model runs in.
 //
 // Each playback differs by a seeded perturbation of the start pose, the plant's friction and the encoder
-// noise, drawn like tempo-evaluate's trials (the same default ranges) from its own seed.
+// noise, drawn like tempo-evaluate's trials (DrawPerturbation, the default ranges) from its own seed.
 #pragma once
 
 #include <cstdint>

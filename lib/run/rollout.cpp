@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "core/error.h"
+#include "core/random.h"
 #include "core/version.h"
 #include "model/engine.h"
 #include "record/recorder.h"
@@ -283,6 +284,16 @@ void CheckModelTask(const model::ModelArtifact& m, const std::string& model_file
   if (!m.trained_times.empty() && !m.trained_times.count(task))
     throw DataError(model_file, "/trained_times",
                     "the model was not trained for task '" + task + "' (no training data for it)");
+}
+
+Perturbation DrawPerturbation(const PerturbationRanges& ranges, uint64_t seed) {
+  Perturbation p;
+  p.seed = seed;
+  uint64_t h = seed;
+  for (double& q : p.start_offset_rad) q = ranges.start_pose_rad * (2.0 * SplitMixUniform(h) - 1.0);
+  p.friction_scale = 1.0 + ranges.friction_fraction * (2.0 * SplitMixUniform(h) - 1.0);
+  p.encoder_noise_rad = ranges.encoder_noise_rad * SplitMixUniform(h);
+  return p;
 }
 
 RolloutResult Rollout(const model::ModelArtifact& m, const std::string& model_file, const RunConfig& c,

@@ -60,6 +60,17 @@ struct Perturbation {
   double encoder_noise_rad = -1;                    // standard deviation; < 0 keeps the sim config's
 };
 
+// The ranges trials are perturbed within (tempo-evaluate's config, tempo-run playback's defaults).
+struct PerturbationRanges {
+  double start_pose_rad = 0.01;     // offset per joint, uniform in [-x, x]
+  double friction_fraction = 0.10;  // scale uniform in [1 - x, 1 + x]
+  double encoder_noise_rad = 2e-4;  // standard deviation uniform in [0, x]
+};
+
+// A perturbation drawn within `ranges` from `seed` (SplitMix64, the same on every platform); the seed is
+// also the sensor noise's.
+Perturbation DrawPerturbation(const PerturbationRanges& ranges, uint64_t seed);
+
 struct RolloutOptions {
   bool realtime = false;  // pace by the wall clock
   Perturbation perturbation;
