@@ -96,6 +96,36 @@ INSTANTIATE_TEST_SUITE_P(Variants, EveryVariant,
                            return n;
                          });
 
+// A model with action chunks: the fully connected layer gives chunk_steps x 9 outputs, and the engine
+// computes all of them as libtorch does; the artifact keeps chunk_steps.
+TEST(ModelArtifact, ActionChunksRunInTheEngineAndRoundTrip) {
+  torch::manual_seed(13);
+  model::ModelSpec spec = Spec(model::Variant::kSITL, 3, 16);
+  spec.chunk_steps = 4;
+  train::VariantLstm m(spec);
+  model::ModelArtifact a = ArtifactOf(m);
+  EXPECT_EQ(a.weights.at("fc.weight").shape, (std::vector<int64_t>{36, 16}));
+  model::LstmEngine engine(a);
+  torch::NoGradGuard no_grad;
+  const torch::Tensor x = torch::rand({1, 20, 9});
+  const torch::Tensor expected = m->forward(x, torch::full({1, 1}, 0.6), Task(1)).contiguous();
+  ASSERT_EQ(expected.size(2), 36);
+  const float task[3] = {0.0f, 1.0f, 0.0f};
+  double worst = 0.0;
+  for (int k = 0; k < 20; ++k) {
+    const float* y = engine.StepNormalised(x[0][k].contiguous().data_ptr<float>(), 0.6f, task);
+    for (int o = 0; o < 36; ++o)
+      worst = std::max(worst, std::abs(static_cast<double>(y[o]) - expected[0][k][o].item<double>()));
+  }
+  EXPECT_LT(worst, 1e-5);
+  a.dataset = "d.h5";
+  a.rates.model_hz = 50;
+  const std::string path = testing::TempDir() + "/tempo_model_chunks.h5";
+  model::WriteModel(path, a);
+  EXPECT_EQ(model::ReadModel(path).spec.chunk_steps, 4);
+  std::filesystem::remove(path);
+}
+
 TEST(ModelArtifact, KeepsWeightsExactlyUnderPyTorchNames) {
   torch::manual_seed(5);
   train::VariantLstm m(Spec(model::Variant::kSLTI, 3, 8));
@@ -107,6 +137,7 @@ TEST(ModelArtifact, KeepsWeightsExactlyUnderPyTorchNames) {
   const model::ModelArtifact r = model::ReadModel(path);
   EXPECT_EQ(r.spec.variant, model::Variant::kSLTI);
   EXPECT_EQ(r.spec.layers, 3);
+  EXPECT_EQ(r.spec.chunk_steps, 1);
   ASSERT_EQ(r.weights.size(), a.weights.size());
   for (const auto& [name, t] : a.weights) EXPECT_EQ(r.weights.at(name).data, t.data) << name;
   EXPECT_TRUE(r.weights.count("lstm.weight_ih_l1"));

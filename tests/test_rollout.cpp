@@ -6,6 +6,7 @@
 
 #include "constant_model.h"
 #include "core/version.h"
+#include "run/ensemble.h"
 #include "run/rollout.h"
 
 namespace tempo {
@@ -91,6 +92,52 @@ TEST(Rollout, RefusesATaskTheModelWasNotTrainedFor) {
   m.trained_times = {{"A", {3.0}}, {"C", {2.0}}};  // one-hot of three tasks, data for two
   EXPECT_THROW(run::Rollout(m, "ac.h5", c, "B", 3.0, {}), DataError);
   EXPECT_NO_THROW(run::Rollout(m, "ac.h5", c, "C", 0.5, {}));
+}
+
+// The temporal ensemble: one step's chunk passes through; longer chunks average every chunk's prediction of
+// the step (the chunk made a steps ago, its element a), fewer at the start, weighted from the oldest.
+TEST(TemporalEnsemble, OneStepChunksAreThePredictionItself) {
+  run::TemporalEnsemble e(1, 2, 0.7);
+  for (double v : {1.5, -2.0, 4.0}) {
+    double* c = e.NextChunk();
+    c[0] = v;
+    c[1] = 10 * v;
+    const double* out = e.Command();
+    EXPECT_EQ(out[0], v);
+    EXPECT_EQ(out[1], 10 * v);
+  }
+}
+
+TEST(TemporalEnsemble, AveragesEveryChunksPredictionOfTheStepWeightedFromTheOldest) {
+  // Chunk made at step s predicts step s + a as 100 s + a (feature 0) and its negative (feature 1).
+  auto run = [](double m) {
+    run::TemporalEnsemble e(3, 2, m);
+    std::vector<double> commands;
+    for (int s = 0; s < 5; ++s) {
+      double* c = e.NextChunk();
+      for (int a = 0; a < 3; ++a) {
+        c[2 * a] = 100.0 * s + a;
+        c[2 * a + 1] = -(100.0 * s + a);
+      }
+      const double* out = e.Command();
+      EXPECT_EQ(out[1], -out[0]);
+      commands.push_back(out[0]);
+    }
+    return commands;
+  };
+  const std::vector<double> equal = run(0.0);
+  // Step 0: chunk 0's element 0. Step 1: chunk 0's element 1 (1) and chunk 1's element 0 (100). Step 4:
+  // chunks 2, 3, 4: 202, 301, 400.
+  EXPECT_DOUBLE_EQ(equal[0], 0.0);
+  EXPECT_DOUBLE_EQ(equal[1], (1.0 + 100.0) / 2);
+  EXPECT_DOUBLE_EQ(equal[2], (2.0 + 101.0 + 200.0) / 3);
+  EXPECT_DOUBLE_EQ(equal[4], (202.0 + 301.0 + 400.0) / 3);
+  const std::vector<double> old = run(1.0);  // weights 1, e^-1, e^-2 from the oldest
+  const double w1 = std::exp(-1.0), w2 = std::exp(-2.0);
+  EXPECT_DOUBLE_EQ(old[1], (1.0 + w1 * 100.0) / (1 + w1));
+  EXPECT_DOUBLE_EQ(old[4], (202.0 + w1 * 301.0 + w2 * 400.0) / (1 + w1 + w2));
+  EXPECT_LT(old[4], equal[4]);
+  EXPECT_GT(run(-1.0)[4], equal[4]);  // the newest weighs most
 }
 
 }  // namespace

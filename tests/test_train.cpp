@@ -156,6 +156,17 @@ TEST(Train, FirstWindowsChangeTheWeightsAndResumeBitForBit) {
   ExpectRemedyChangesWeightsAndResumes(random, first, "first");
 }
 
+// Action chunks: the model predicts chunk_steps steps (its artifact says so, its output layer is that much
+// wider), and a stopped run resumes bit for bit.
+TEST(Train, ActionChunksChangeTheWeightsAndResumeBitForBit) {
+  train::TrainConfig chunks = TinyConfig();
+  chunks.chunk_steps = 3;
+  ExpectRemedyChangesWeightsAndResumes(TinyConfig(), chunks, "chunks");
+  const model::ModelArtifact m = model::ReadModel(testing::TempDir() + "/tempo_train_chunks_whole/model.h5");
+  EXPECT_EQ(m.spec.chunk_steps, 3);
+  EXPECT_EQ(m.weights.at("fc.bias").shape, (std::vector<int64_t>{27}));
+}
+
 // A run resumed with --iterations at the checkpoint's step runs no iteration but still ends with a log row,
 // a validation and a model at that step.
 TEST(Train, ResumedAtItsLastIterationEndsWithARowThere) {

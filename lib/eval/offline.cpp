@@ -14,6 +14,8 @@ OfflineResult PredictOffline(const model::ModelArtifact& m, const std::string& m
   OfflineResult r;
   model::LstmEngine engine(m);
   const auto F = static_cast<size_t>(m.spec.output_features);
+  // An action chunk's first step is the prediction of the target; the later ones are not compared.
+  std::vector<double> chunk(static_cast<size_t>(m.spec.fc_outputs()));
   std::vector<double> sq(F, 0.0);
   double norm_sq = 0.0, copy_sq = 0.0;
   int64_t rows = 0;
@@ -27,7 +29,8 @@ OfflineResult PredictOffline(const model::ModelArtifact& m, const std::string& m
     engine.Reset();
     data::FeatureMatrix p(s.length(), static_cast<Eigen::Index>(F));
     for (Eigen::Index k = 0; k < s.length(); ++k) {
-      engine.Step(s.inputs.row(k).data(), s.time_command_s, s.task_index, p.row(k).data());
+      engine.Step(s.inputs.row(k).data(), s.time_command_s, s.task_index, chunk.data());
+      for (size_t f = 0; f < F; ++f) p(k, static_cast<Eigen::Index>(f)) = chunk[f];
       for (size_t f = 0; f < F; ++f) {
         const auto c = static_cast<Eigen::Index>(f);
         const double e = p(k, c) - s.targets(k, c);

@@ -1,7 +1,8 @@
 // Offline prediction (tempo-evaluate offline): the model's teacher-forced predictions on a dataset's
 // validation split, the quick check of a model before any rollout. Each validation sequence is run through
 // the real-time engine (model/engine.h) from a zero state, fed the recorded replica response at every
-// step; the predictions of the primary's response are denormalised and compared with the targets.
+// step; the predictions of the primary's response are denormalised and compared with the targets (of a
+// model with action chunks, the chunk's first step, the one the targets are of).
 //
 // Beside the model, the copy predictor: "the primary's response lookahead_steps ahead is the replica's now"
 // (angles and velocities copied, torques mirrored, as the bilateral law makes them), the prediction a model

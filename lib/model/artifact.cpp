@@ -38,8 +38,8 @@ std::vector<std::pair<std::string, std::vector<int64_t>>> ExpectedWeights(const 
   };
   stack("lstm", 0, s.lower_layers());
   if (s.split()) stack("lstm_last", s.layers - 1, 1);
-  w.push_back({"fc.weight", {s.output_features, s.hidden}});
-  w.push_back({"fc.bias", {s.output_features}});
+  w.push_back({"fc.weight", {s.fc_outputs(), s.hidden}});
+  w.push_back({"fc.bias", {s.fc_outputs()}});
   return w;
 }
 
@@ -51,6 +51,7 @@ void WriteModel(const std::string& path, const ModelArtifact& m) {
   w.SetAttr("/", "hidden", m.spec.hidden);
   w.SetAttr("/", "response_features", m.spec.response_features);
   w.SetAttr("/", "output_features", m.spec.output_features);
+  w.SetAttr("/", "chunk_steps", m.spec.chunk_steps);
   w.SetAttr("/", "input_names", m.input_names);
   w.SetAttr("/", "target_names", m.target_names);
   w.SetAttr("/", "tasks", m.tasks);
@@ -90,6 +91,8 @@ ModelArtifact ReadModel(const std::string& path) {
   m.spec.hidden = r.AttrInt32("/", "hidden");
   m.spec.response_features = r.AttrInt32("/", "response_features");
   m.spec.output_features = r.AttrInt32("/", "output_features");
+  // Models from before action chunks predict one step.
+  if (r.HasAttr("/", "chunk_steps")) m.spec.chunk_steps = r.AttrInt32("/", "chunk_steps");
   m.input_names = r.AttrStrings("/", "input_names");
   m.target_names = r.AttrStrings("/", "target_names");
   m.tasks = r.AttrStrings("/", "tasks");

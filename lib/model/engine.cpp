@@ -33,7 +33,7 @@ LstmEngine::LstmEngine(const ModelArtifact& m, const Kernels* kernels)
   }
   fc_w_ = m.weights.at("fc.weight").data;
   fc_b_ = m.weights.at("fc.bias").data;
-  out_.assign(static_cast<size_t>(spec_.output_features), 0.0f);
+  out_.assign(static_cast<size_t>(spec_.fc_outputs()), 0.0f);
   response_.assign(static_cast<size_t>(spec_.response_features), 0.0f);
   task_.assign(static_cast<size_t>(spec_.tasks), 0.0f);
 }
@@ -77,7 +77,7 @@ const float* LstmEngine::StepNormalised(const float* response, float time, const
     kernels_->lstm_step(view, layer.z.data(), layer.gates.data(), layer.c.data(),
                         layer.z.data() + layer.input);
   }
-  kernels_->linear(fc_w_.data(), fc_b_.data(), spec_.output_features, H, LayerOutput(spec_.layers - 1),
+  kernels_->linear(fc_w_.data(), fc_b_.data(), spec_.fc_outputs(), H, LayerOutput(spec_.layers - 1),
                    out_.data());
   return out_.data();
 }
@@ -89,7 +89,8 @@ void LstmEngine::Step(const double* response, double time_command_s, int task_in
   if (task_index >= 0 && task_index < spec_.tasks) task_[static_cast<size_t>(task_index)] = 1.0f;
   const float* y =
       StepNormalised(response_.data(), static_cast<float>(norm_.Time(time_command_s)), task_.data());
-  for (int f = 0; f < spec_.output_features; ++f) out[f] = norm_.TargetUnits(f, static_cast<double>(y[f]));
+  const int F = spec_.output_features;
+  for (int o = 0; o < spec_.fc_outputs(); ++o) out[o] = norm_.TargetUnits(o % F, static_cast<double>(y[o]));
 }
 
 }  // namespace tempo::model

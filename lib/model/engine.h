@@ -47,11 +47,13 @@ class LstmEngine {
   void Reset();
 
   // One step in normalised units: `response` has spec.response_features values, `task_one_hot` spec.tasks.
-  // Returns the normalised outputs (spec.output_features values), valid until the next call.
+  // Returns the normalised outputs (spec.fc_outputs() values: output_features per step of the chunk), valid
+  // until the next call.
   const float* StepNormalised(const float* response, float time, const float* task_one_hot);
 
   // One step in the units of the dataset: the replica's response, the completion-time command in seconds
-  // and the task's index; writes the predicted primary response in its units to `out`.
+  // and the task's index; writes the predicted primary response in its units to `out` (spec.fc_outputs()
+  // values: the chunk's steps one after the other).
   void Step(const double* response, double time_command_s, int task_index, double* out);
 
   const ModelSpec& spec() const { return spec_; }

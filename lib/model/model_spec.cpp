@@ -25,9 +25,10 @@ int ModelSpec::layer_input_size(int l) const {
 }
 
 std::string ModelSpec::Problem() const {
-  if (layers < 1 || hidden < 1 || response_features < 1 || output_features < 1 || tasks < 1)
+  if (layers < 1 || hidden < 1 || response_features < 1 || output_features < 1 || tasks < 1 ||
+      chunk_steps < 1)
     return "model sizes must be positive (layers " + std::to_string(layers) + ", hidden " +
-           std::to_string(hidden) + ")";
+           std::to_string(hidden) + ", chunk_steps " + std::to_string(chunk_steps) + ")";
   if (split() && layers < 2)
     return "variant " + VariantName(variant) +
            " feeds commands into the last LSTM layer and needs at least 2 layers, got " +

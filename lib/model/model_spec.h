@@ -35,6 +35,12 @@ struct ModelSpec {
   int response_features = 9;  // inputs: the replica's angle, velocity, torque
   int output_features = 9;    // outputs: the primary's
   int tasks = 3;              // one-hot width of the task command
+  // The action chunk (ACT, Zhao et al. 2023): the model predicts the primary's response at chunk_steps
+  // consecutive model steps, lookahead_steps, lookahead_steps + 1, ... ahead, output_features values each,
+  // one after the other; 1 = the paper's single step.
+  int chunk_steps = 1;
+
+  int fc_outputs() const { return output_features * chunk_steps; }
 
   bool time_first() const { return variant == Variant::kSITI || variant == Variant::kSITL; }
   bool task_first() const { return variant == Variant::kSITI || variant == Variant::kSLTI; }

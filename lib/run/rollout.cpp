@@ -12,6 +12,7 @@
 #include "core/version.h"
 #include "model/engine.h"
 #include "record/recorder.h"
+#include "run/ensemble.h"
 #include "sim/arm.h"
 #include "sim/sim_config.h"
 
@@ -38,6 +39,7 @@ RunConfig ReadRunConfig(JsonReader r) {
          Range{0.0, 1000.0, true});
   s.Finish();
   r.Read("duration_margin_s", c.duration_margin_s, Need::kOptional, Range::Closed(0.0, 60.0));
+  r.Read("chunk_ensemble_m", c.chunk_ensemble_m, Need::kOptional, Range::Closed(-10.0, 10.0));
   r.Finish();
   return c;
 }
@@ -61,7 +63,8 @@ nlohmann::json RunConfigToJson(const RunConfig& c) {
             {"below_paper_m", c.safety.below_paper_m},
             {"saturation_hold_s", c.safety.saturation_hold_s},
             {"deadline_overrun_periods", c.safety.deadline_overrun_periods}}},
-          {"duration_margin_s", c.duration_margin_s}};
+          {"duration_margin_s", c.duration_margin_s},
+          {"chunk_ensemble_m", c.chunk_ensemble_m}};
 }
 
 namespace {
@@ -76,14 +79,23 @@ class CommandSource {
   virtual bool InRange(const double* out) const = 0;
 };
 
+// The model's command: its prediction, or for a model with action chunks the temporal ensemble of its
+// chunks (run/ensemble.h).
 class ModelSource : public CommandSource {
  public:
-  ModelSource(const model::ModelArtifact& m, double T, int task_index, double margin)
-      : engine_(m), norm_(m.normalisation), T_(T), task_(task_index) {
+  ModelSource(const model::ModelArtifact& m, double T, int task_index, double margin, double ensemble_m)
+      : engine_(m),
+        norm_(m.normalisation),
+        T_(T),
+        task_(task_index),
+        ensemble_(m.spec.chunk_steps, m.spec.output_features, ensemble_m) {
     lo_ = norm_.lo - margin * (norm_.hi - norm_.lo);
     hi_ = norm_.hi + margin * (norm_.hi - norm_.lo);
   }
-  void Step(const double* response, double, double* out) override { engine_.Step(response, T_, task_, out); }
+  void Step(const double* response, double, double* out) override {
+    engine_.Step(response, T_, task_, ensemble_.NextChunk());
+    std::copy_n(ensemble_.Command(), 9, out);
+  }
   bool InRange(const double* out) const override {
     for (int f = 0; f < 9; ++f) {
       const double n = norm_.Target(f, out[f]);
@@ -97,6 +109,7 @@ class ModelSource : public CommandSource {
   data::Normalisation norm_;
   double T_;
   int task_;
+  TemporalEnsemble ensemble_;
   double lo_ = 0.0, hi_ = 1.0;
 };
 
@@ -302,7 +315,7 @@ RolloutResult Rollout(const model::ModelArtifact& m, const std::string& model_fi
   CheckModelFitsLoop(m, model_file, c);
   const int task_index = static_cast<int>(std::find(m.tasks.begin(), m.tasks.end(), task) - m.tasks.begin());
   const int control_hz = c.record.sim.rates.control_hz;
-  ModelSource source(m, T, task_index, c.safety.output_margin);
+  ModelSource source(m, T, task_index, c.safety.output_margin, c.chunk_ensemble_m);
   return RunLoop(source, control_hz / m.rates.model_hz, c, task, T, o);
 }
 

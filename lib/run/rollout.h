@@ -3,7 +3,8 @@
 // contact and sensors as the demonstrations (the run config names the record config they were recorded
 // with). Every ticks_per_step ticks the model is stepped with the replica's measured response and the
 // commands, its hidden state kept from the start; its prediction of the primary's response (angle,
-// velocity, torque) is held as the replica's command until the next step, in place of the primary.
+// velocity, torque) is held as the replica's command until the next step, in place of the primary. A model
+// that predicts action chunks is commanded with the temporal ensemble of its chunks (run/ensemble.h).
 //
 // The loop owns safety (STYLE.md, habit 3). It holds the replica where it is (command: the angle at the
 // fault, zero velocity, zero torque) for the rest of the rollout, and logs why, when
@@ -43,6 +44,9 @@ struct RunConfig {
   std::string record_source = "configs/record.json";
   SafetyConfig safety;
   double duration_margin_s = 0.5;  // a rollout lasts the judge's time limit (factor x T + margin) plus this
+  // A model with action chunks: the temporal ensemble's m (run/ensemble.h; ACT's w_i = exp(-m i),
+  // i = 0 the oldest prediction of the step); 0 = the mean of every chunk's prediction.
+  double chunk_ensemble_m = 0.0;
 };
 
 RunConfig ReadRunConfig(JsonReader reader);

@@ -19,7 +19,7 @@ VariantLstmImpl::VariantLstmImpl(const model::ModelSpec& spec, LstmBackend backe
           "lstm_last", torch::nn::LSTM(torch::nn::LSTMOptions(last_input, spec.hidden).batch_first(true)));
     }
   }
-  fc_ = register_module("fc", torch::nn::Linear(spec.hidden, spec.output_features));
+  fc_ = register_module("fc", torch::nn::Linear(spec.hidden, spec.fc_outputs()));
 }
 
 torch::Tensor VariantLstmImpl::Stack(int which, const torch::Tensor& x) {

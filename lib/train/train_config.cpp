@@ -24,6 +24,7 @@ TrainConfig ReadTrainConfig(JsonReader r, std::optional<model::Variant> variant_
   r.ReadChoice("lstm", c.lstm, Need::kOptional, {"fused", "libtorch"});
   r.Read("first_window_fraction", c.first_window_fraction, Need::kOptional, Range::Closed(0.0, 1.0));
   r.Read("input_noise", c.input_noise, Need::kOptional, Range::Closed(0.0, 1.0));
+  r.Read("chunk_steps", c.chunk_steps, Need::kOptional, Range::Closed(1, 100));
   model::ModelSpec spec;
   spec.variant = c.variant;
   spec.layers = c.layers;
@@ -59,7 +60,8 @@ nlohmann::json TrainConfigToJson(const TrainConfig& c) {
           {"threads", c.threads},
           {"lstm", c.lstm},
           {"first_window_fraction", c.first_window_fraction},
-          {"input_noise", c.input_noise}};
+          {"input_noise", c.input_noise},
+          {"chunk_steps", c.chunk_steps}};
 }
 
 }  // namespace tempo::train

@@ -20,6 +20,12 @@
 // stay clean: copying the input stops being the best prediction, and the model must lean on what it
 // remembers of the letter (issue "autonomy", remedy 2). Validation losses are of clean inputs.
 //
+// chunk_steps > 1 (1, the paper's, is the default) trains an action chunk (ACT, Zhao et al. 2023; issue
+// "autonomy", remedy 4): the model predicts the primary's response at chunk_steps consecutive model steps
+// from the lookahead on, each step's target the dataset's target that many steps later (past a sequence's
+// end its last, the writer at rest), all in the loss. tempo-run executes the chunks with a temporal ensemble
+// (run/rollout.h).
+//
 // lstm picks the implementation of the LSTM stacks: "fused" (train/fused_lstm.h, the default) or "libtorch"
 // (torch::nn::LSTM, the reference). Both compute the same function from the same initial weights.
 #pragma once
@@ -51,6 +57,7 @@ struct TrainConfig {
   std::string lstm = "fused";          // or "libtorch"
   double first_window_fraction = 0.0;  // of random windows, those from the sequence's first step
   double input_noise = 0.0;  // std of the noise on the response inputs, fraction of the normalised range
+  int chunk_steps = 1;       // model steps predicted at once (action chunk); 1 = the paper's one step
 };
 
 // `variant`, when given, overrides the config's (tempo-train --variant) before the layers are checked

@@ -30,13 +30,15 @@ extern "C" void OnStopSignal(int) { g_stop_requested = true; }
 
 // A sequence in normalised float32, ready for batching.
 struct Normalised {
-  std::vector<float> x, y;  // [length, F] row-major
+  std::vector<float> x, y;  // [length, F] and [length, F x chunk_steps], row-major
   float time = 0.0f;
   int task = 0;
   int64_t length = 0;
 };
 
-std::vector<Normalised> NormaliseSplit(const data::Dataset& d, bool validation) {
+// Step k's targets are those of steps k, k + 1, ..., k + chunk_steps - 1 (the action chunk), the last
+// step's past the sequence's end.
+std::vector<Normalised> NormaliseSplit(const data::Dataset& d, bool validation, int chunk_steps) {
   std::vector<Normalised> out;
   const data::Normalisation& n = d.normalisation;
   for (const data::Sequence& s : d.sequences) {
@@ -47,12 +49,16 @@ std::vector<Normalised> NormaliseSplit(const data::Dataset& d, bool validation) 
     z.task = s.task_index;
     const auto F = static_cast<int>(s.inputs.cols()), O = static_cast<int>(s.targets.cols());
     z.x.resize(static_cast<size_t>(z.length * F));
-    z.y.resize(static_cast<size_t>(z.length * O));
+    const int64_t row = static_cast<int64_t>(O) * chunk_steps;
+    z.y.resize(static_cast<size_t>(z.length * row));
     for (int64_t k = 0; k < z.length; ++k) {
       for (int f = 0; f < F; ++f)
         z.x[static_cast<size_t>(k * F + f)] = static_cast<float>(n.Input(f, s.inputs(k, f)));
-      for (int f = 0; f < O; ++f)
-        z.y[static_cast<size_t>(k * O + f)] = static_cast<float>(n.Target(f, s.targets(k, f)));
+      for (int j = 0; j < chunk_steps; ++j) {
+        const int64_t t = std::min<int64_t>(k + j, z.length - 1);
+        for (int f = 0; f < O; ++f)
+          z.y[static_cast<size_t>(k * row + j * O + f)] = static_cast<float>(n.Target(f, s.targets(t, f)));
+      }
     }
     out.push_back(std::move(z));
   }
@@ -68,7 +74,7 @@ struct Batch {
 Batch MakeBatch(const std::vector<Normalised>& seqs, const std::vector<size_t>& which,
                 const std::vector<int64_t>& starts, int64_t steps, bool hold, const model::ModelSpec& spec) {
   const auto B = static_cast<int64_t>(which.size());
-  const int64_t F = spec.response_features, O = spec.output_features, K = spec.tasks;
+  const int64_t F = spec.response_features, O = spec.fc_outputs(), K = spec.tasks;
   std::vector<float> x(static_cast<size_t>(B * steps * F)), y(static_cast<size_t>(B * steps * O)),
       mask(static_cast<size_t>(B * steps)), time(static_cast<size_t>(B)),
       task(static_cast<size_t>(B * K), 0.0f);
@@ -128,6 +134,7 @@ model::ModelSpec SpecOf(const TrainConfig& c, const data::Dataset& d) {
   s.response_features = static_cast<int>(d.input_names.size());
   s.output_features = static_cast<int>(d.target_names.size());
   s.tasks = static_cast<int>(d.tasks.size());
+  s.chunk_steps = c.chunk_steps;
   return s;
 }
 
@@ -138,6 +145,7 @@ nlohmann::json Identity(const TrainConfig& c) {
   for (const char* k : {"iterations", "validation_every", "checkpoint_every", "threads"}) j.erase(k);
   for (const char* k : {"input_noise", "first_window_fraction"})
     if (j[k].get<double>() == 0.0) j.erase(k);
+  if (c.chunk_steps == 1) j.erase("chunk_steps");
   return j;
 }
 
@@ -223,8 +231,8 @@ class Trainer {
       m_.push_back(torch::zeros_like(p.value()));
       v_.push_back(torch::zeros_like(p.value()));
     }
-    train_ = NormaliseSplit(d, false);
-    validation_ = NormaliseSplit(d, true);
+    train_ = NormaliseSplit(d, false, c.chunk_steps);
+    validation_ = NormaliseSplit(d, true, c.chunk_steps);
     if (train_.empty())
       throw DataError(o.dataset_file, "/sequences/validation", "no training sequence in the dataset");
     if (validation_.empty())
@@ -594,7 +602,7 @@ double ValidationLoss(const model::ModelArtifact& model, const data::Dataset& da
   ImportWeights(module, model.weights, model.dataset);
   data::Dataset d = dataset;
   d.normalisation = model.normalisation;
-  return EvaluateLoss(module, NormaliseSplit(d, true), 100);
+  return EvaluateLoss(module, NormaliseSplit(d, true, model.spec.chunk_steps), 100);
 }
 
 }  // namespace tempo::train
