@@ -76,7 +76,8 @@ int main(int argc, char** argv) {
                                     {"model_steps", steps},
                                     {"longest_sequence_steps", longest},
                                     {"model_hz", dataset.rates.model_hz},
-                                    {"lookahead_s", dataset.rates.lookahead_s()}}
+                                    {"lookahead_s", dataset.rates.lookahead_s()},
+                                    {"rate_reference_s", dataset.rates.rate_reference_s}}
                          .dump(2)
                   << "\n";
         return 0;

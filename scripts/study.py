@@ -9,7 +9,7 @@
 `make study STUDY=FILE STUDY_OUT=DIR` does the three in turn. The study file (schemas/study.schema.json)
 names the record, prepare and evaluate configs, a base train config, and recipes: each a set of keys laid
 over the base train config (and optionally a record config of its own, for a remedy that changes the
-demonstrations), and optionally playbacks of the demonstrations at other speeds added to its training set
+demonstrations, and prepare keys over the study's prepare config), and optionally playbacks of the demonstrations at other speeds added to its training set
 (`tempo-run playback`, those the judge passes). Paths are relative to the study file's folder.
 
 A recipe's trainings are tempo-train runs (a stopped one resumes from its checkpoint), each followed by
@@ -27,7 +27,7 @@ import sys
 
 STUDY_KEYS = {"description", "record", "prepare", "evaluate", "train", "recipes", "variants", "seeds",
               "baseline"}
-RECIPE_KEYS = {"description", "train", "record", "playback"}
+RECIPE_KEYS = {"description", "train", "prepare", "record", "playback"}
 PLAYBACK_KEYS = {"times_s", "per_time", "seed"}
 VARIANTS = ["SI-TI", "SL-TL", "SI-TL", "SL-TI"]
 # Command bands of the table: fast, middle, slow (extrapolated 1, 11, 12 s included where they fall).
@@ -107,6 +107,9 @@ def load_study(path):
         for k in ("variant", "seed"):
             if k in over:
                 fail(path, where + "train/" + k, "set by the study's variants and seeds")
+        prepare = r.get("prepare", {})
+        if not isinstance(prepare, dict):
+            fail(path, where + "prepare", "expected an object of prepare config keys")
         playback = r.get("playback")
         if playback is not None:
             if not isinstance(playback, dict):
@@ -124,6 +127,7 @@ def load_study(path):
                     fail(path, where + "playback/" + k, f"expected an integer in [{lo}, {hi}], got {json.dumps(v)}")
             playback = {"times_s": times, "per_time": playback.get("per_time", 5), "seed": playback.get("seed", 1001)}
         study["recipes"][name] = {"description": r.get("description", ""), "train": {**base, **over},
+                                  "prepare": prepare,
                                   "record": file_of(r, "record", where, required=False) or study["record"],
                                   "playback": playback}
     study["variants"], study["seeds"], study["baseline"] = variants, seeds, baseline
@@ -149,7 +153,10 @@ def data_key(record_file):
 
 
 def dataset_key(recipe):
-    """The folder of a recipe's dataset under its demonstrations' (one per playback set)."""
+    """The folder of a recipe's dataset under its demonstrations' (one per playback set and prepare keys)."""
+    if recipe["prepare"]:
+        both = {"playback": recipe["playback"], "prepare": recipe["prepare"]}
+        return "prepare-" + hashlib.sha256(json.dumps(both, sort_keys=True).encode()).hexdigest()[:10]
     if not recipe["playback"]:
         return "plain"
     return "playback-" + hashlib.sha256(json.dumps(recipe["playback"], sort_keys=True).encode()).hexdigest()[:10]
@@ -189,8 +196,14 @@ def plan(study, out, bin_dir):
                          f"--times {','.join(str(t) for t in p['times_s'])} --per-time {p['per_time']} "
                          f"--seed {p['seed']} > {ds}/playback.json\n")
             inputs += f" {ds}/playbacks.h5"
-        rules.append(f"{ds}/dataset.h5: {inputs} {study['prepare']}\n\t@mkdir -p {ds}\n"
-                     f"\t$(BIN)/tempo-prepare --config {study['prepare']} --in {inputs} --out $@ > {ds}/prepare.json\n")
+        prepare = study["prepare"]
+        if r["prepare"]:
+            # The recipe's prepare keys over the study's prepare config, in a config of the dataset's own.
+            prepare = os.path.join(out, "configs", dataset_key(r) + "-prepare.json")
+            write_if_changed(prepare, json.dumps({**load_json(study["prepare"], "prepare config"), **r["prepare"]},
+                                                 indent=1, sort_keys=True) + "\n")
+        rules.append(f"{ds}/dataset.h5: {inputs} {prepare}\n\t@mkdir -p {ds}\n"
+                     f"\t$(BIN)/tempo-prepare --config {prepare} --in {inputs} --out $@ > {ds}/prepare.json\n")
     for recipe, variant, seed, run in runs(study, out):
         r = study["recipes"][recipe]
         config = os.path.join(out, "configs", f"{recipe}-s{seed}.json")

@@ -56,6 +56,31 @@ TEST(Prepare, TargetsAreThePrimaryOneLookaheadLaterAtEveryPhase) {
   EXPECT_EQ(d.target_names.back(), "primary/tau_res_Nm/3");
 }
 
+// A rate scaled with the command: a letter of T s is sampled every 20 T / rate_reference_s ticks (at the
+// nearest tick), the target one such step later; a step shorter than the phase count keeps each phase once.
+TEST(Prepare, AScaledRateStepsEachLetterInProportionToItsCommand) {
+  prepare::PrepareConfig c;
+  c.rate_reference_s = 6.0;  // A at 3 s: 10 ticks a step; B at 4 s: 13.33; C at 2 s: 6.67
+  const data::Dataset d = prepare::Prepare(SyntheticRecording(2), c, "synthetic.h5");
+  EXPECT_EQ(d.rates.rate_reference_s, 6.0);
+  std::map<double, std::set<int64_t>> phases;
+  for (const data::Sequence& s : d.sequences) {
+    const double step = 20.0 * s.time_command_s / 6.0;
+    phases[s.time_command_s].insert(s.phase_ticks);
+    for (Eigen::Index k = 0; k < s.length(); ++k) {
+      const auto input_tick = static_cast<double>(s.start_tick + std::llround(static_cast<double>(k) * step));
+      ASSERT_EQ(s.targets(k, 4), input_tick + static_cast<double>(std::llround(step))) << s.demo << " step " << k;
+    }
+  }
+  EXPECT_EQ(phases[3.0].size(), 10u);  // phases floor(p x 10 / 20): 0 to 9
+  EXPECT_EQ(phases[2.0].size(), 7u);   // floor(p x 6.67 / 20): 0 to 6
+  EXPECT_EQ(phases[4.0].size(), 13u);  // floor(p x 13.33 / 20): 0 to 12
+  // The fixed rate keeps all 20 phases of every demonstration.
+  const data::Dataset fixed = prepare::Prepare(SyntheticRecording(2), prepare::PrepareConfig{}, "synthetic.h5");
+  EXPECT_EQ(fixed.rates.rate_reference_s, 0.0);
+  EXPECT_EQ(fixed.sequences.size(), 6u * 20u);
+}
+
 TEST(Prepare, RecordingsAtAnotherMultipleRateAreDownsampledToTheSameModelRate) {
   prepare::PrepareConfig c;
   c.phase_offsets = 10;

@@ -26,6 +26,21 @@ TEST(Rollout, AModelCommandingTheStartPoseHoldsStillWithoutSafetyHold) {
   EXPECT_EQ(r.verdict.reason, "unfinished");  // it never writes
 }
 
+// A model trained at a rate scaled with the command is stepped at that rate: every 20 T / rate_reference_s
+// ticks, at the nearest tick; a command so short that the model would step faster than the loop is refused.
+TEST(Rollout, AModelAtAScaledRateIsSteppedInProportionToTheCommand) {
+  const run::RunConfig c = Config();
+  model::ModelArtifact m = ConstantModel(Hold(StartOf(c, "A")));
+  m.rates.rate_reference_s = 2.0;
+  EXPECT_EQ(run::Rollout(m, "scaled.h5", c, "A", 1.0, {}).model_steps, 450);  // 4500 ticks, 10 a step
+  const run::RolloutResult slow = run::Rollout(m, "scaled.h5", c, "A", 3.0, {});
+  EXPECT_EQ(slow.log.size(), 8500);       // 2 x 3 s + 2 s + 0.5 s
+  EXPECT_EQ(slow.model_steps, 284);       // steps at the ticks nearest 30 n below 8500
+  const run::RolloutResult odd = run::Rollout(m, "scaled.h5", c, "A", 0.7, {});
+  EXPECT_EQ(odd.model_steps, (odd.log.size() + 6) / 7);  // 7 ticks a step
+  EXPECT_THROW(run::Rollout(m, "scaled.h5", c, "A", 0.05, {}), DataError);
+}
+
 TEST(Rollout, ANonFinitePredictionEndsInASafeHold) {
   const run::RunConfig c = Config();
   run::RolloutOptions o;

@@ -104,6 +104,7 @@ void WriteDataset(const std::string& path, const Dataset& d) {
   w.SetAttr("/", "control_hz", d.rates.control_hz);
   w.SetAttr("/", "model_hz", d.rates.model_hz);
   w.SetAttr("/", "lookahead_steps", d.rates.lookahead_steps);
+  w.SetAttr("/", "rate_reference_s", d.rates.rate_reference_s);
   w.SetAttr("/", "input_names", d.input_names);
   w.SetAttr("/", "target_names", d.target_names);
   w.SetAttr("/", "tasks", d.tasks);
@@ -160,6 +161,12 @@ Dataset ReadDataset(const std::string& path) {
   d.rates.control_hz = r.AttrInt32("/", "control_hz");
   d.rates.model_hz = r.AttrInt32("/", "model_hz");
   d.rates.lookahead_steps = r.AttrInt32("/", "lookahead_steps");
+  // Files from before scaled rates are of the fixed rate.
+  if (r.HasAttr("/", "rate_reference_s")) d.rates.rate_reference_s = r.AttrDouble("/", "rate_reference_s");
+  if (!std::isfinite(d.rates.rate_reference_s) || d.rates.rate_reference_s < 0.0)
+    throw DataError(path, "/rate_reference_s",
+                    "expected a reference time >= 0 s (0 = the fixed rate), got " +
+                        std::to_string(d.rates.rate_reference_s));
   if (d.rates.ticks_per_step() <= 0 || d.rates.lookahead_steps < 1)
     throw DataError(path, "/model_hz",
                     "control_hz " + std::to_string(d.rates.control_hz) + ", model_hz " +

@@ -58,6 +58,7 @@ void WriteModel(const std::string& path, const ModelArtifact& m) {
   w.SetAttr("/", "control_hz", m.rates.control_hz);
   w.SetAttr("/", "model_hz", m.rates.model_hz);
   w.SetAttr("/", "lookahead_steps", m.rates.lookahead_steps);
+  w.SetAttr("/", "rate_reference_s", m.rates.rate_reference_s);
   w.SetAttr("/", "dataset", m.dataset);
   w.SetAttr("/", "dataset_sha256", m.dataset_sha256);
   w.SetAttr("/", "config", m.config_json);
@@ -110,6 +111,12 @@ ModelArtifact ReadModel(const std::string& path) {
   m.rates.control_hz = r.AttrInt32("/", "control_hz");
   m.rates.model_hz = r.AttrInt32("/", "model_hz");
   m.rates.lookahead_steps = r.AttrInt32("/", "lookahead_steps");
+  // Files from before scaled rates are of the fixed rate.
+  if (r.HasAttr("/", "rate_reference_s")) m.rates.rate_reference_s = r.AttrDouble("/", "rate_reference_s");
+  if (!std::isfinite(m.rates.rate_reference_s) || m.rates.rate_reference_s < 0.0)
+    throw DataError(path, "/rate_reference_s",
+                    "expected a reference time >= 0 s (0 = the fixed rate), got " +
+                        std::to_string(m.rates.rate_reference_s));
   if (m.rates.ticks_per_step() <= 0 || m.rates.lookahead_steps < 1)
     throw DataError(path, "/model_hz",
                     "control_hz " + std::to_string(m.rates.control_hz) + " and model_hz " +
@@ -180,6 +187,10 @@ void CheckModelFitsDataset(const ModelArtifact& m, const std::string& model_file
                         std::to_string(m.rates.lookahead_steps) + ", dataset at " +
                         std::to_string(d.rates.model_hz) + " Hz with " +
                         std::to_string(d.rates.lookahead_steps) + where);
+  if (m.rates.rate_reference_s != d.rates.rate_reference_s)
+    throw DataError(model_file, "/rate_reference_s",
+                    "model rate scaled to " + std::to_string(m.rates.rate_reference_s) + " s, the dataset's to " +
+                        std::to_string(d.rates.rate_reference_s) + " s (0 = fixed)" + where);
 }
 
 }  // namespace tempo::model

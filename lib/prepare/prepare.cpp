@@ -48,6 +48,7 @@ PrepareConfig ReadPrepareConfig(JsonReader r) {
   r.Read("model_hz", c.model_hz, Need::kOptional, Range::Closed(1, 1000));
   r.Read("lookahead_steps", c.lookahead_steps, Need::kOptional, Range::Closed(1, 100));
   r.Read("phase_offsets", c.phase_offsets, Need::kOptional, Range::Closed(1, 1000));
+  r.Read("rate_reference_s", c.rate_reference_s, Need::kOptional, Range::Closed(0.0, 60.0));
   r.Read("motion_threshold_rad", c.motion_threshold_rad, Need::kOptional, Range{0.0, 0.5, true});
   r.Read("lead_s", c.lead_s, Need::kOptional, Range::Closed(0.0, 10.0));
   r.Read("tail_s", c.tail_s, Need::kOptional, Range::Closed(0.0, 30.0));
@@ -87,6 +88,7 @@ nlohmann::json PrepareConfigToJson(const PrepareConfig& c) {
   return {{"model_hz", c.model_hz},
           {"lookahead_steps", c.lookahead_steps},
           {"phase_offsets", c.phase_offsets},
+          {"rate_reference_s", c.rate_reference_s},
           {"motion_threshold_rad", c.motion_threshold_rad},
           {"lead_s", c.lead_s},
           {"tail_s", c.tail_s},
@@ -131,6 +133,7 @@ data::Dataset Prepare(const std::vector<PrepareInput>& inputs, const PrepareConf
   out.rates.control_hz = static_cast<int>(rec.rate_hz);
   out.rates.model_hz = c.model_hz;
   out.rates.lookahead_steps = c.lookahead_steps;
+  out.rates.rate_reference_s = c.rate_reference_s;
   const int factor = out.rates.ticks_per_step();
   if (factor <= 0) {
     throw DataError(file, "/rate_hz",
@@ -148,7 +151,6 @@ data::Dataset Prepare(const std::vector<PrepareInput>& inputs, const PrepareConf
   out.input_names = data::ResponseFeatureNames("replica");
   out.target_names = data::ResponseFeatureNames("primary");
   out.tasks = c.tasks;
-  const int lookahead = out.rates.lookahead_ticks();
   const auto lead = static_cast<Eigen::Index>(std::llround(c.lead_s * static_cast<double>(rec.rate_hz)));
   const auto tail = static_cast<Eigen::Index>(std::llround(c.tail_s * static_cast<double>(rec.rate_hz)));
 
@@ -186,13 +188,24 @@ data::Dataset Prepare(const std::vector<PrepareInput>& inputs, const PrepareConf
     while (end > 0 && !Moved(d, end, n - 1, c.motion_threshold_rad)) --end;
     if (onset >= n || end <= onset)
       throw DataError(in_file, group, "no motion (joint angles stay within motion_threshold_rad)");
+    // The model step of this demonstration's command (a fraction of ticks at a scaled rate).
+    const double T = d.commanded_time_s;
+    const double step_ticks = out.rates.StepTicks(T);
+    const auto lookahead = static_cast<Eigen::Index>(out.rates.LookaheadTicks(T));
     const Eigen::Index first = std::max<Eigen::Index>(0, onset - lead);
     const Eigen::Index last = std::min<Eigen::Index>(n - 1 - lookahead, end + tail);  // last input sample
+    Eigen::Index previous_phase = -1;
     for (int p = 0; p < c.phase_offsets; ++p) {
-      const Eigen::Index phase = p * factor / c.phase_offsets;
+      // At a scaled rate a fast letter's step may be shorter than phase_offsets ticks: a phase is kept once.
+      const Eigen::Index phase =
+          c.rate_reference_s > 0.0 ? static_cast<Eigen::Index>(std::floor(p * step_ticks / c.phase_offsets))
+                                   : p * factor / c.phase_offsets;
+      if (phase == previous_phase) continue;
+      previous_phase = phase;
       const Eigen::Index start = first + phase;
       if (start > last) continue;
-      const Eigen::Index steps = (last - start) / factor + 1;
+      Eigen::Index steps = 0;
+      while (start + out.rates.StepTick(steps, T) <= last) ++steps;
       if (steps < 2) continue;
       data::Sequence s;
       s.demo = names[i];
@@ -205,7 +218,7 @@ data::Dataset Prepare(const std::vector<PrepareInput>& inputs, const PrepareConf
       s.inputs.resize(steps, data::kResponseFeatures);
       s.targets.resize(steps, data::kResponseFeatures);
       for (Eigen::Index k = 0; k < steps; ++k) {
-        const Eigen::Index t = start + k * factor;
+        const Eigen::Index t = start + out.rates.StepTick(k, T);
         ResponseRow(d.replica, t, s.inputs.row(k).data());
         ResponseRow(d.primary, t + lookahead, s.targets.row(k).data());
       }

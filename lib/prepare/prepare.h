@@ -12,6 +12,9 @@
 //     each phase is one sequence (augmentation).
 //  3. Pair: inputs are the replica's angle, velocity and reaction torque at tick i, targets the primary's at
 //     tick i + lookahead_ticks.
+// With rate_reference_s > 0 the model step of a demonstration scales with its command (core/rates.h): a
+// letter of T s is sampled every (control_hz / model_hz) T / rate_reference_s ticks, at the tick nearest
+// each step, the look-ahead as many of its steps; phases that fall on one tick are kept once.
 // Then the demonstrations of every condition (task, completion time) are split, seeded, into training and
 // validation, every condition in both; the min-max normalisation is computed on the training split only.
 #pragma once
@@ -32,6 +35,7 @@ struct PrepareConfig {
   int model_hz = 50;
   int lookahead_steps = 1;
   int phase_offsets = 20;
+  double rate_reference_s = 0.0;  // > 0: the model rate scales with the command (core/rates.h); 0 fixed
   double motion_threshold_rad = 0.003;
   double lead_s = 0.2;
   double tail_s = 1.0;

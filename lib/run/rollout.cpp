@@ -139,7 +139,9 @@ class PlaybackSource : public CommandSource {
   double speed_;
 };
 
-RolloutResult RunLoop(CommandSource& source, int ticks_per_step, const RunConfig& c, const std::string& task,
+// `step_ticks`: control ticks a model step (a fraction at a scaled rate: step n at the tick nearest n times
+// it).
+RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig& c, const std::string& task,
                       double T, const RolloutOptions& o) {
   sim::SimConfig sim = c.record.sim;
   const Perturbation& p = o.perturbation;
@@ -191,13 +193,16 @@ RolloutResult RunLoop(CommandSource& source, int ticks_per_step, const RunConfig
   std::vector<double> latencies_us;
   if (o.realtime) latencies_us.reserve(static_cast<size_t>(ticks));
   const auto wall0 = std::chrono::steady_clock::now();
+  int64_t next_step = 0, step = 0;
   for (int64_t k = 0; k < ticks; ++k) {
     const double t_s = sim.rates.TickToSeconds(k);
     const auto deadline = wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                       std::chrono::duration<double>(t_s));
     if (o.realtime) std::this_thread::sleep_until(deadline);
     const control::JointResponse& now = replica.Sense();
-    if (k % ticks_per_step == 0 && !r.held) {
+    const bool step_now = k == next_step;
+    if (step_now) next_step = std::llround(static_cast<double>(++step) * step_ticks);
+    if (step_now && !r.held) {
       for (int j = 0; j < 3; ++j) {
         response[j] = now.q[j];
         response[3 + j] = now.dq[j];
@@ -316,7 +321,13 @@ RolloutResult Rollout(const model::ModelArtifact& m, const std::string& model_fi
   const int task_index = static_cast<int>(std::find(m.tasks.begin(), m.tasks.end(), task) - m.tasks.begin());
   const int control_hz = c.record.sim.rates.control_hz;
   ModelSource source(m, T, task_index, c.safety.output_margin, c.chunk_ensemble_m);
-  return RunLoop(source, control_hz / m.rates.model_hz, c, task, T, o);
+  ModelRates rates = m.rates;
+  rates.control_hz = control_hz;
+  if (rates.StepTicks(T) < 1.0)
+    throw DataError(model_file, "/rate_reference_s",
+                    "at a rate scaled to " + std::to_string(rates.rate_reference_s) + " s a command of " +
+                        std::to_string(T) + " s steps the model faster than the control loop");
+  return RunLoop(source, rates.StepTicks(T), c, task, T, o);
 }
 
 const data::Demonstration& BaselineDemonstration(const data::Recording& rec, const std::string& file,

@@ -1,7 +1,7 @@
 // Autonomous operation (paper, section III-A-3): the replica writes by itself with a trained model in the
 // loop. The replica runs under its four-channel controller at the control rate, with the same plant, paper
 // contact and sensors as the demonstrations (the run config names the record config they were recorded
-// with). Every ticks_per_step ticks the model is stepped with the replica's measured response and the
+// with). Every model period (core/rates.h: fixed, or scaled with the command) the model is stepped with the replica's measured response and the
 // commands, its hidden state kept from the start; its prediction of the primary's response (angle,
 // velocity, torque) is held as the replica's command until the next step, in place of the primary. A model
 // that predicts action chunks is commanded with the temporal ensemble of its chunks (run/ensemble.h).
