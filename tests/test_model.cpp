@@ -126,6 +126,49 @@ TEST(ModelArtifact, ActionChunksRunInTheEngineAndRoundTrip) {
   std::filesystem::remove(path);
 }
 
+// A model with the phase input: the first layer's input is the response, then the phase; the engine
+// computes what libtorch computes given the phase, and in units it steps the letter's clock itself,
+// min(k x step / T, kPhaseCap) from Reset(). The artifact keeps phase_input.
+TEST(ModelArtifact, ThePhaseInputFollowsTheResponseAndTheEngineKeepsTheClock) {
+  torch::manual_seed(17);
+  model::ModelSpec spec = Spec(model::Variant::kSITI, 2, 8);
+  spec.phase_input = true;
+  EXPECT_EQ(spec.first_input_size(), 9 + 1 + 1 + 3);
+  train::VariantLstm m(spec);
+  model::ModelArtifact a = ArtifactOf(m);
+  EXPECT_EQ(a.weights.at("lstm.weight_ih_l0").shape, (std::vector<int64_t>{32, 14}));
+  torch::NoGradGuard no_grad;
+  const int steps = 80;
+  const double T = 1.2;  // 60 steps of 20 ms: the phase reaches the cap at step 66
+  torch::Tensor x = torch::rand({1, steps, 10});
+  for (int k = 0; k < steps; ++k) x[0][k][9] = model::PhaseAt(k, 0.02, T);
+  EXPECT_FLOAT_EQ(x[0][79][9].item<float>(), static_cast<float>(model::kPhaseCap));
+  const torch::Tensor expected = m->forward(x, torch::full({1, 1}, 0.5), Task(0)).contiguous();
+  a.normalisation.time_min_s = 0.2;  // T = 1.2 s normalises to 0.5
+  a.normalisation.time_max_s = 2.2;
+  model::LstmEngine by_phase(a), by_clock(a);
+  const float task[3] = {1.0f, 0.0f, 0.0f};
+  double worst = 0.0, clock = 0.0;
+  for (int k = 0; k < steps; ++k) {
+    const torch::Tensor row = x[0][k].contiguous();
+    const float* y = by_phase.StepNormalised(row.data_ptr<float>(), 0.5f, task, row[9].item<float>());
+    std::vector<double> response(row.data_ptr<float>(), row.data_ptr<float>() + 9), out(9);
+    by_clock.Step(response.data(), T, 0, out.data());
+    for (int f = 0; f < 9; ++f) {
+      worst = std::max(worst, std::abs(static_cast<double>(y[f]) - expected[0][k][f].item<double>()));
+      clock = std::max(clock, std::abs(out[f] - static_cast<double>(y[f])));
+    }
+  }
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_LT(clock, 1e-6);
+  a.dataset = "d.h5";
+  a.rates.model_hz = 50;
+  const std::string path = testing::TempDir() + "/tempo_model_phase.h5";
+  model::WriteModel(path, a);
+  EXPECT_TRUE(model::ReadModel(path).spec.phase_input);
+  std::filesystem::remove(path);
+}
+
 TEST(ModelArtifact, KeepsWeightsExactlyUnderPyTorchNames) {
   torch::manual_seed(5);
   train::VariantLstm m(Spec(model::Variant::kSLTI, 3, 8));
@@ -138,6 +181,7 @@ TEST(ModelArtifact, KeepsWeightsExactlyUnderPyTorchNames) {
   EXPECT_EQ(r.spec.variant, model::Variant::kSLTI);
   EXPECT_EQ(r.spec.layers, 3);
   EXPECT_EQ(r.spec.chunk_steps, 1);
+  EXPECT_FALSE(r.spec.phase_input);
   ASSERT_EQ(r.weights.size(), a.weights.size());
   for (const auto& [name, t] : a.weights) EXPECT_EQ(r.weights.at(name).data, t.data) << name;
   EXPECT_TRUE(r.weights.count("lstm.weight_ih_l1"));

@@ -167,6 +167,19 @@ TEST(Train, ActionChunksChangeTheWeightsAndResumeBitForBit) {
   EXPECT_EQ(m.weights.at("fc.bias").shape, (std::vector<int64_t>{27}));
 }
 
+// The phase input (with noise, which it is spared): the first layer is one input wider, and a stopped run
+// resumes bit for bit.
+TEST(Train, ThePhaseInputChangesTheWeightsAndResumesBitForBit) {
+  train::TrainConfig noisy = TinyConfig();
+  noisy.input_noise = 0.05;
+  train::TrainConfig clock = noisy;
+  clock.phase_input = true;
+  ExpectRemedyChangesWeightsAndResumes(noisy, clock, "phase");
+  const model::ModelArtifact m = model::ReadModel(testing::TempDir() + "/tempo_train_phase_whole/model.h5");
+  EXPECT_TRUE(m.spec.phase_input);
+  EXPECT_EQ(m.weights.at("lstm.weight_ih_l0").shape[1], m.spec.first_input_size());
+}
+
 // A run resumed with --iterations at the checkpoint's step runs no iteration but still ends with a log row,
 // a validation and a model at that step.
 TEST(Train, ResumedAtItsLastIterationEndsWithARowThere) {

@@ -52,6 +52,7 @@ void WriteModel(const std::string& path, const ModelArtifact& m) {
   w.SetAttr("/", "response_features", m.spec.response_features);
   w.SetAttr("/", "output_features", m.spec.output_features);
   w.SetAttr("/", "chunk_steps", m.spec.chunk_steps);
+  w.SetAttr("/", "phase_input", m.spec.phase_input ? 1 : 0);
   w.SetAttr("/", "input_names", m.input_names);
   w.SetAttr("/", "target_names", m.target_names);
   w.SetAttr("/", "tasks", m.tasks);
@@ -94,6 +95,7 @@ ModelArtifact ReadModel(const std::string& path) {
   m.spec.output_features = r.AttrInt32("/", "output_features");
   // Models from before action chunks predict one step.
   if (r.HasAttr("/", "chunk_steps")) m.spec.chunk_steps = r.AttrInt32("/", "chunk_steps");
+  if (r.HasAttr("/", "phase_input")) m.spec.phase_input = r.AttrInt32("/", "phase_input") != 0;
   m.input_names = r.AttrStrings("/", "input_names");
   m.target_names = r.AttrStrings("/", "target_names");
   m.tasks = r.AttrStrings("/", "tasks");

@@ -6,7 +6,7 @@
 namespace tempo::model {
 
 LstmEngine::LstmEngine(const ModelArtifact& m, const Kernels* kernels)
-    : spec_(m.spec), norm_(m.normalisation), kernels_(kernels ? kernels : &PickKernels()) {
+    : spec_(m.spec), norm_(m.normalisation), kernels_(kernels ? kernels : &PickKernels()), rates_(m.rates) {
   const int H = spec_.hidden;
   const int rows = 4 * H;
   for (int l = 0; l < spec_.layers; ++l) {
@@ -39,6 +39,7 @@ LstmEngine::LstmEngine(const ModelArtifact& m, const Kernels* kernels)
 }
 
 void LstmEngine::Reset() {
+  steps_ = 0;
   for (Layer& l : layers_) {
     std::fill(l.z.begin(), l.z.end(), 0.0f);
     std::fill(l.c.begin(), l.c.end(), 0.0f);
@@ -50,12 +51,14 @@ const float* LstmEngine::LayerOutput(int l) const {
   return layer.z.data() + layer.input;
 }
 
-const float* LstmEngine::StepNormalised(const float* response, float time, const float* task_one_hot) {
+const float* LstmEngine::StepNormalised(const float* response, float time, const float* task_one_hot,
+                                        float phase) {
   const int H = spec_.hidden;
   // Inputs of the first layer: response, then the early commands.
   float* first = layers_.front().z.data();
   int n = 0;
   for (int i = 0; i < spec_.response_features; ++i) first[n++] = response[i];
+  if (spec_.phase_input) first[n++] = phase;
   if (spec_.time_first()) first[n++] = time;
   if (spec_.task_first())
     for (int i = 0; i < spec_.tasks; ++i) first[n++] = task_one_hot[i];
@@ -87,8 +90,9 @@ void LstmEngine::Step(const double* response, double time_command_s, int task_in
     response_[static_cast<size_t>(f)] = static_cast<float>(norm_.Input(f, response[f]));
   std::fill(task_.begin(), task_.end(), 0.0f);
   if (task_index >= 0 && task_index < spec_.tasks) task_[static_cast<size_t>(task_index)] = 1.0f;
-  const float* y =
-      StepNormalised(response_.data(), static_cast<float>(norm_.Time(time_command_s)), task_.data());
+  const double step_s = rates_.StepTicks(time_command_s) / rates_.control_hz;
+  const float* y = StepNormalised(response_.data(), static_cast<float>(norm_.Time(time_command_s)),
+                                  task_.data(), static_cast<float>(PhaseAt(steps_++, step_s, time_command_s)));
   const int F = spec_.output_features;
   for (int o = 0; o < spec_.fc_outputs(); ++o) out[o] = norm_.TargetUnits(o % F, static_cast<double>(y[o]));
 }

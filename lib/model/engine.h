@@ -49,10 +49,13 @@ class LstmEngine {
   // One step in normalised units: `response` has spec.response_features values, `task_one_hot` spec.tasks.
   // Returns the normalised outputs (spec.fc_outputs() values: output_features per step of the chunk), valid
   // until the next call.
-  const float* StepNormalised(const float* response, float time, const float* task_one_hot);
+  // `phase`: the phase input of a model with one (model_spec.h), else unused.
+  const float* StepNormalised(const float* response, float time, const float* task_one_hot,
+                              float phase = 0.0f);
 
   // One step in the units of the dataset: the replica's response, the completion-time command in seconds
-  // and the task's index; writes the predicted primary response in its units to `out` (spec.fc_outputs()
+  // and the task's index (the phase of a model with one from the steps since Reset()); writes the predicted
+  // primary response in its units to `out` (spec.fc_outputs()
   // values: the chunk's steps one after the other).
   void Step(const double* response, double time_command_s, int task_index, double* out);
 
@@ -82,6 +85,8 @@ class LstmEngine {
   // run of memory (the hardware prefetcher is not restarted at each layer).
   std::vector<float, CacheLineAllocator<float>> weights_;
   std::vector<float> fc_w_, fc_b_, out_, response_, task_;
+  ModelRates rates_;
+  int64_t steps_ = 0;  // since Reset(), for the phase
 };
 
 }  // namespace tempo::model

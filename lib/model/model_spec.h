@@ -15,6 +15,7 @@
 // followed by the late commands. SI-TI is one stack of all layers ("lstm").
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,6 +29,15 @@ std::string VariantName(Variant v);
 // Empty for a name that is not one of VariantNames().
 std::optional<Variant> ParseVariant(const std::string& name);
 
+// The phase input's largest value: every training sequence reaches it (its end is the letter's end plus
+// prepare's tail), and a rollout goes on for up to twice the command, past any sequence's end.
+constexpr double kPhaseCap = 1.1;
+// The phase of model step `step` (from 0) of a letter commanded to take `time_command_s`, `step_s` apart.
+inline double PhaseAt(int64_t step, double step_s, double time_command_s) {
+  const double phase = static_cast<double>(step) * step_s / time_command_s;
+  return phase < kPhaseCap ? phase : kPhaseCap;
+}
+
 struct ModelSpec {
   Variant variant = Variant::kSITL;
   int layers = 8;
@@ -39,13 +49,16 @@ struct ModelSpec {
   // consecutive model steps, lookahead_steps, lookahead_steps + 1, ... ahead, output_features values each,
   // one after the other; 1 = the paper's single step.
   int chunk_steps = 1;
+  // The letter's clock (issue "autonomy", remedy 1): the first layer is also given the phase, the time since
+  // the start over the completion-time command, min(t / T, kPhaseCap), after the response.
+  bool phase_input = false;
 
   int fc_outputs() const { return output_features * chunk_steps; }
 
   bool time_first() const { return variant == Variant::kSITI || variant == Variant::kSITL; }
   bool task_first() const { return variant == Variant::kSITI || variant == Variant::kSLTI; }
   int first_input_size() const {
-    return response_features + (time_first() ? 1 : 0) + (task_first() ? tasks : 0);
+    return response_features + (phase_input ? 1 : 0) + (time_first() ? 1 : 0) + (task_first() ? tasks : 0);
   }
   int late_command_size() const { return (time_first() ? 0 : 1) + (task_first() ? 0 : tasks); }
   bool split() const { return late_command_size() > 0; }

@@ -25,6 +25,7 @@ TrainConfig ReadTrainConfig(JsonReader r, std::optional<model::Variant> variant_
   r.Read("first_window_fraction", c.first_window_fraction, Need::kOptional, Range::Closed(0.0, 1.0));
   r.Read("input_noise", c.input_noise, Need::kOptional, Range::Closed(0.0, 1.0));
   r.Read("chunk_steps", c.chunk_steps, Need::kOptional, Range::Closed(1, 100));
+  r.Read("phase_input", c.phase_input, Need::kOptional);
   model::ModelSpec spec;
   spec.variant = c.variant;
   spec.layers = c.layers;
@@ -61,7 +62,8 @@ nlohmann::json TrainConfigToJson(const TrainConfig& c) {
           {"lstm", c.lstm},
           {"first_window_fraction", c.first_window_fraction},
           {"input_noise", c.input_noise},
-          {"chunk_steps", c.chunk_steps}};
+          {"chunk_steps", c.chunk_steps},
+          {"phase_input", c.phase_input}};
 }
 
 }  // namespace tempo::train

@@ -26,6 +26,10 @@
 // end its last, the writer at rest), all in the loss. tempo-run executes the chunks with a temporal ensemble
 // (run/rollout.h).
 //
+// phase_input (off by default) gives the first layer the letter's clock, min(t / T, 1.1) with t the time since
+// the sequence's start (a rollout's start), beside the response (issue "autonomy", remedy 1: where the model
+// stands in the letter). Random windows get the phase of where they start. No noise on it.
+//
 // lstm picks the implementation of the LSTM stacks: "fused" (train/fused_lstm.h, the default) or "libtorch"
 // (torch::nn::LSTM, the reference). Both compute the same function from the same initial weights.
 #pragma once
@@ -58,6 +62,7 @@ struct TrainConfig {
   double first_window_fraction = 0.0;  // of random windows, those from the sequence's first step
   double input_noise = 0.0;  // std of the noise on the response inputs, fraction of the normalised range
   int chunk_steps = 1;       // model steps predicted at once (action chunk); 1 = the paper's one step
+  bool phase_input = false;  // the letter's clock as an input (model/model_spec.h)
 };
 
 // `variant`, when given, overrides the config's (tempo-train --variant) before the layers are checked

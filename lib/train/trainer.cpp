@@ -34,6 +34,7 @@ struct Normalised {
   float time = 0.0f;
   int task = 0;
   int64_t length = 0;
+  double step_s = 0.0, time_command_s = 1.0;  // for the phase input
 };
 
 // Step k's targets are those of steps k, k + 1, ..., k + chunk_steps - 1 (the action chunk), the last
@@ -47,6 +48,8 @@ std::vector<Normalised> NormaliseSplit(const data::Dataset& d, bool validation, 
     z.length = s.length();
     z.time = static_cast<float>(n.Time(s.time_command_s));
     z.task = s.task_index;
+    z.time_command_s = s.time_command_s;
+    z.step_s = d.rates.StepTicks(s.time_command_s) / d.rates.control_hz;
     const auto F = static_cast<int>(s.inputs.cols()), O = static_cast<int>(s.targets.cols());
     z.x.resize(static_cast<size_t>(z.length * F));
     const int64_t row = static_cast<int64_t>(O) * chunk_steps;
@@ -70,11 +73,13 @@ struct Batch {
 };
 
 // Windows of the chosen sequences from the chosen starts, `steps` long; past a sequence's end the last sample
-// is held (pad "hold", learnt) or masked out (pad "mask").
+// is held (pad "hold", learnt) or masked out (pad "mask"). With the phase input, each step's phase (from the
+// sequence's start, as at run time) follows its response.
 Batch MakeBatch(const std::vector<Normalised>& seqs, const std::vector<size_t>& which,
                 const std::vector<int64_t>& starts, int64_t steps, bool hold, const model::ModelSpec& spec) {
   const auto B = static_cast<int64_t>(which.size());
-  const int64_t F = spec.response_features, O = spec.fc_outputs(), K = spec.tasks;
+  const int64_t R = spec.response_features, F = R + (spec.phase_input ? 1 : 0), O = spec.fc_outputs(),
+                K = spec.tasks;
   std::vector<float> x(static_cast<size_t>(B * steps * F)), y(static_cast<size_t>(B * steps * O)),
       mask(static_cast<size_t>(B * steps)), time(static_cast<size_t>(B)),
       task(static_cast<size_t>(B * K), 0.0f);
@@ -84,8 +89,11 @@ Batch MakeBatch(const std::vector<Normalised>& seqs, const std::vector<size_t>& 
     for (int64_t t = 0; t < steps; ++t) {
       const int64_t k = std::min(start + t, s.length - 1);
       const bool real = start + t < s.length;
-      std::memcpy(&x[static_cast<size_t>((b * steps + t) * F)], &s.x[static_cast<size_t>(k * F)],
-                  sizeof(float) * F);
+      std::memcpy(&x[static_cast<size_t>((b * steps + t) * F)], &s.x[static_cast<size_t>(k * R)],
+                  sizeof(float) * R);
+      if (spec.phase_input)
+        x[static_cast<size_t>((b * steps + t) * F + R)] =
+            static_cast<float>(model::PhaseAt(start + t, s.step_s, s.time_command_s));
       std::memcpy(&y[static_cast<size_t>((b * steps + t) * O)], &s.y[static_cast<size_t>(k * O)],
                   sizeof(float) * O);
       mask[static_cast<size_t>(b * steps + t)] = (real || hold) ? 1.0f : 0.0f;
@@ -135,6 +143,7 @@ model::ModelSpec SpecOf(const TrainConfig& c, const data::Dataset& d) {
   s.output_features = static_cast<int>(d.target_names.size());
   s.tasks = static_cast<int>(d.tasks.size());
   s.chunk_steps = c.chunk_steps;
+  s.phase_input = c.phase_input;
   return s;
 }
 
@@ -146,21 +155,24 @@ nlohmann::json Identity(const TrainConfig& c) {
   for (const char* k : {"input_noise", "first_window_fraction"})
     if (j[k].get<double>() == 0.0) j.erase(k);
   if (c.chunk_steps == 1) j.erase("chunk_steps");
+  if (!c.phase_input) j.erase("phase_input");
   return j;
 }
 
-// Gaussian noise of standard deviation `sd` on every element of `x`, from a generator seeded by the training
-// seed and the iteration (Box-Muller on SplitMix64), so that a resumed run draws what the first would have.
-void AddInputNoise(torch::Tensor& x, double sd, int64_t seed, int64_t iteration) {
+// Gaussian noise of standard deviation `sd` on the first `noisy` features of every step of `x` (the response,
+// not the phase), from a generator seeded by the training seed and the iteration (Box-Muller on SplitMix64),
+// so that a resumed run draws what the first would have.
+void AddInputNoise(torch::Tensor& x, int64_t noisy, double sd, int64_t seed, int64_t iteration) {
   uint64_t state = SplitMix64(static_cast<uint64_t>(seed) ^ SplitMix64(static_cast<uint64_t>(iteration)));
   float* v = x.data_ptr<float>();
-  const int64_t n = x.numel();
+  const int64_t width = x.size(2), n = x.numel() / width * noisy;
+  auto at = [&](int64_t e) -> float& { return v[e / noisy * width + e % noisy]; };
   constexpr double kTwoPi = 6.283185307179586;
   for (int64_t i = 0; i < n; i += 2) {
     const double u1 = 1.0 - SplitMixUniform(state), u2 = SplitMixUniform(state);
     const double r = sd * std::sqrt(-2.0 * std::log(u1));
-    v[i] += static_cast<float>(r * std::cos(kTwoPi * u2));
-    if (i + 1 < n) v[i + 1] += static_cast<float>(r * std::sin(kTwoPi * u2));
+    at(i) += static_cast<float>(r * std::cos(kTwoPi * u2));
+    if (i + 1 < n) at(i + 1) += static_cast<float>(r * std::sin(kTwoPi * u2));
   }
 }
 
@@ -393,7 +405,8 @@ class Trainer {
     Batch batch = MakeBatch(train_, which, starts, steps, config_.pad == "hold", spec_);
     if (config_.input_noise > 0.0) {
       const data::Normalisation& n = dataset_.normalisation;
-      AddInputNoise(batch.x, config_.input_noise * (n.hi - n.lo), config_.seed, state_.step);
+      AddInputNoise(batch.x, spec_.response_features, config_.input_noise * (n.hi - n.lo), config_.seed,
+                    state_.step);
     }
     const torch::Tensor out = module_->forward(batch.x, batch.time, batch.task);
     const torch::Tensor loss = MaskedMse(out, batch.y, batch.mask);
