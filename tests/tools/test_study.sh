@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # A tiny study end to end (scripts/study.py, `make study`): three recipes (one with playbacks added to its
-# data) x one variant x two seeds, each
+# data, one with prepare keys of its own: a model rate scaled with the command) x one variant x two seeds, each
 # trained, judged offline and on a small grid, the baseline beside them; the table agrees with the trials;
 # a rerun has nothing to do; a recipe whose keys change is trained again and the others are not; an
 # unfinished study says what is missing; bad study files give one line naming the file and the field.
@@ -24,7 +24,7 @@ write_study() {  # write_study NOISE
   cat > "$tmp/study.json" <<JSON
 {"description": "tiny", "record": "record.json", "prepare": "prepare.json", "evaluate": "evaluate.json",
  "train": "train.json", "variants": ["SI-TL"], "seeds": [1, 2],
- "recipes": {"plain": {}, "noisy": {"train": {"input_noise": $1}},
+ "recipes": {"plain": {}, "noisy": {"train": {"input_noise": $1}, "prepare": {"rate_reference_s": 3}},
              "played": {"playback": {"times_s": [2, 3], "per_time": 2}}}}
 JSON
 }
@@ -69,6 +69,11 @@ assert t["demonstrations_peak_force_N"] > 0.1, t["demonstrations_peak_force_N"]
 import glob, h5py
 (plain_dir,) = glob.glob(f"{out}/data/*/plain/dataset.h5")
 (played_dir,) = glob.glob(f"{out}/data/*/playback-*/dataset.h5")
+# The noisy recipe's prepare keys give it a dataset of its own, at the scaled rate, and its models that rate.
+(scaled_dir,) = glob.glob(f"{out}/data/*/prepare-*/dataset.h5")
+assert h5py.File(scaled_dir, "r").attrs["rate_reference_s"] == 3.0
+assert h5py.File(plain_dir, "r").attrs["rate_reference_s"] == 0.0
+assert h5py.File(f"{out}/runs/noisy/SI-TL-s1/model.h5", "r").attrs["rate_reference_s"] == 3.0
 n = lambda p: len(h5py.File(p, "r")["sequences"]["length"])
 played = json.load(open(played_dir.replace("dataset.h5", "playback.json")))
 assert played["passed"] > 0 and n(played_dir) > n(plain_dir), (played, n(played_dir), n(plain_dir))
