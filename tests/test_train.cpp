@@ -146,6 +146,15 @@ TEST(Train, InputNoiseChangesTheWeightsAndResumesBitForBit) {
   ExpectRemedyChangesWeightsAndResumes(TinyConfig(), noisy, "noise");
 }
 
+// Noise set apart for the torques changes what uniform noise learns, and resumes bit for bit.
+TEST(Train, NoiseByQuantityChangesTheWeightsAndResumesBitForBit) {
+  train::TrainConfig uniform = TinyConfig();
+  uniform.input_noise = 0.05;
+  train::TrainConfig torques = uniform;
+  torques.input_noise_tau = 0.3;
+  ExpectRemedyChangesWeightsAndResumes(uniform, torques, "noise_by_quantity");
+}
+
 // Windows from the first step (a share of random windows) change the batches.
 TEST(Train, FirstWindowsChangeTheWeightsAndResumeBitForBit) {
   train::TrainConfig random = TinyConfig();

@@ -24,6 +24,13 @@ TrainConfig ReadTrainConfig(JsonReader r, std::optional<model::Variant> variant_
   r.ReadChoice("lstm", c.lstm, Need::kOptional, {"fused", "libtorch"});
   r.Read("first_window_fraction", c.first_window_fraction, Need::kOptional, Range::Closed(0.0, 1.0));
   r.Read("input_noise", c.input_noise, Need::kOptional, Range::Closed(0.0, 1.0));
+  {
+    JsonReader by = r.Object("input_noise_by_quantity", Need::kOptional);
+    by.Read("q_rad", c.input_noise_q, Need::kOptional, Range::Closed(0.0, 1.0));
+    by.Read("dq_radps", c.input_noise_dq, Need::kOptional, Range::Closed(0.0, 1.0));
+    by.Read("tau_res_Nm", c.input_noise_tau, Need::kOptional, Range::Closed(0.0, 1.0));
+    by.Finish();
+  }
   r.Read("chunk_steps", c.chunk_steps, Need::kOptional, Range::Closed(1, 100));
   r.Read("phase_input", c.phase_input, Need::kOptional);
   model::ModelSpec spec;
@@ -46,6 +53,10 @@ TrainConfig LoadTrainConfig(const std::string& file, std::optional<model::Varian
 }
 
 nlohmann::json TrainConfigToJson(const TrainConfig& c) {
+  nlohmann::json by = nlohmann::json::object();  // the quantities set apart only
+  for (const auto& [key, v] : {std::pair{"q_rad", c.input_noise_q}, std::pair{"dq_radps", c.input_noise_dq},
+                               std::pair{"tau_res_Nm", c.input_noise_tau}})
+    if (v >= 0.0) by[key] = v;
   return {{"variant", model::VariantName(c.variant)},
           {"layers", c.layers},
           {"hidden", c.hidden},
@@ -62,6 +73,7 @@ nlohmann::json TrainConfigToJson(const TrainConfig& c) {
           {"lstm", c.lstm},
           {"first_window_fraction", c.first_window_fraction},
           {"input_noise", c.input_noise},
+          {"input_noise_by_quantity", by},
           {"chunk_steps", c.chunk_steps},
           {"phase_input", c.phase_input}};
 }

@@ -19,6 +19,8 @@
 // of every iteration (seeded by the seed and the iteration, so a resumed run draws the same). The targets
 // stay clean: copying the input stops being the best prediction, and the model must lean on what it
 // remembers of the letter (issue "autonomy", remedy 2). Validation losses are of clean inputs.
+// input_noise_by_quantity {"q_rad", "dq_radps", "tau_res_Nm"} sets the level of the angles', velocities' or
+// torques' noise apart (each defaults to input_noise): which inputs carry the copy shortcut.
 //
 // chunk_steps > 1 (1, the paper's, is the default) trains an action chunk (ACT, Zhao et al. 2023; issue
 // "autonomy", remedy 4): the model predicts the primary's response at chunk_steps consecutive model steps
@@ -61,6 +63,8 @@ struct TrainConfig {
   std::string lstm = "fused";          // or "libtorch"
   double first_window_fraction = 0.0;  // of random windows, those from the sequence's first step
   double input_noise = 0.0;  // std of the noise on the response inputs, fraction of the normalised range
+  // Per quantity (angles, velocities, torques of the three joints), in place of input_noise; < 0 = input_noise.
+  double input_noise_q = -1.0, input_noise_dq = -1.0, input_noise_tau = -1.0;
   int chunk_steps = 1;       // model steps predicted at once (action chunk); 1 = the paper's one step
   bool phase_input = false;  // the letter's clock as an input (model/model_spec.h)
 };

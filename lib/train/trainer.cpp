@@ -155,14 +155,16 @@ nlohmann::json Identity(const TrainConfig& c) {
   for (const char* k : {"input_noise", "first_window_fraction"})
     if (j[k].get<double>() == 0.0) j.erase(k);
   if (c.chunk_steps == 1) j.erase("chunk_steps");
+  if (j["input_noise_by_quantity"].empty()) j.erase("input_noise_by_quantity");
   if (!c.phase_input) j.erase("phase_input");
   return j;
 }
 
-// Gaussian noise of standard deviation `sd` on the first `noisy` features of every step of `x` (the response,
-// not the phase), from a generator seeded by the training seed and the iteration (Box-Muller on SplitMix64),
-// so that a resumed run draws what the first would have.
-void AddInputNoise(torch::Tensor& x, int64_t noisy, double sd, int64_t seed, int64_t iteration) {
+// Gaussian noise of standard deviation sd[f] on the first sd.size() features of every step of `x` (the
+// response, not the phase), from a generator seeded by the training seed and the iteration (Box-Muller on
+// SplitMix64), so that a resumed run draws what the first would have.
+void AddInputNoise(torch::Tensor& x, const std::vector<double>& sd, int64_t seed, int64_t iteration) {
+  const auto noisy = static_cast<int64_t>(sd.size());
   uint64_t state = SplitMix64(static_cast<uint64_t>(seed) ^ SplitMix64(static_cast<uint64_t>(iteration)));
   float* v = x.data_ptr<float>();
   const int64_t width = x.size(2), n = x.numel() / width * noisy;
@@ -170,9 +172,9 @@ void AddInputNoise(torch::Tensor& x, int64_t noisy, double sd, int64_t seed, int
   constexpr double kTwoPi = 6.283185307179586;
   for (int64_t i = 0; i < n; i += 2) {
     const double u1 = 1.0 - SplitMixUniform(state), u2 = SplitMixUniform(state);
-    const double r = sd * std::sqrt(-2.0 * std::log(u1));
-    at(i) += static_cast<float>(r * std::cos(kTwoPi * u2));
-    if (i + 1 < n) at(i + 1) += static_cast<float>(r * std::sin(kTwoPi * u2));
+    const double r = std::sqrt(-2.0 * std::log(u1));
+    at(i) += static_cast<float>(sd[static_cast<size_t>(i % noisy)] * r * std::cos(kTwoPi * u2));
+    if (i + 1 < n) at(i + 1) += static_cast<float>(sd[static_cast<size_t>((i + 1) % noisy)] * r * std::sin(kTwoPi * u2));
   }
 }
 
@@ -250,6 +252,13 @@ class Trainer {
     if (validation_.empty())
       throw DataError(o.dataset_file, "/sequences/validation", "no validation sequence in the dataset");
     state_.rng = static_cast<uint64_t>(c.seed) * 0x9E3779B97F4A7C15ULL + 0x1234567ULL;
+    // The noise on each response feature: angles, velocities and torques of the joints, in that order.
+    const double range = d.normalisation.hi - d.normalisation.lo;
+    for (int f = 0; f < spec_.response_features; ++f) {
+      const double by = f < 3 ? c.input_noise_q : f < 6 ? c.input_noise_dq : c.input_noise_tau;
+      noise_sd_.push_back((by >= 0.0 ? by : c.input_noise) * range);
+    }
+    if (std::all_of(noise_sd_.begin(), noise_sd_.end(), [](double v) { return v == 0.0; })) noise_sd_.clear();
   }
 
   TrainResult Run() {
@@ -403,11 +412,7 @@ class Trainer {
       if (config_.window_steps == 0) steps = std::max(steps, s.length);
     }
     Batch batch = MakeBatch(train_, which, starts, steps, config_.pad == "hold", spec_);
-    if (config_.input_noise > 0.0) {
-      const data::Normalisation& n = dataset_.normalisation;
-      AddInputNoise(batch.x, spec_.response_features, config_.input_noise * (n.hi - n.lo), config_.seed,
-                    state_.step);
-    }
+    if (!noise_sd_.empty()) AddInputNoise(batch.x, noise_sd_, config_.seed, state_.step);
     const torch::Tensor out = module_->forward(batch.x, batch.time, batch.task);
     const torch::Tensor loss = MaskedMse(out, batch.y, batch.mask);
     for (auto& p : params_) p.mutable_grad() = torch::Tensor();
@@ -594,6 +599,7 @@ class Trainer {
   std::vector<std::string> names_;
   std::vector<torch::Tensor> params_, m_, v_;
   std::vector<Normalised> train_, validation_;
+  std::vector<double> noise_sd_;  // per response feature, normalised units; empty = no noise
   State state_;
 };
 
