@@ -343,17 +343,31 @@ def collect(study, out):
             missing.append(os.path.join(out, "baseline"))
         else:
             base = summarise_trials(trials)
-    demo_force = None
+    demo_force, teacher = None, None
     judged = os.path.join(out, "baseline", "demos_judged.jsonl")
     if os.path.isfile(judged):
         with open(judged) as f:
-            forces = [json.loads(line)["peak_force_N"] for line in f if line.strip()]
-        demo_force = max(forces) if forces else None
-    return rows, base, demo_force, missing
+            verdicts = [json.loads(line) for line in f if line.strip()]
+        demo_force = max(v["peak_force_N"] for v in verdicts) if verdicts else None
+        teacher = summarise_teacher(verdicts) if verdicts else None
+    return rows, base, demo_force, teacher, missing
+
+
+def summarise_teacher(verdicts):
+    """The demonstrations' own verdicts: what imitating the teacher exactly would score, per letter and band."""
+    ok = lambda vs: rate([{"success": v["success"]} for v in vs])
+    reasons = {}
+    for v in verdicts:
+        if not v["success"]:
+            reasons[v["reason"]] = reasons.get(v["reason"], 0) + 1
+    return {"all": ok(verdicts),
+            "letters": {L: ok([v for v in verdicts if v["task"] == L]) for L in sorted({v["task"] for v in verdicts})},
+            "bands": {b: ok([v for v in verdicts if lo <= v["commanded_time_s"] <= hi]) for b, lo, hi in BANDS},
+            "failures": dict(sorted(reasons.items(), key=lambda kv: -kv[1]))}
 
 
 def table(study, out):
-    rows, base, demo_force, missing = collect(study, out)
+    rows, base, demo_force, teacher, missing = collect(study, out)
     letters = ["A", "B", "C"]
     lines = [f"# Study: {os.path.relpath(study['file'])}", ""]
     if study["description"]:
@@ -378,6 +392,13 @@ def table(study, out):
         lines.append("| " + " | ".join([r["recipe"], r["variant"]] + cells(r["pooled"]) + [per_seed]) + " |")
     if base:
         lines.append("| " + " | ".join(["baseline", "playback"] + cells(base) + ["-"]) + " |")
+    if teacher:
+        bands = ", ".join(f"{b} {fmt_rate(teacher['bands'][b])}" for b, _, _ in BANDS if teacher["bands"][b]["trials"])
+        lines += ["", "The teacher: the demonstrations themselves, judged at their recorded commands, "
+                  f"{fmt_rate(teacher['all'])}; by letter " +
+                  ", ".join(f"{L} {fmt_rate(r)}" for L, r in teacher["letters"].items()) + f"; by band {bands}; "
+                  "failures " + (", ".join(f"{k} {v}" for k, v in teacher["failures"].items()) or "none") +
+                  ". A model that imitated them exactly would score about this."]
     lines += ["", "## Diagnostics", "",
               "Validation MSE (normalised, teacher-forced) beside the copy predictor's; R^2 of the angle lead "
               "q_p(k+1) - q_r(k) per joint; among failures at 9 s and slower, the share at rest (pen down and "
@@ -404,7 +425,8 @@ def table(study, out):
     write_if_changed(os.path.join(out, "table.md"), "\n".join(lines))
     write_if_changed(os.path.join(out, "table.json"),
                      json.dumps({"study": study["file"], "rows": rows, "baseline": base,
-                                 "demonstrations_peak_force_N": demo_force, "missing": missing},
+                                 "demonstrations_peak_force_N": demo_force, "teacher": teacher,
+                                 "missing": missing},
                                 indent=1) + "\n")
     return "\n".join(lines), missing
 
