@@ -69,3 +69,6 @@ add_test(NAME EveryToolRejectsBadInputWithOneLineAnExitCodeAndNoOutput
 add_test(NAME ToolsKilledAtAnyMomentLeaveNothingOrWholeFilesAndEvaluationResumes
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tools_killed.sh $<TARGET_FILE_DIR:tempo-record> ${TEMPO_PYTHON}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+add_test(NAME TheCommittedModelsRunAndReproduceTheirDocumentedGrids
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_committed_models.sh $<TARGET_FILE_DIR:tempo-run> ${TEMPO_PYTHON} ${CMAKE_SOURCE_DIR}
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# The models committed under models/ run as the docs say: every model.h5 loads into tempo-run and writes a
+# rollout; and where a folder records its models' grid successes (grid.json: {"<variant>-s<seed>": N}, from
+# the study that trained them), the default grid of one of them (evaluate.json) gives that number again, so
+# a table in docs/results/ is what the committed files do.
+#   usage: test_committed_models.sh BIN_DIR PYTHON SOURCE_DIR
+set -u
+bin=$1
+py=$2
+src=$3
+source "$(dirname "$0")/common.sh"
+
+n=0
+for m in "$src"/models/*/*/model.h5; do
+  "$bin/tempo-run" --model "$m" --task C --time 2 --out "$tmp/rollout.h5" > "$tmp/run.json" 2> "$tmp/err" ||
+    fail "tempo-run on $m: $(cat "$tmp/err")"
+  "$py" -c "import json, sys; s = json.load(open(sys.argv[1])); assert s['model_steps'] > 0, s" "$tmp/run.json" ||
+    fail "no model step in the rollout of $m"
+  n=$((n + 1))
+done
+[ "$n" -ge 8 ] || fail "only $n committed models found under $src/models"
+
+checked=0
+for g in "$src"/models/*/grid.json; do
+  [ -f "$g" ] || continue
+  dir=$(dirname "$g")
+  run=$("$py" -c "import json, sys; print(sorted(json.load(open(sys.argv[1])))[0])" "$g")
+  expected=$("$py" -c "import json, sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])" "$g" "$run")
+  "$bin/tempo-evaluate" --config "$src/data/configs/evaluate.json" --model "$dir/$run/model.h5" \
+    --out "$tmp/grid" --jobs 2 --quiet > /dev/null 2> "$tmp/err" || fail "the grid of $dir/$run: $(cat "$tmp/err")"
+  got=$("$py" -c "
+import json, sys
+t = json.load(open(sys.argv[1]))['trials']
+print(sum(1 for x in t if x['success'] and x['kind'] != 'extrapolated'))" "$tmp/grid/trials.json")
+  [ "$got" = "$expected" ] || fail "$dir/$run writes $got of the grid's trials, $g says $expected"
+  rm -rf "$tmp/grid"
+  checked=$((checked + 1))
+done
+[ "$checked" -ge 1 ] || fail "no models/*/grid.json to check against"
+echo "ok: $n models run, $checked grid(s) reproduced"
