@@ -45,6 +45,7 @@ struct ModelRates {
   double StepTicks(double time_command_s) const {
     return rate_reference_s > 0.0 ? ticks_per_step() * time_command_s / rate_reference_s : ticks_per_step();
   }
+  double StepSeconds(double time_command_s) const { return StepTicks(time_command_s) / control_hz; }
   // The tick of model step n, and the look-ahead in ticks, at that command.
   int64_t StepTick(int64_t n, double time_command_s) const {
     return std::llround(static_cast<double>(n) * StepTicks(time_command_s));

@@ -90,9 +90,10 @@ void LstmEngine::Step(const double* response, double time_command_s, int task_in
     response_[static_cast<size_t>(f)] = static_cast<float>(norm_.Input(f, response[f]));
   std::fill(task_.begin(), task_.end(), 0.0f);
   if (task_index >= 0 && task_index < spec_.tasks) task_[static_cast<size_t>(task_index)] = 1.0f;
-  const double step_s = rates_.StepTicks(time_command_s) / rates_.control_hz;
-  const float* y = StepNormalised(response_.data(), static_cast<float>(norm_.Time(time_command_s)),
-                                  task_.data(), static_cast<float>(PhaseAt(steps_++, step_s, time_command_s)));
+  const float phase =
+      static_cast<float>(PhaseAt(steps_++, rates_.StepSeconds(time_command_s), time_command_s));
+  const float* y =
+      StepNormalised(response_.data(), static_cast<float>(norm_.Time(time_command_s)), task_.data(), phase);
   const int F = spec_.output_features;
   for (int o = 0; o < spec_.fc_outputs(); ++o) out[o] = norm_.TargetUnits(o % F, static_cast<double>(y[o]));
 }

@@ -47,16 +47,14 @@ class LstmEngine {
   void Reset();
 
   // One step in normalised units: `response` has spec.response_features values, `task_one_hot` spec.tasks.
-  // Returns the normalised outputs (spec.fc_outputs() values: output_features per step of the chunk), valid
-  // until the next call.
-  // `phase`: the phase input of a model with one (model_spec.h), else unused.
+  // `phase`: the phase input of a model with one (model_spec.h), else unused. Returns the normalised outputs
+  // (spec.fc_outputs() values: output_features per step of the chunk), valid until the next call.
   const float* StepNormalised(const float* response, float time, const float* task_one_hot,
                               float phase = 0.0f);
 
   // One step in the units of the dataset: the replica's response, the completion-time command in seconds
   // and the task's index (the phase of a model with one from the steps since Reset()); writes the predicted
-  // primary response in its units to `out` (spec.fc_outputs()
-  // values: the chunk's steps one after the other).
+  // primary response in its units to `out` (spec.fc_outputs() values: the chunk's steps one after the other).
   void Step(const double* response, double time_command_s, int task_index, double* out);
 
   const ModelSpec& spec() const { return spec_; }

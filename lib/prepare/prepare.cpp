@@ -197,9 +197,7 @@ data::Dataset Prepare(const std::vector<PrepareInput>& inputs, const PrepareConf
     Eigen::Index previous_phase = -1;
     for (int p = 0; p < c.phase_offsets; ++p) {
       // At a scaled rate a fast letter's step may be shorter than phase_offsets ticks: a phase is kept once.
-      const Eigen::Index phase =
-          c.rate_reference_s > 0.0 ? static_cast<Eigen::Index>(std::floor(p * step_ticks / c.phase_offsets))
-                                   : p * factor / c.phase_offsets;
+      const auto phase = static_cast<Eigen::Index>(std::floor(p * step_ticks / c.phase_offsets));
       if (phase == previous_phase) continue;
       previous_phase = phase;
       const Eigen::Index start = first + phase;

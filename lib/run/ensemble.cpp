@@ -20,19 +20,17 @@ double* TemporalEnsemble::NextChunk() {
 const double* TemporalEnsemble::Command() {
   ++steps_;
   const int n = static_cast<int>(std::min<int64_t>(steps_, chunk_));  // chunks that predict this step
-  if (n == 1) {
-    std::copy_n(&chunks_[static_cast<size_t>(((steps_ - 1) % chunk_) * chunk_ * features_)], features_,
-                command_.begin());
-    return command_.data();
-  }
-  std::fill(command_.begin(), command_.end(), 0.0);
   double total = 0.0;
-  // The chunk made a steps ago predicted this step as its element a.
+  // The chunk made a steps ago predicted this step as its element a. The oldest starts the sum (weight 1),
+  // so that a single prediction comes out as it went in.
   for (int a = n - 1; a >= 0; --a) {
     const double w = weights_[static_cast<size_t>(n - 1 - a)];
     const double* c =
         &chunks_[static_cast<size_t>(((steps_ - 1 - a) % chunk_) * chunk_ * features_ + a * features_)];
-    for (int f = 0; f < features_; ++f) command_[static_cast<size_t>(f)] += w * c[f];
+    for (int f = 0; f < features_; ++f) {
+      double& v = command_[static_cast<size_t>(f)];
+      v = a == n - 1 ? w * c[f] : v + w * c[f];
+    }
     total += w;
   }
   for (double& v : command_) v /= total;

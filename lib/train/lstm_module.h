@@ -22,8 +22,8 @@ class VariantLstmImpl : public torch::nn::Module {
   explicit VariantLstmImpl(const model::ModelSpec& spec, LstmBackend backend = LstmBackend::kFused);
 
   // response [B, T, response_features] (+ 1 column, the phase, with spec.phase_input), time [B, 1], task
-  // [B, tasks] (one-hot); the commands are held over
-  // the T steps. From a zero state. Returns [B, T, spec.fc_outputs()].
+  // [B, tasks] (one-hot); the commands are held over the T steps. From a zero state. Returns
+  // [B, T, spec.fc_outputs()].
   torch::Tensor forward(const torch::Tensor& response, const torch::Tensor& time, const torch::Tensor& task);
   // The output of the lower stack (the first lower_layers() layers), [B, T, hidden].
   torch::Tensor Lower(const torch::Tensor& response, const torch::Tensor& time, const torch::Tensor& task);

@@ -26,7 +26,7 @@
 // "autonomy", remedy 4): the model predicts the primary's response at chunk_steps consecutive model steps
 // from the lookahead on, each step's target the dataset's target that many steps later (past a sequence's
 // end its last, the writer at rest), all in the loss. tempo-run executes the chunks with a temporal ensemble
-// (run/rollout.h).
+// (run/ensemble.h).
 //
 // phase_input (off by default) gives the first layer the letter's clock, min(t / T, 1.1) with t the time since
 // the sequence's start (a rollout's start), beside the response (issue "autonomy", remedy 1: where the model

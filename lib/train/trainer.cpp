@@ -49,7 +49,7 @@ std::vector<Normalised> NormaliseSplit(const data::Dataset& d, bool validation, 
     z.time = static_cast<float>(n.Time(s.time_command_s));
     z.task = s.task_index;
     z.time_command_s = s.time_command_s;
-    z.step_s = d.rates.StepTicks(s.time_command_s) / d.rates.control_hz;
+    z.step_s = d.rates.StepSeconds(s.time_command_s);
     const auto F = static_cast<int>(s.inputs.cols()), O = static_cast<int>(s.targets.cols());
     z.x.resize(static_cast<size_t>(z.length * F));
     const int64_t row = static_cast<int64_t>(O) * chunk_steps;
@@ -174,7 +174,8 @@ void AddInputNoise(torch::Tensor& x, const std::vector<double>& sd, int64_t seed
     const double u1 = 1.0 - SplitMixUniform(state), u2 = SplitMixUniform(state);
     const double r = std::sqrt(-2.0 * std::log(u1));
     at(i) += static_cast<float>(sd[static_cast<size_t>(i % noisy)] * r * std::cos(kTwoPi * u2));
-    if (i + 1 < n) at(i + 1) += static_cast<float>(sd[static_cast<size_t>((i + 1) % noisy)] * r * std::sin(kTwoPi * u2));
+    if (i + 1 < n)
+      at(i + 1) += static_cast<float>(sd[static_cast<size_t>((i + 1) % noisy)] * r * std::sin(kTwoPi * u2));
   }
 }
 
