@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "control/bilateral.h"
+#include "sim/pair.h"
 #include "sim/scenarios.h"
 
 namespace tempo::sim {
@@ -73,6 +74,28 @@ TEST(PressAndStrokeWithoutForceFeedback, LosesTheForceMirror) {
   const robot::RobotModel truth(LoadRobotOf(config));
   const BilateralMetrics m = RunPressAndStroke(truth, config, HandImpedance{});
   EXPECT_GT(m.force_sum_rms_contact_Nm, 0.3 * m.replica_torque_rms_contact_Nm);
+}
+
+// The operator's lag push: while the stylus lags a still target, the push in the paper's plane grows by
+// K e / lag_correction_s a second up to its cap; the press (z) stays the impedance's; off, nothing grows.
+TEST(ImpedanceHand, PushesHarderInThePlaneWhileTheStylusLagsUpToItsCap) {
+  const Vec3 target(0.002, -0.001, -0.003);  // 2 mm ahead, 1 mm aside, 3 mm below the tip
+  const auto still = [&](double) { return target; };
+  sim::ImpedanceHand<decltype(still)> plain(still, 200.0, 4.0);
+  sim::ImpedanceHand<decltype(still)> pushing(still, 200.0, 4.0, 0.5, 0.3);
+  const Vec3 tip = Vec3::Zero(), v = Vec3::Zero();
+  const Vec3 impedance = 200.0 * target;
+  for (int k = 0; k <= 100; ++k) {  // 0.1 s at 1 ms: 200 / 0.5 x 0.1 s x (2, -1) mm = (0.08, -0.04) N
+    EXPECT_EQ(plain.Force(1e-3 * k, tip, v), impedance);
+    pushing.Force(1e-3 * k, tip, v);
+  }
+  const Vec3 pushed = pushing.Force(0.1, tip, v) - impedance;  // a call at the same time adds nothing
+  EXPECT_NEAR(pushed.x(), 0.08, 1e-9);
+  EXPECT_NEAR(pushed.y(), -0.04, 1e-9);
+  EXPECT_EQ(pushed.z(), 0.0);
+  for (int k = 101; k <= 2000; ++k) pushing.Force(1e-3 * k, tip, v);
+  EXPECT_NEAR(pushing.lag_push().norm(), 0.3, 1e-12);  // capped, in the direction of the lag
+  EXPECT_NEAR(pushing.lag_push().x() / pushing.lag_push().y(), -2.0, 1e-9);
 }
 
 }  // namespace

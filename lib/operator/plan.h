@@ -42,6 +42,13 @@ struct Disturbance {
 struct OperatorConfig {
   double hand_stiffness_Npm = 200.0;
   double hand_damping_Nspm = 4.0;
+  // A person pushes through a lag that lasts: where the pen sticks behind the planned point (stiction at
+  // touch-down or at slow speed), the hand's push in the paper's plane grows by K e / lag_correction_s a
+  // second, up to lag_push_max_N (human tracking as McRuer's crossover model: the operator adds the
+  // integral action the task lacks, with a corner near the crossover of a few rad/s). The press into the
+  // paper stays the impedance's. 0 (the default) is the plain impedance.
+  double lag_correction_s = 0.0;
+  double lag_push_max_N = 1.0;
   double press_depth_mm = 3.0;  // planned point below the paper during pen-down strokes
   double lift_height_mm = 4.0;  // planned point above the paper during pen-up moves
   double segment_overhead_mm = 6.0;

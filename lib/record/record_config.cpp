@@ -8,6 +8,8 @@ writing::OperatorConfig ReadOperatorConfig(JsonReader r) {
   writing::OperatorConfig o;
   r.Read("hand_stiffness_Npm", o.hand_stiffness_Npm, Need::kOptional, Range::Positive());
   r.Read("hand_damping_Nspm", o.hand_damping_Nspm, Need::kOptional, Range::NonNegative());
+  r.Read("lag_correction_s", o.lag_correction_s, Need::kOptional, Range::Closed(0.0, 10.0));
+  r.Read("lag_push_max_N", o.lag_push_max_N, Need::kOptional, Range::Closed(0.0, 5.0));
   r.Read("press_depth_mm", o.press_depth_mm, Need::kOptional, Range::Closed(0.0, 20.0));
   r.Read("lift_height_mm", o.lift_height_mm, Need::kOptional, Range::Closed(0.5, 50.0));
   r.Read("segment_overhead_mm", o.segment_overhead_mm, Need::kOptional, Range::NonNegative());
@@ -39,6 +41,8 @@ nlohmann::json OperatorConfigToJson(const writing::OperatorConfig& o) {
   const auto& v = o.variability;
   return {{"hand_stiffness_Npm", o.hand_stiffness_Npm},
           {"hand_damping_Nspm", o.hand_damping_Nspm},
+          {"lag_correction_s", o.lag_correction_s},
+          {"lag_push_max_N", o.lag_push_max_N},
           {"press_depth_mm", o.press_depth_mm},
           {"lift_height_mm", o.lift_height_mm},
           {"segment_overhead_mm", o.segment_overhead_mm},

@@ -98,7 +98,8 @@ data::Demonstration RecordDemonstration(const RecordConfig& c, const robot::Robo
   const Vec3 start_tip = truth.TipPosition(q0);
   const writing::WritingPlan plan =
       writing::PlanLetter(letter, spec.commanded_time_s, c.op, paper, start_tip, rng);
-  sim::ImpedanceHand<const writing::WritingPlan&> hand(plan, c.op.hand_stiffness_Npm, c.op.hand_damping_Nspm);
+  sim::ImpedanceHand<const writing::WritingPlan&> hand(plan, c.op.hand_stiffness_Npm, c.op.hand_damping_Nspm,
+                                                      c.op.lag_correction_s, c.op.lag_push_max_N);
 
   std::optional<PulsePush> push;
   if (c.op.disturbance.force_N > 0.0) push.emplace(c.op.disturbance, plan, static_cast<uint64_t>(spec.seed));

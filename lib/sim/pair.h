@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 
 #include "sim/arm.h"
 #include "sim/sim_config.h"
@@ -40,19 +41,40 @@ class BilateralPair {
   PairSample sample_;
 };
 
-// A hand as an impedance pulling the stylus towards a moving target: F = K (x_target(t) - x) - B v.
+// A hand as an impedance pulling the stylus towards a moving target: F = K (x_target(t) - x) - B v, plus,
+// where lag_correction_s > 0, a push in the plane z = const (the paper's) that grows while the stylus lags
+// the target: dF_lag/dt = (K / lag_correction_s) (x_target - x)_xy, |F_lag| <= lag_push_max_N (a person's
+// correction of a lasting error; see writing::OperatorConfig). The push is the hand's memory, integrated
+// over the time between calls.
 template <class Target>
 class ImpedanceHand : public StylusForce {
  public:
-  ImpedanceHand(Target target, double stiffness_Npm, double damping_Nspm)
-      : target_(std::move(target)), k_(stiffness_Npm), b_(damping_Nspm) {}
+  ImpedanceHand(Target target, double stiffness_Npm, double damping_Nspm, double lag_correction_s = 0.0,
+                double lag_push_max_N = 0.0)
+      : target_(std::move(target)),
+        k_(stiffness_Npm),
+        b_(damping_Nspm),
+        lag_s_(lag_correction_s),
+        lag_max_N_(lag_push_max_N) {}
   Vec3 Force(double t_s, const Vec3& tip, const Vec3& v) override {
-    return k_ * (target_(t_s) - tip) - b_ * v;
+    const Vec3 error = target_(t_s) - tip;
+    if (lag_s_ > 0.0) {
+      const double dt = last_t_s_ ? t_s - *last_t_s_ : 0.0;
+      last_t_s_ = t_s;
+      lag_push_.template head<2>() += (k_ / lag_s_ * dt) * error.template head<2>();
+      const double norm = lag_push_.norm();
+      if (norm > lag_max_N_) lag_push_ *= lag_max_N_ / norm;
+    }
+    return k_ * error - b_ * v + lag_push_;
   }
+  const Vec3& lag_push() const { return lag_push_; }
 
  private:
   Target target_;
   double k_, b_;
+  double lag_s_, lag_max_N_;
+  std::optional<double> last_t_s_;
+  Vec3 lag_push_ = Vec3::Zero();
 };
 
 }  // namespace tempo::sim
