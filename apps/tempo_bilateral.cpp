@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "core/atomic_file.h"
 #include "core/cli_checks.h"
 #include "core/tool_main.h"
 #include "core/version.h"
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
             ->check(tempo::FiniteRange(0.0, 1e3));
       },
       [&] {
+        tempo::CheckOutputIsNoInput("--out", out, {{"--config", config_file}});
         const tempo::sim::SimConfig config = tempo::sim::LoadSimConfig(config_file);
         const tempo::robot::RobotModel truth(tempo::sim::LoadRobotOf(config));
         std::vector<tempo::sim::PairSample> samples;

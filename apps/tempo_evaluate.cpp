@@ -93,6 +93,7 @@ int main(int argc, char** argv) {
       },
       [&] {
         if (offline->parsed()) {
+          tempo::CheckOutputIsNoInput("--out", offline_out, {{"--model", offline_model}, {"--data", data_file}});
           const tempo::model::ModelArtifact model = tempo::model::ReadModel(offline_model);
           const tempo::data::Dataset dataset = tempo::data::ReadDataset(data_file);
           tempo::CheckCanCreate(offline_out);  // now, not after the predictions
@@ -126,6 +127,9 @@ int main(int argc, char** argv) {
           return 0;
         }
         if (merge->parsed()) {
+          std::vector<std::pair<std::string, std::string>> inputs_named;
+          for (const std::string& p : parts) inputs_named.push_back({"parts", p});
+          tempo::CheckOutputIsNoInput("--out", out, inputs_named);
           PrintTables(tempo::eval::MergeShards(parts, out));
           return 0;
         }
@@ -139,7 +143,8 @@ int main(int argc, char** argv) {
         std::istringstream in(shard_text);
         if (!(in >> shard >> slash >> shards) || slash != '/' || !in.eof() || shards < 1 || shard < 0 ||
             shard >= shards) {
-          std::cerr << "tempo-evaluate: --shard: expected K/N with 0 <= K < N, got '" << shard_text << "'\n";
+          std::cerr << "tempo-evaluate: --shard: expected K/N with 0 <= K < N, got '" << shard_text
+                    << "' (see tempo-evaluate --help)\n";
           return static_cast<int>(tempo::ExitCode::kUsage);
         }
         const tempo::eval::EvaluateConfig config = tempo::eval::LoadEvaluateConfig(config_file);

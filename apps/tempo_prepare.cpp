@@ -41,6 +41,9 @@ int main(int argc, char** argv) {
         });
       },
       [&] {
+        std::vector<std::pair<std::string, std::string>> inputs_named{{"--config", config_file}};
+        for (const std::string& f : in) inputs_named.push_back({"--in", f});
+        tempo::CheckOutputIsNoInput("--out", out, inputs_named);
         const tempo::prepare::PrepareConfig config = tempo::prepare::LoadPrepareConfig(config_file);
         std::vector<tempo::data::Recording> recordings;
         for (const std::string& f : in) recordings.push_back(tempo::data::ReadRecording(f));

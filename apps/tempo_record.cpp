@@ -70,6 +70,10 @@ int main(int argc, char** argv) {
     return static_cast<int>(tempo::ExitCode::kUsage);
   }
   if (import->parsed()) {
+    std::vector<std::pair<std::string, std::string>> inputs_named{
+        {"--robot", tempo::ResolveDataPath(robot_file)}};
+    for (const std::string& f : csv_files) inputs_named.push_back({"files", f});
+    tempo::CheckOutputIsNoInput("--out", out, inputs_named);
     const tempo::robot::RobotModel robot(
         tempo::robot::LoadRobotParameters(tempo::ResolveDataPath(robot_file)));
     tempo::CheckCanCreate(out);  // now, not after reading every log
@@ -100,6 +104,7 @@ int main(int argc, char** argv) {
         << "\n";
     return 0;
   }
+  tempo::CheckOutputIsNoInput("--out", out, {{"--config", config_file}});
   const tempo::record::RecordConfig config = tempo::record::LoadRecordConfig(config_file);
   tempo::CheckCanCreate(out);  // now, not after the whole grid
   const size_t total = tempo::record::ExpandGrid(config).size();

@@ -81,6 +81,7 @@ int main(int argc, char** argv) {
       },
       [&] {
         if (playback->parsed()) {
+          tempo::CheckOutputIsNoInput("--out", out, {{"--demos", demos_file}, {"--config", config_file}});
           const tempo::run::RunConfig config = tempo::run::LoadRunConfig(config_file);
           const tempo::data::Recording demos = tempo::data::ReadRecording(demos_file);
           tempo::CheckCanCreate(out);
@@ -121,6 +122,7 @@ int main(int argc, char** argv) {
             std::cerr << "tempo-run: " << name << " is required (see tempo-run --help)\n";
             return static_cast<int>(tempo::ExitCode::kUsage);
           }
+        tempo::CheckOutputIsNoInput("--out", out, {{"--model", model_file}, {"--config", config_file}});
         const tempo::run::RunConfig config = tempo::run::LoadRunConfig(config_file);
         const tempo::model::ModelArtifact model = tempo::model::ReadModel(model_file);
         tempo::CheckCanCreate(out);

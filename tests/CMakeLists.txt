@@ -66,6 +66,10 @@ add_test(NAME TempoTrainKilledAtAnyMomentResumesToTheSameWeights
 add_test(NAME EveryToolRejectsBadInputWithOneLineAnExitCodeAndNoOutput
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_bad_inputs.sh $<TARGET_FILE_DIR:tempo-record> ${TEMPO_PYTHON} ${CMAKE_SOURCE_DIR}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+add_test(NAME EveryToolOnAFullDiskExitsFiveWithOneLineAndKeepsTheOlderFile
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_disk_full.sh $<TARGET_FILE_DIR:tempo-record> ${TEMPO_PYTHON}
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(EveryToolOnAFullDiskExitsFiveWithOneLineAndKeepsTheOlderFile PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME ToolsKilledAtAnyMomentLeaveNothingOrWholeFilesAndEvaluationResumes
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tools_killed.sh $<TARGET_FILE_DIR:tempo-record> ${TEMPO_PYTHON}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

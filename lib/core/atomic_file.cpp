@@ -139,7 +139,23 @@ void CheckCanCreateDirectory(const std::string& path) {
     existing = existing.parent_path();
   if (!fs::is_directory(existing, ec))
     throw IoError(path + ": cannot create the directory: " + existing.string() + " is not a directory");
-  CheckCanCreate((existing / ".tempo-probe").string());
+  // A probe file where the directory would be made; the error names the directory the user gave.
+  const AtomicOutput probe((existing / ".tempo-probe").string());
+  const int fd = ::open(probe.temp_path().c_str(), O_CREAT | O_EXCL | O_WRONLY, 0644);
+  if (fd < 0) throw IoError(path + ": cannot create the directory: " + ErrnoText());
+  ::close(fd);
+}
+
+void CheckOutputIsNoInput(const std::string& output_option, const std::string& output,
+                          const std::vector<std::pair<std::string, std::string>>& inputs) {
+  struct stat out {};
+  if (output.empty() || ::stat(output.c_str(), &out) != 0) return;  // a new file is no input
+  for (const auto& [option, input] : inputs) {
+    struct stat in {};
+    if (::stat(input.c_str(), &in) == 0 && in.st_dev == out.st_dev && in.st_ino == out.st_ino)
+      throw Error(ExitCode::kUsage, output_option + " " + output + " is the input " + option + " " + input +
+                                        ": an output never replaces an input; write it elsewhere");
+  }
 }
 
 std::string ReadTextFile(const std::string& path) {

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace tempo {
 
@@ -31,6 +33,12 @@ class AtomicOutput {
 // the writer would use. Throws IoError naming `path` (exit code 5) if it is a directory or its directory
 // is missing, not a directory or not writable.
 void CheckCanCreate(const std::string& path);
+
+// Refuses an output file that is one of the inputs, before any work: the same file (device and inode) by any
+// path, a symlink, ".." or a hard link. `inputs` are {option, path} as the command line named them (an
+// input that does not exist is left to its reader). Throws Error(kUsage, exit 2) naming both.
+void CheckOutputIsNoInput(const std::string& output_option, const std::string& output,
+                          const std::vector<std::pair<std::string, std::string>>& inputs);
 
 // Writes `text` to `path` atomically. Throws IoError.
 void WriteTextFileAtomically(const std::string& path, const std::string& text);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <tuple>
 
 #include "core/error.h"
 #include "data/hdf5.h"
@@ -64,6 +65,15 @@ Normalisation ReadNormalisation(const h5::Reader& r, const std::string& g, size_
   n.input_max = ReadStat(r, g, "input_max", inputs);
   n.target_min = ReadStat(r, g, "target_min", targets);
   n.target_max = ReadStat(r, g, "target_max", targets);
+  // min == max is a feature constant on the training data (it maps to the middle); min > max no file that
+  // tempo wrote holds.
+  for (const auto& [name, min, max] : {std::tuple{"input_max", &n.input_min, &n.input_max},
+                                       std::tuple{"target_max", &n.target_min, &n.target_max}})
+    for (size_t f = 0; f < min->size(); ++f)
+      if ((*min)[f] > (*max)[f])
+        throw DataError(r.path(), g + "/" + name,
+                        "feature " + std::to_string(f) + ": maximum " + std::to_string((*max)[f]) +
+                            " below its minimum " + std::to_string((*min)[f]));
   n.time_min_s = r.AttrDouble(g, "time_min_s");
   n.time_max_s = r.AttrDouble(g, "time_max_s");
   if (!std::isfinite(n.time_min_s) || !std::isfinite(n.time_max_s) || n.time_max_s < n.time_min_s)

@@ -8,7 +8,9 @@
 #include <algorithm>
 #include <cassert>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
+#include <string>
 #include <limits>
 #include <type_traits>
 #include <utility>
@@ -22,11 +24,21 @@ namespace tempo::h5 {
 
 namespace {
 
-// HDF5 prints its error stack to stderr by default; tempo reports errors itself. The setting is per thread in
-// a thread-safe HDF5 build (Debian's is one), so every thread that enters this file switches it off once.
+// HDF5 must not close files itself at exit: a file whose close failed (a disk that filled up) stays open in
+// the library, and its own clean-up at exit then crashes (H5F__close_cb from H5_term_library, measured with
+// HDF5 1.10.8) after tempo has reported the error and removed the temporary file. tempo closes every file it
+// opens, on success and on error, so nothing is lost. This must run before the library starts, so it runs
+// as this file's objects are initialised, before main.
+const bool kNoHdf5AtExit = H5dont_atexit() >= 0;
+
+// HDF5 prints its error stack to stderr by default; tempo reports errors itself in one line. The setting is
+// per thread in a thread-safe HDF5 build (Debian's is one), so every thread that enters this file switches it
+// off once. TEMPO_HDF5_ERRORS=1 in the environment keeps HDF5's own stack (for a bug report).
 void SilenceHdf5() {
   thread_local bool silenced = false;
-  if (!silenced) silenced = H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr) >= 0;
+  if (silenced) return;
+  const char* keep = std::getenv("TEMPO_HDF5_ERRORS");
+  silenced = (keep && *keep && std::string(keep) != "0") || H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr) >= 0;
 }
 
 herr_t KeepInnermost(unsigned n, const H5E_error2_t* err, void* out) {
@@ -35,11 +47,25 @@ herr_t KeepInnermost(unsigned n, const H5E_error2_t* err, void* out) {
   return 0;
 }
 
+// HDF5's file drivers describe a failed system call in one long line ("file write failed: time = ...,
+// filename = '...', file descriptor = 3, errno = 28, error message = 'No space left on device', buf = ...");
+// the user's line keeps what failed and the system's words: "file write failed: No space left on device".
+std::string PlainReason(const std::string& desc) {
+  const std::size_t errno_at = desc.find("errno = ");
+  if (errno_at == std::string::npos) return desc;
+  const std::size_t colon = desc.find(':');
+  const std::string what = colon == std::string::npos || colon > errno_at ? "" : desc.substr(0, colon);
+  const std::size_t number = errno_at + std::strlen("errno = ");
+  const int code = std::atoi(desc.c_str() + number);
+  const std::string system = code > 0 ? std::strerror(code) : "system error";
+  return what.empty() ? system : what + ": " + system;
+}
+
 // HDF5's own reason for the last failure of this thread, "" if it gave none.
 std::string Hdf5Reason() {
   std::string reason;
   if (H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, KeepInnermost, &reason) < 0) return "";
-  return reason;
+  return PlainReason(reason);
 }
 
 std::string WithReason(const std::string& what) {

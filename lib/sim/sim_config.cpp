@@ -8,6 +8,33 @@ namespace {
 std::array<double, 3> ToArray(const Vec3& v) { return {v[0], v[1], v[2]}; }
 }  // namespace
 
+namespace {
+
+// A bad value that the overrides set is this config's mistake: named here, at its JSON path under
+// robot_overrides, with the robot file it patches as context. A bad value of the robot file itself is left
+// to LoadRobotOf, which names the robot file.
+void CheckRobotOverrides(const JsonReader& r, const SimConfig& c) {
+  const std::string robot_path = ResolveDataPath(c.robot_file);
+  try {
+    robot::LoadRobotParameters(robot_path, &c.robot_overrides);
+  } catch (const InputError& e) {
+    const std::string& field = e.field();
+    if (field.empty() || field.front() != '/') return;
+    bool overridden = false;
+    try {
+      overridden = c.robot_overrides.contains(nlohmann::json::json_pointer(field));
+    } catch (const nlohmann::json::exception&) {
+    }
+    if (!overridden) return;
+    const std::string prefix = e.file() + ": " + field + ": ";
+    std::string what = e.what();
+    if (what.rfind(prefix, 0) == 0) what.erase(0, prefix.size());
+    r.Fail("robot_overrides" + field, what + " (overriding " + robot_path + ")");
+  }
+}
+
+}  // namespace
+
 SimConfig ReadSimConfig(JsonReader r) {
   SimConfig c;
   r.Read("robot", c.robot_file, Need::kOptional);
@@ -15,6 +42,7 @@ SimConfig ReadSimConfig(JsonReader r) {
     if (!o->is_object())
       r.Fail("robot_overrides", "expected an object (a JSON merge patch), got " + Excerpt(*o));
     c.robot_overrides = *o;
+    CheckRobotOverrides(r, c);
   }
   r.Read("control_rate_hz", c.rates.control_hz, Need::kOptional, Range::Closed(100, 10000));
   r.Read("plant_substeps", c.rates.plant_substeps, Need::kOptional, Range::Closed(1, 100));

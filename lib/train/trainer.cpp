@@ -220,6 +220,13 @@ void ReadTensor(const h5::Reader& r, const std::string& path, torch::Tensor& int
   if (static_cast<int64_t>(v.size()) != into.numel())
     throw DataError(r.path(), path,
                     "expected " + std::to_string(into.numel()) + " values, got " + std::to_string(v.size()));
+  // A checkpoint is read as if a stranger wrote it: tempo never saves a non-finite weight or moment (a
+  // diverged loss stops the run before its checkpoint), so one here is a damaged file.
+  for (size_t i = 0; i < v.size(); ++i)
+    if (!std::isfinite(v[i]))
+      throw DataError(r.path(), path,
+                      "non-finite value " + std::to_string(v[i]) + " at element " + std::to_string(i) +
+                          ": a damaged checkpoint; remove it, or run without --resume");
   torch::NoGradGuard no_grad;
   into.copy_(torch::from_blob(v.data(), into.sizes(), torch::kFloat64).to(torch::kFloat32));
 }

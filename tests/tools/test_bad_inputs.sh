@@ -68,6 +68,14 @@ broken(dataset, "ds_rate40", lambda f: f.attrs.__setitem__("model_hz", 40))
 broken(dataset, "ds_length", set_value("sequences/length", 0, 0, 10**6))
 broken(dataset, "ds_no_validation", lambda f: replace(f, "sequences/validation", np.zeros_like(f["sequences/validation"][()])))
 broken(dataset, "ds_min_short", lambda f: f["normalisation"].attrs.__setitem__("input_min", [0.0] * 8))
+def invert(key_min, key_max, feature):
+    def edit(f):
+        a = f["normalisation"].attrs
+        lo, hi = list(a[key_min]), list(a[key_max])
+        lo[feature], hi[feature] = hi[feature] + 1.0, lo[feature]
+        a[key_min], a[key_max] = lo, hi
+    return edit
+broken(dataset, "ds_inverted", invert("input_min", "input_max", 4))
 
 broken(model, "model_v3", lambda f: f.attrs.__setitem__("tempo_schema_version", 3))
 broken(model, "model_no_fc", lambda f: f.__delitem__("weights/fc/bias"))
@@ -82,6 +90,10 @@ broken(model, "model_rate40", lambda f: f.attrs.__setitem__("model_hz", 40))
 broken(model, "model_rate400", lambda f: (f.attrs.__setitem__("control_hz", 2000), f.attrs.__setitem__("model_hz", 400)))
 broken(model, "model_tasks", lambda f: f.attrs.__setitem__("tasks", ["A", "C", "B"]))
 broken(model, "model_times", lambda f: f.attrs.__setitem__("trained_times", "[3, 2"))
+broken(model, "model_inverted", invert("target_min", "target_max", 7))
+shutil.copytree(f"{b}/../run", f"{b}/run_nan")
+with h5py.File(f"{b}/run_nan/checkpoint_last.h5", "r+") as f:
+    replace(f, "adam_v/fc/bias", np.full(f["adam_v/fc/bias"].shape, np.nan))
 PY
 
 # Every bad config of tests/bad_configs, applied as a merge patch on the shipped default like
@@ -165,6 +177,7 @@ bad 4 "ds_rate0.h5: /model_hz: control_hz 1000, model_hz 0" train "$b/ds_rate0.h
 bad 4 "ds_length.h5: /sequences/length: sequence 0 (rows 0 + 1000000) lies outside" offline --model "$model" --data "$b/ds_length.h5"
 bad 4 "ds_min_short.h5: /normalisation/input_min: expected 9 values (one per feature), got 8" train "$b/ds_min_short.h5"
 bad 4 "ds_no_validation.h5: /sequences/validation: no validation sequence" offline --model "$model" --data "$b/ds_no_validation.h5"
+bad 4 "ds_inverted.h5: /normalisation/input_max: feature 4: maximum .* below its minimum" train "$b/ds_inverted.h5"
 
 # Models: tempo-run --model, tempo-evaluate --model and offline --model; models that do not fit.
 bad 4 "bad: is a directory" run "$b"
@@ -186,6 +199,13 @@ bad 4 "model_rate_huge.h5: /model_hz: 4294967346 is out of range" run "$b/model_
 bad 4 "model_rate400.h5: /model_hz: a 400 Hz model cannot run in a 1000 Hz control loop" run "$b/model_rate400.h5"
 bad 4 "model_rate40.h5: /model_hz: model at 40 Hz with look-ahead 1, dataset at 50 Hz" offline --data "$dataset" --model "$b/model_rate40.h5"
 bad 4 "model.h5: /model_hz: model at 50 Hz with look-ahead 1, dataset at 40 Hz" offline --data "$b/ds_rate40.h5" --model "$model"
+bad 4 "model_inverted.h5: /normalisation/target_max: feature 7: maximum .* below its minimum" run "$b/model_inverted.h5"
+# A checkpoint with a NaN: resumed from, it wrote a model with a NaN weight (a finished run) or blamed a
+# diverged loss (an unfinished one).
+bad 4 "run_nan/checkpoint_last.h5: /adam_v/fc/bias: non-finite value nan at element 0: a damaged checkpoint" \
+  "$bin/tempo-train" --quiet --resume --config "$tmp/train.json" --data "$dataset" --out "$b/run_nan"
+[ ! -e "$b/run_nan/model.h5" ] || [ "$b/run_nan/model.h5" -ot "$b/run_nan/checkpoint_last.h5" ] \
+  || fail "a resume from a damaged checkpoint wrote a model"
 bad 4 "model_tasks.h5: /tasks: tasks \[A, C, B\] do not match the dataset.s \[A, B, C\]" offline --data "$dataset" --model "$b/model_tasks.h5"
 
 # CSV logs: tempo-record import (broken rows, columns, NaN, time and rate are in test_tempo_record_import.sh).
@@ -201,6 +221,10 @@ bad 4 "header.csv: expected at least 2 samples, got 0" import "$b/header.csv"
 bad 4 "/./good.csv: has the same bytes as $b/good.csv" import "$b/good.csv" "$b/./good.csv"
 bad 4 "binary.csv: line 1: missing column .t_s." import "$b/binary.csv"
 bad 4 "missing.csv: no such file" import "$b/missing.csv"
+# A CSV that is not a regular file: a pipe hung forever, /dev/zero grew without bound.
+mkfifo "$b/fifo.csv"
+bad 4 "fifo.csv: is not a regular file" timeout 10 "$bin/tempo-record" import --task B --time 4 --out "$out" "$b/fifo.csv"
+bad 4 "/dev/zero: is not a regular file" timeout 10 "$bin/tempo-record" import --task B --time 4 --out "$out" /dev/zero
 bad 2 "--config: is the simulated recording's; import takes no config" \
   "$bin/tempo-record" --config data/configs/record.json import --task B --time 4 --out "$out" "$b/missing.csv"
 
@@ -222,7 +246,7 @@ bad 3 "array.json: /: expected a JSON object at the top, got \[1,2\]" run "$mode
 bad 3 "huge.json: malformed JSON: number overflow parsing '1e3333'" record --config "$b/huge.json"
 bad 3 "nonexistent-sim.json: no such file (named by $b/sim_ref.json: /sim)" record --config "$b/sim_ref.json"
 echo '{"robot_overrides": {"kinematics": {"l1_m": -1}}}' > "$b/overrides.json"
-bad 3 "touch.json: /kinematics/l1_m: .* (the robot file as patched by the sim config's /robot_overrides" bilateral --config "$b/overrides.json"
+bad 3 "overrides.json: /robot_overrides/kinematics/l1_m: .* (overriding .*touch.json)" bilateral --config "$b/overrides.json"
 bad 3 "zero_iterations.json: /iterations: expected an integer in \[1, 10000000\], got 0" train "$dataset" --config "$b/zero_iterations.json"
 bad 3 "no_tasks.json: /tasks: expected" grid --model "$model" --config "$b/no_tasks.json"
 bad 3 "zero_time.json: /completion_times_s/0: expected a number in (0, 60\], got 0" grid --model "$model" --config "$b/zero_time.json"
@@ -282,4 +306,38 @@ bad 4 "part_nosuccess/trials.json: /trials/0/success: missing" "$bin/tempo-evalu
 bad 4 "part_time/trials.json: /trials/0/commanded_time_s: expected a number, got \"3\"" "$bin/tempo-evaluate" merge --out "$out" "$b/part_time"
 bad 4 "part_nolabel/trials.json: /models/0/label: expected a string, got {}" "$bin/tempo-evaluate" merge --out "$out" "$b/part_nolabel"
 bad 4 "part_config/trials.json: /config/trials: " "$bin/tempo-evaluate" merge --out "$out" "$b/part_config"
+
+# An output that is one of the inputs, by any path (the same file, a symlink, "..", a hard link): refused
+# before any work, both named, the input untouched.
+mkdir -p "$b/same"
+cp "$demos" "$b/same/rec.h5"
+cp "$model" "$b/same/model.h5"
+cp "$dataset" "$b/same/dataset.h5"
+cp "$b/good.csv" "$b/same/log.csv"
+cp "$src/data/configs/sim.json" "$b/same/sim.json"
+ln -s rec.h5 "$b/same/link.h5"
+ln "$b/same/model.h5" "$b/same/hard.h5"
+sums=$(cd "$b/same" && sha256sum rec.h5 model.h5 dataset.h5 log.csv sim.json)
+same() {  # same PATTERN COMMAND...: exit 2, the one line names both; the input keeps its bytes
+  local pattern=$1
+  shift
+  "$@" > /dev/null 2> "$tmp/err"
+  local rc=$?
+  [ $rc -eq 2 ] || fail "$* exited $rc, expected 2: $(cat "$tmp/err")"
+  grep -q -- "$pattern" "$tmp/err" || fail "unclear error for $*: $(cat "$tmp/err")"
+  [ "$(wc -l < "$tmp/err")" -eq 1 ] || fail "error of $* is not one line: $(cat "$tmp/err")"
+}
+s=$b/same
+same "--out $s/rec.h5 is the input --in $s/rec.h5" "$bin/tempo-prepare" --in "$s/rec.h5" --out "$s/rec.h5"
+same "--out $s/link.h5 is the input --in $s/rec.h5" "$bin/tempo-prepare" --in "$s/rec.h5" --out "$s/link.h5"
+same "--out $s/../same/rec.h5 is the input --in" "$bin/tempo-prepare" --in "$s/rec.h5" --out "$s/../same/rec.h5"
+same "--out $s/log.csv is the input files $s/log.csv" "$bin/tempo-record" import --task B --time 4 --out "$s/log.csv" "$s/log.csv"
+same "--out $s/hard.h5 is the input --model $s/model.h5" "$bin/tempo-run" --task A --time 2 --model "$s/model.h5" --out "$s/hard.h5"
+same "--out $s/rec.h5 is the input --demos $s/rec.h5" "$bin/tempo-run" playback --demos "$s/rec.h5" --out "$s/rec.h5"
+same "--out $s/dataset.h5 is the input --data $s/dataset.h5" "$bin/tempo-evaluate" offline --model "$s/model.h5" --data "$s/dataset.h5" --out "$s/dataset.h5"
+same "--out $s/model.h5 is the input --model $s/model.h5" "$bin/tempo-evaluate" offline --model "$s/model.h5" --data "$s/dataset.h5" --out "$s/model.h5"
+same "--out $s/sim.json is the input --config $s/sim.json" "$bin/tempo-bilateral" --config "$s/sim.json" --out "$s/sim.json"
+same "--out $s/sim.json is the input --config $s/sim.json" "$bin/tempo-record" --quiet --config "$s/sim.json" --out "$s/sim.json"
+same "--out $s is the input parts $s" "$bin/tempo-evaluate" merge --out "$s" "$s"
+[ "$(cd "$b/same" && sha256sum rec.h5 model.h5 dataset.h5 log.csv sim.json)" = "$sums" ] || fail "an input was changed"
 echo "ok"

@@ -99,7 +99,7 @@ assert sorted(os.listdir(f"{tmp}/merged/rollouts/SI-TL")) == sorted(os.listdir(f
 PY
 
 
-expect_error 2 "--shard: expected K/N with 0 <= K < N, got '2/2'" "$tmp/bad_shard" -- \
+expect_error 2 "--shard: expected K/N with 0 <= K < N, got '2/2' (see tempo-evaluate --help)" "$tmp/bad_shard" -- \
   "$bin/tempo-evaluate" --config "$tmp/tiny_eval.json" --model "$model" --out "$tmp/bad_shard" --shard 2/2 --quiet
 # A part of another grid: the second shard's trials.json with another seed.
 mkdir -p "$tmp/other"
