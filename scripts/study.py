@@ -5,6 +5,7 @@
                                                make -f DIR/study.mk -j N (independent jobs, resumable)
   study.py table STUDY --out DIR               DIR/table.md and DIR/table.json from what has finished
   study.py status STUDY --out DIR              what is done, left or failed, one line each
+  study.py select RUN                          (study.mk) a run's model chosen among its snapshots
 
 `make study STUDY=FILE STUDY_OUT=DIR` does the three in turn. The study file (schemas/study.schema.json)
 names the record, prepare and evaluate configs, a base train config, and recipes: each a set of keys laid
@@ -27,7 +28,7 @@ import sys
 
 STUDY_KEYS = {"description", "record", "prepare", "evaluate", "train", "recipes", "variants", "seeds",
               "baseline"}
-RECIPE_KEYS = {"description", "train", "prepare", "record", "playback"}
+RECIPE_KEYS = {"description", "train", "prepare", "record", "playback", "select"}
 PLAYBACK_KEYS = {"times_s", "per_time", "seed"}
 VARIANTS = ["SI-TI", "SL-TL", "SI-TL", "SL-TI"]
 # Command bands of the table: fast, middle, slow (extrapolated 1, 11, 12 s included where they fall).
@@ -126,10 +127,23 @@ def load_study(path):
                 if not isinstance(v, int) or isinstance(v, bool) or not lo <= v <= hi:
                     fail(path, where + "playback/" + k, f"expected an integer in [{lo}, {hi}], got {json.dumps(v)}")
             playback = {"times_s": times, "per_time": playback.get("per_time", 5), "seed": playback.get("seed", 1001)}
+        select = r.get("select")
+        if select is not None:
+            # The model chosen by closed-loop success on a held-out grid among the run's snapshots.
+            if not isinstance(select, dict) or set(select) != {"evaluate"}:
+                fail(path, where + "select", "expected {\"evaluate\": <the held-out grid's evaluate config>}")
+            select = {"evaluate": file_of(select, "evaluate", where + "select/")}
+            train = {**base, **over}
+            every, iterations = train.get("snapshot_every", 0), train.get("iterations", 12000)
+            if not isinstance(every, int) or isinstance(every, bool) or every < 1:
+                fail(path, where + "train/snapshot_every", "select needs snapshots: set snapshot_every >= 1")
+            select["iterations"] = list(range(every, iterations + 1, every))
+            if not select["iterations"]:
+                fail(path, where + "train/snapshot_every", f"{every} is more than the {iterations} iterations")
         study["recipes"][name] = {"description": r.get("description", ""), "train": {**base, **over},
                                   "prepare": prepare,
                                   "record": file_of(r, "record", where, required=False) or study["record"],
-                                  "playback": playback}
+                                  "playback": playback, "select": select}
     study["variants"], study["seeds"], study["baseline"] = variants, seeds, baseline
     return study
 
@@ -216,10 +230,23 @@ def plan(study, out, bin_dir):
             f"\t$(BIN)/tempo-train --config {config} --variant {variant} --threads 1 --data {d}/dataset.h5 "
             f"--out {run} --quiet $$([ {ckpt} -nt {config} ] && [ {ckpt} -nt {d}/dataset.h5 ] && echo --resume)"
             f" > {run}/train.json.tmp && mv {run}/train.json.tmp {run}/train.json\n")
-        rules.append(f"{run}/offline.json: {run}/model.h5\n"
+        model = f"{run}/model.h5"
+        if r["select"]:
+            # Each snapshot on the held-out grid (its own perturbation seed), then the best of them by its
+            # successes is the run's model, judged on the study's grid like any other.
+            stamps = []
+            for it in r["select"]["iterations"]:
+                sel = f"{run}/select/{it:07d}"
+                rules.append(grid_rule(sel, f"--model {run}/snapshots/model_{it:07d}.h5", f"{run}/model.h5",
+                                       study, r["select"]["evaluate"]))
+                stamps.append(f"{sel}/complete")
+            rules.append(f"{run}/model_selected.h5: {' '.join(stamps)}\n"
+                         f"\t$(PYTHON) {os.path.abspath(__file__)} select {run}\n")
+            model = f"{run}/model_selected.h5"
+        rules.append(f"{run}/offline.json: {model}\n"
                      f"\t$(BIN)/tempo-evaluate offline --model $< --data {d}/dataset.h5 --out {run}/offline.h5 "
                      f"> $@.tmp && mv $@.tmp $@\n")
-        rules.append(grid_rule(f"{run}/grid", f"--model {run}/model.h5", f"{run}/model.h5", study))
+        rules.append(grid_rule(f"{run}/grid", f"--model {model}", model, study))
         targets += [f"{run}/offline.json", f"{run}/grid/complete"]
     if study["baseline"]:
         d = os.path.join(out, "data", data_key(study["record"]))
@@ -232,18 +259,46 @@ def plan(study, out, bin_dir):
                      f"&& mv $@.tmp $@\n")
         targets.append(f"{out}/baseline/demos_judged.jsonl")
     mk = (f"# Made by scripts/study.py plan from {study['file']}; run with make -f THIS -j N.\n"
-          f"BIN ?= {bin_dir}\n.SECONDARY:\n.PHONY: all\nall: {' '.join(targets)}\n\n" + "\n".join(rules))
+          f"BIN ?= {bin_dir}\nPYTHON ?= {sys.executable}\n.SECONDARY:\n.PHONY: all\nall: {' '.join(targets)}\n\n" + "\n".join(rules))
     write_if_changed(os.path.join(out, "study.mk"), mk)
     return os.path.join(out, "study.mk")
 
 
-def grid_rule(grid, what, dep, study):
+def grid_rule(grid, what, dep, study, evaluate=None):
     # A stamp older than what it judged is of another model: the grid starts afresh. A killed grid leaves its
     # trials.json and no stamp; tempo-evaluate resumes it.
-    return (f"{grid}/complete: {dep} {study['evaluate']}\n"
+    evaluate = evaluate or study["evaluate"]
+    return (f"{grid}/complete: {dep} {evaluate}\n"
             f"\t@if [ -f $@ ]; then rm -rf {grid}; fi\n"
-            f"\t$(BIN)/tempo-evaluate --config {study['evaluate']} {what} --out {grid} --jobs 1 --quiet\n"
+            f"\t$(BIN)/tempo-evaluate --config {evaluate} {what} --out {grid} --jobs 1 --quiet\n"
             f"\t@touch $@\n")
+
+
+def grid_successes(grid):
+    """Successes of a finished grid's trained and untrained commands (the extrapolated ones apart)."""
+    by_kind = load_json(os.path.join(grid, "summary.json"), "grid summary")["models"][0]["by_kind"]
+    return sum(by_kind[k]["successes"] for k in ("trained", "untrained") if k in by_kind)
+
+
+def select(run):
+    """The run's model: the snapshot with the most successes on the held-out grid (the later one on a tie),
+    copied atomically to RUN/model_selected.h5; RUN/select.json says which, and every snapshot's count."""
+    counts = {}
+    for name in sorted(os.listdir(os.path.join(run, "select"))):
+        if os.path.isfile(os.path.join(run, "select", name, "complete")):
+            counts[int(name)] = grid_successes(os.path.join(run, "select", name))
+    if not counts:
+        raise StudyError(f"{run}/select: no finished grid of a snapshot")
+    best = max(counts, key=lambda it: (counts[it], it))
+    source = os.path.join(run, "snapshots", f"model_{best:07d}.h5")
+    tmp = os.path.join(run, "model_selected.h5.tmp")
+    with open(source, "rb") as f, open(tmp, "wb") as g:
+        g.write(f.read())
+    write_if_changed(os.path.join(run, "select.json"),
+                     json.dumps({"iteration": best, "successes": counts[best],
+                                 "held_out_successes": {str(k): v for k, v in sorted(counts.items())}},
+                                indent=1) + "\n")
+    os.replace(tmp, os.path.join(run, "model_selected.h5"))
 
 
 # ------------------------------------------------------------------------------------------------------
@@ -452,13 +507,18 @@ def status(study, out):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("command", choices=["plan", "table", "status"])
-    ap.add_argument("study")
-    ap.add_argument("--out", required=True, help="the study's folder")
+    ap.add_argument("command", choices=["plan", "table", "status", "select"])
+    ap.add_argument("study", help="the study file (select: a run's folder, as study.mk calls it)")
+    ap.add_argument("--out", help="the study's folder (plan, table, status)")
     ap.add_argument("--bin", default="build/apps", help="folder of the tempo tools (plan)")
     a = ap.parse_args()
     signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # quietly, into `| head`
     try:
+        if a.command == "select":
+            select(a.study)
+            return 0
+        if not a.out:
+            ap.error("--out is required")
         study = load_study(a.study)
         if a.command == "plan":
             print(plan(study, a.out, a.bin))

@@ -114,6 +114,40 @@ TEST(Train, AResumedRunEndsAtTheSameWeightsAsAnUninterruptedOne) {
   EXPECT_EQ(losses(CsvRows(parts + "/log.csv")), losses(CsvRows(whole + "/log.csv")));
 }
 
+// Snapshots: one model every snapshot_every iterations, the last one the final model's weights, and a
+// resumed run writes the same ones (the same weights) as an uninterrupted run; they do not change training.
+TEST(Train, SnapshotsAreTheWeightsOfTheirIterationsAndSurviveAResume) {
+  const data::Dataset d = TinyDataset();
+  train::TrainConfig c = TinyConfig();
+  c.iterations = 60;
+  c.snapshot_every = 20;
+  const std::string plain = FreshDir("snap_plain"), whole = FreshDir("snap_whole"), parts = FreshDir("snap_parts");
+  train::TrainConfig without = c;
+  without.snapshot_every = 0;
+  train::Train(without, d, Options(plain));
+  EXPECT_FALSE(std::filesystem::exists(plain + "/snapshots"));
+  train::Train(c, d, Options(whole));
+  train::Train(c, d, StoppedAt(parts, 30));
+  EXPECT_TRUE(train::Train(c, d, Resumed(parts)).finished);
+  const model::ModelArtifact last = model::ReadModel(whole + "/model.h5"),
+                             unsnapped = model::ReadModel(plain + "/model.h5");
+  for (const auto& [name, t] : last.weights) EXPECT_EQ(unsnapped.weights.at(name).data, t.data) << name;
+  std::vector<std::vector<float>> first_weights;
+  for (const char* it : {"0000020", "0000040", "0000060"}) {
+    const std::string file = std::string("/snapshots/model_") + it + ".h5";
+    ASSERT_TRUE(std::filesystem::exists(whole + file)) << file;
+    const model::ModelArtifact a = model::ReadModel(whole + file), b = model::ReadModel(parts + file);
+    for (const auto& [name, t] : a.weights) EXPECT_EQ(b.weights.at(name).data, t.data) << file << " " << name;
+    EXPECT_EQ(nlohmann::json::parse(a.training_json).at("weights_iteration"), std::stoi(it));
+    first_weights.push_back(a.weights.begin()->second.data);
+  }
+  EXPECT_NE(first_weights[0], first_weights[1]);
+  EXPECT_EQ(first_weights[2], last.weights.begin()->second.data);  // the last snapshot is the final model
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(whole + "/snapshots"),
+                          std::filesystem::directory_iterator()),
+            3);
+}
+
 // A remedy (`with` against `without`, 40 iterations each) changes every weight, resumes bit for bit from a
 // stop at iteration 25, and is part of what a resume must share.
 void ExpectRemedyChangesWeightsAndResumes(train::TrainConfig without, train::TrainConfig with,

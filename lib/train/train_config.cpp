@@ -17,6 +17,7 @@ TrainConfig ReadTrainConfig(JsonReader r, std::optional<model::Variant> variant_
   r.ReadChoice("pad", c.pad, Need::kOptional, {"hold", "mask"});
   r.Read("validation_every", c.validation_every, Need::kOptional, Range::Closed(1, 10000000));
   r.Read("checkpoint_every", c.checkpoint_every, Need::kOptional, Range::Closed(1, 10000000));
+  r.Read("snapshot_every", c.snapshot_every, Need::kOptional, Range::Closed(0, 10000000));
   int seed = static_cast<int>(c.seed);
   r.Read("seed", seed, Need::kOptional, Range::Closed(0, 2147483647));
   c.seed = seed;
@@ -68,6 +69,7 @@ nlohmann::json TrainConfigToJson(const TrainConfig& c) {
           {"pad", c.pad},
           {"validation_every", c.validation_every},
           {"checkpoint_every", c.checkpoint_every},
+          {"snapshot_every", c.snapshot_every},
           {"seed", c.seed},
           {"threads", c.threads},
           {"lstm", c.lstm},

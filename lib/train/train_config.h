@@ -58,6 +58,10 @@ struct TrainConfig {
   std::string pad = "hold";                // or "mask"
   int validation_every = 200;
   int checkpoint_every = 500;
+  // Every this many iterations a model of the weights then, snapshots/model_<iteration>.h5, so that the
+  // model can be chosen by what it does in the loop (a held-out grid) instead of by its validation loss.
+  // 0 (the default) writes none.
+  int snapshot_every = 0;
   int64_t seed = 1;
   int threads = 0;                     // torch intra-op threads; 0 = torch's default
   std::string lstm = "fused";          // or "libtorch"

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <csignal>
 #include <cstring>
 #include <filesystem>
@@ -151,7 +152,8 @@ model::ModelSpec SpecOf(const TrainConfig& c, const data::Dataset& d) {
 // A remedy left off is left out, so that checkpoints from before it existed still resume.
 nlohmann::json Identity(const TrainConfig& c) {
   nlohmann::json j = TrainConfigToJson(c);
-  for (const char* k : {"iterations", "validation_every", "checkpoint_every", "threads"}) j.erase(k);
+  for (const char* k : {"iterations", "validation_every", "checkpoint_every", "snapshot_every", "threads"})
+    j.erase(k);
   for (const char* k : {"input_noise", "first_window_fraction"})
     if (j[k].get<double>() == 0.0) j.erase(k);
   if (c.chunk_steps == 1) j.erase("chunk_steps");
@@ -358,6 +360,7 @@ class Trainer {
       }
       progress.Update(static_cast<long>(state_.step), note.str());
       const bool stop = g_stop_requested || (options_.stop_after > 0 && state_.step >= options_.stop_after);
+      if (config_.snapshot_every > 0 && state_.step % config_.snapshot_every == 0) WriteSnapshot();
       if (state_.step % config_.checkpoint_every == 0 || last || stop)
         WriteCheckpoint(Path("checkpoint_last.h5"), elapsed());
       if (stop && !last) {
@@ -565,6 +568,25 @@ class Trainer {
       s << row.iteration << "," << row.train_loss << "," << row.validation_loss << "," << row.elapsed_s
         << "\n";
     WriteTextFileAtomically(Path("log.csv"), s.str());
+  }
+
+  // snapshots/model_<iteration>.h5: the weights now as a model, written before the checkpoint of the same
+  // iteration, so that a resumed run has every snapshot up to its checkpoint (a later one it writes again,
+  // the same bytes).
+  void WriteSnapshot() {
+    TrainResult r;
+    r.iteration = state_.step;
+    r.train_loss = r.validation_loss = std::nan("");  // null in the model: no log row at this iteration
+    if (!state_.log.empty() && state_.log.back().iteration == state_.step) {
+      r.train_loss = state_.log.back().train_loss;
+      r.validation_loss = state_.log.back().validation_loss;
+    }
+    r.best_validation_loss = state_.best_validation;
+    r.best_iteration = state_.best_iteration;
+    CreateDirectories(Path("snapshots"));
+    char name[32];
+    std::snprintf(name, sizeof name, "snapshots/model_%07lld.h5", static_cast<long long>(state_.step));
+    model::WriteModel(Path(name), Artifact(r));
   }
 
   model::ModelArtifact Artifact(const TrainResult& r) {

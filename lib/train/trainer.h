@@ -9,6 +9,8 @@
 //   checkpoint_best.h5  the same at the lowest validation loss so far
 //   log.csv             iteration, train_loss (mean since the previous row), validation_loss, elapsed_s
 //   model.h5            the final model (model/artifact.h); model_best.h5 the best by validation loss
+//   snapshots/          model_<iteration>.h5 every snapshot_every iterations (when set): the models to
+//                       choose from by closed-loop success
 // Every file is written atomically. SIGINT and SIGTERM stop the run after the current iteration with a
 // checkpoint, so that a batch job can be preempted and resumed.
 #pragma once

@@ -20,12 +20,15 @@ echo '{"layers": 2, "hidden": 8, "iterations": 10, "batch_size": 4, "validation_
   > "$tmp/train.json"
 echo '{"tasks": ["A", "C"], "completion_times_s": [2, 3], "extrapolation_times_s": [4], "trials": 1, "keep_rollouts": false}' \
   > "$tmp/evaluate.json"
+echo '{"tasks": ["A", "C"], "completion_times_s": [2, 3], "extrapolation_times_s": [], "trials": 2, "seed": 7, "keep_rollouts": false}' \
+  > "$tmp/evaluate-select.json"
 write_study() {  # write_study NOISE
   cat > "$tmp/study.json" <<JSON
 {"description": "tiny", "record": "record.json", "prepare": "prepare.json", "evaluate": "evaluate.json",
  "train": "train.json", "variants": ["SI-TL"], "seeds": [1, 2],
  "recipes": {"plain": {}, "noisy": {"train": {"input_noise": $1}, "prepare": {"rate_reference_s": 3}},
-             "played": {"playback": {"times_s": [2, 3], "per_time": 2}}}}
+             "played": {"playback": {"times_s": [2, 3], "per_time": 2}},
+             "chosen": {"train": {"snapshot_every": 5}, "select": {"evaluate": "evaluate-select.json"}}}}
 JSON
 }
 write_study 0.1
@@ -35,7 +38,7 @@ mk=$("$py" "$study" plan "$tmp/study.json" --out "$out" --bin "$bin") || fail "p
 make -s -f "$mk" -j 2 > "$tmp/make.log" 2>&1 || fail "the study's make: $(tail -5 "$tmp/make.log")"
 "$py" "$study" table "$tmp/study.json" --out "$out" > "$tmp/table.out" || fail "table exited non-zero"
 "$py" "$study" status "$tmp/study.json" --out "$out" > "$tmp/status.out" || fail "status of a finished study"
-[ "$(grep -c ': done$' "$tmp/status.out")" -eq 6 ] || fail "status: $(cat "$tmp/status.out")"
+[ "$(grep -c ': done$' "$tmp/status.out")" -eq 8 ] || fail "status: $(cat "$tmp/status.out")"
 
 "$py" - "$out" <<'PY' || fail "the table does not agree with the trials"
 import json, sys
@@ -43,7 +46,7 @@ out = sys.argv[1]
 t = json.load(open(f"{out}/table.json"))
 assert not t["missing"], t["missing"]
 rows = {(r["recipe"], r["variant"]): r for r in t["rows"]}
-assert set(rows) == {("plain", "SI-TL"), ("noisy", "SI-TL"), ("played", "SI-TL")}, rows.keys()
+assert set(rows) == {("plain", "SI-TL"), ("noisy", "SI-TL"), ("played", "SI-TL"), ("chosen", "SI-TL")}, rows.keys()
 for (recipe, variant), r in rows.items():
     seeds = [s["seed"] for s in r["seeds"]]
     assert seeds == [1, 2], seeds
@@ -91,6 +94,23 @@ expected = np.mean([(scale(copy[:, f], f) - scale(y[rows, f], f)) ** 2 for f in 
 off = json.load(open(f"{out}/runs/plain/SI-TL-s1/offline.json"))
 assert abs(off["copy_predictor"]["normalised_mse"] - expected) < 1e-9 * max(1, expected), (off, expected)
 assert all(r2 <= 1 for r2 in off["lead_r2"]["q"]), off
+# The chosen recipe's model: the snapshot (iterations 5 and 10) with the most successes on its held-out grid
+# (the later on a tie), and that model is the one its grid judged.
+for s in (1, 2):
+    run = f"{out}/runs/chosen/SI-TL-s{s}"
+    sel = json.load(open(f"{run}/select.json"))
+    counts = {}
+    for it in (5, 10):
+        trials = json.load(open(f"{run}/select/{it:07d}/trials.json"))["trials"]
+        assert len(trials) == 8, len(trials)  # the held-out grid's own size: 2 tasks x 2 commands x 2 trials
+        counts[it] = sum(1 for x in trials if x["success"])
+    assert sel["held_out_successes"] == {str(k): v for k, v in counts.items()}, (sel, counts)
+    assert sel["iteration"] == max(counts, key=lambda it: (counts[it], it)), (sel, counts)
+    chosen = open(f"{run}/snapshots/model_{sel['iteration']:07d}.h5", "rb").read()
+    assert open(f"{run}/model_selected.h5", "rb").read() == chosen
+    assert open(f"{run}/snapshots/model_0000010.h5", "rb").read() != open(f"{run}/snapshots/model_0000005.h5", "rb").read()
+    grid = json.load(open(f"{run}/grid/trials.json"))
+    assert "model_selected.h5" in json.dumps(grid["models"]), grid["models"]
 md = open(f"{out}/table.md").read()
 assert "| plain | SI-TL |" in md and "| noisy | SI-TL |" in md and "| baseline | playback |" in md, md
 PY
@@ -134,5 +154,8 @@ bad "bad.json: variants: expected a list of" "{$base, \"variants\": [\"XX\"], \"
 bad "bad.json: seeds: expected a list of integers" "{$base, \"seeds\": [1.5], \"recipes\": {\"a\": {}}}"
 bad "bad.json: record: no such file" '{"record": "nowhere.json", "recipes": {"a": {}}}'
 bad "bad.json: recipes/A B: a recipe's name" "{$base, \"recipes\": {\"A B\": {}}}"
+bad "bad.json: recipes/a/train/snapshot_every: select needs snapshots" \
+  "{$base, \"recipes\": {\"a\": {\"select\": {\"evaluate\": \"evaluate.json\"}}}}"
+bad "bad.json: recipes/a/select: expected" "{$base, \"recipes\": {\"a\": {\"select\": \"evaluate.json\"}}}"
 bad "bad.json: line 2: not JSON" "{"
 echo "study: ok"
