@@ -80,14 +80,26 @@ void AtomicOutput::Commit() {
   committed_ = true;
 }
 
+namespace {
+
+// Creates and removes the temporary file a writer of `path` would use: 0, or the errno of the failed create
+// (taken before the probe's clean-up can change errno).
+int CreateTemporaryOf(const std::string& path) {
+  const AtomicOutput probe(path);
+  const int fd = ::open(probe.temp_path().c_str(), O_CREAT | O_EXCL | O_WRONLY, 0644);
+  if (fd < 0) return errno;
+  ::close(fd);  // the probe's destructor removes it
+  return 0;
+}
+
+}  // namespace
+
 void CheckCanCreate(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
     throw IoError(path + ": is a directory, expected a file to write");
-  const AtomicOutput probe(path);
-  const int fd = ::open(probe.temp_path().c_str(), O_CREAT | O_EXCL | O_WRONLY, 0644);
-  if (fd < 0) throw IoError(path + ": cannot create the file: " + ErrnoText());
-  ::close(fd);  // the probe's destructor removes it
+  if (const int error = CreateTemporaryOf(path))
+    throw IoError(path + ": cannot create the file: " + std::strerror(error));
 }
 
 void WriteTextFileAtomically(const std::string& path, const std::string& text) {
@@ -140,10 +152,8 @@ void CheckCanCreateDirectory(const std::string& path) {
   if (!fs::is_directory(existing, ec))
     throw IoError(path + ": cannot create the directory: " + existing.string() + " is not a directory");
   // A probe file where the directory would be made; the error names the directory the user gave.
-  const AtomicOutput probe((existing / ".tempo-probe").string());
-  const int fd = ::open(probe.temp_path().c_str(), O_CREAT | O_EXCL | O_WRONLY, 0644);
-  if (fd < 0) throw IoError(path + ": cannot create the directory: " + ErrnoText());
-  ::close(fd);
+  if (const int error = CreateTemporaryOf((existing / ".tempo-probe").string()))
+    throw IoError(path + ": cannot create the directory: " + std::strerror(error));
 }
 
 void CheckOutputIsNoInput(const std::string& output_option, const std::string& output,

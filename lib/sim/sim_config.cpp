@@ -6,9 +6,6 @@ namespace tempo::sim {
 
 namespace {
 std::array<double, 3> ToArray(const Vec3& v) { return {v[0], v[1], v[2]}; }
-}  // namespace
-
-namespace {
 
 // A bad value that the overrides set is this config's mistake: named here, at its JSON path under
 // robot_overrides, with the robot file it patches as context. A bad value of the robot file itself is left
