@@ -1,5 +1,5 @@
 # One thin main per executable: CLI11 parses, the config is loaded and checked, one library call does the
-# work, the exit code says how it went (README, "Exit codes").
+# work, the exit code says how it went (docs/reference.md, "Exit codes").
 function(tempo_app name source)
   add_executable(${name} ${source})
   target_compile_options(${name} PRIVATE ${TEMPO_WARNINGS})

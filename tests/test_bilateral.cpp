@@ -31,8 +31,9 @@ class PressAndStroke : public ::testing::Test {
 };
 BilateralMetrics PressAndStroke::metrics_;
 
-// Bounds: measured values (README, "Bilateral control") with about 50 % headroom. The 1-DOF prototype of
-// DESIGN.md tracked to 0.5 mrad RMS in free motion with a force-sum error of about 6 mN m in contact.
+// Bounds: measured values (docs/simulator.md, "Control") with about 50 % headroom. The 1-DOF prototype of the
+// design (docs/design.md, "Control") tracked to 0.5 mrad RMS in free motion with a force-sum error of about 6
+// mN m in contact.
 TEST_F(PressAndStroke, ReplicaTracksThePrimaryInFreeMotion) {
   RecordProperty("tracking_rms_free_mrad", std::to_string(metrics_.tracking_rms_free_rad * 1e3));
   EXPECT_GT(metrics_.free_samples, 900);

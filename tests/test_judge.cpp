@@ -8,6 +8,7 @@
 
 #include "core/version.h"
 #include "eval/judge.h"
+#include "operator/plan.h"
 #include "record/recorder.h"
 
 namespace tempo::eval {
@@ -239,6 +240,67 @@ TEST_F(JudgeOnDemonstrations, FailsATraceThatNeverTouchesThePaper) {
   PenTrace t = record::PenTraceOf(Demo("B", 4.0));
   std::fill(t.normal_force_N.begin(), t.normal_force_N.end(), 0.0);
   EXPECT_EQ(Check(t, "B", 4.0).reason, "unfinished");
+}
+
+// The steady time law: from 0 to 1, never backwards, smooth; a long segment is one steady speed between a
+// start and a stop of start_stop_s, a short one (up to twice that) a single symmetric bell.
+TEST(SteadyProgress, StartsAndStopsInItsTimeAndKeepsASteadySpeedBetween) {
+  const double start_stop = 0.25, dt = 1e-4;
+  for (const double duration : {0.3, 0.5, 2.0, 6.0}) {
+    EXPECT_EQ(writing::SteadyProgress(0.0, duration, start_stop), 0.0);
+    EXPECT_EQ(writing::SteadyProgress(duration, duration, start_stop), 1.0);
+    double last = 0.0, fastest = 0.0;
+    for (double t = dt; t < duration; t += dt) {
+      const double s = writing::SteadyProgress(t, duration, start_stop);
+      EXPECT_GE(s, last - 1e-12) << duration << " s at " << t;
+      fastest = std::max(fastest, (s - last) / dt);
+      last = s;
+    }
+    const double ramp = std::min(start_stop, 0.5 * duration);
+    EXPECT_NEAR(fastest, 1.0 / (duration - ramp), 1e-3 / (duration - ramp)) << duration;
+    EXPECT_NEAR(writing::SteadyProgress(0.5 * duration, duration, start_stop), 0.5, 1e-12) << duration;
+  }
+  // A 6 s segment: at the steady speed from 0.25 s to 5.75 s, slower only in the start and the stop.
+  const double v = 1.0 / (6.0 - start_stop);
+  const auto done = [&](double t) { return writing::SteadyProgress(t, 6.0, start_stop); };
+  const auto speed = [&](double t) { return (done(t + dt) - done(t - dt)) / (2.0 * dt); };
+  for (const double t : {0.25, 1.0, 3.0, 5.75}) EXPECT_NEAR(speed(t), v, 1e-6) << t;
+  EXPECT_LT(speed(0.02), 0.1 * v);
+  EXPECT_LT(writing::SteadyProgress(0.1, 6.0, start_stop), 0.1 * v);
+  // The speed's rise is smooth: continuous at the ramp's end (no kink in the path done).
+  const double before = writing::SteadyProgress(start_stop - dt, 6.0, start_stop);
+  const double at = writing::SteadyProgress(start_stop, 6.0, start_stop);
+  const double after = writing::SteadyProgress(start_stop + dt, 6.0, start_stop);
+  EXPECT_NEAR(after - at, at - before, 1e-9);
+}
+
+// A letter under either law goes through the same points at the same segment times; the steady law writes a
+// slow letter's strokes at a steady pace where minimum jerk is still slow a second into a stroke.
+TEST(WritingPlan, TheSteadyLawKeepsASlowStrokeMovingAndEndsWhereMinimumJerkDoes) {
+  const record::RecordConfig c = record::LoadRecordConfig(DataDir() + "/configs/record.json");
+  const auto letter = writing::LoadLetter(c.letters_dir, "C");
+  writing::OperatorConfig steady_op = c.op;
+  steady_op.time_law = writing::TimeLaw::kSteady;
+  const writing::Vec3 start(0.2, 0.0, 0.05);
+  std::mt19937_64 rng_a(7), rng_b(7);
+  const writing::WritingPlan jerk = writing::PlanLetter(letter, 8.0, c.op, 0.0, start, rng_a);
+  const writing::WritingPlan steady = writing::PlanLetter(letter, 8.0, steady_op, 0.0, start, rng_b);
+  ASSERT_EQ(jerk.segments().size(), steady.segments().size());
+  for (const auto& s : jerk.segments()) {
+    EXPECT_LT((jerk.Target(s.t1_s) - steady.Target(s.t1_s)).norm(), 1e-12);
+    EXPECT_LT((jerk.Target(s.t0_s + 1e-9) - steady.Target(s.t0_s + 1e-9)).norm(), 1e-6);
+  }
+  const writing::PlanSegment* stroke = nullptr;
+  for (const auto& s : steady.segments())
+    if (s.pen_down) stroke = &s;
+  ASSERT_NE(stroke, nullptr);
+  const double mean_speed = stroke->arc_m.back() / (stroke->t1_s - stroke->t0_s);
+  const auto speed = [&](const writing::WritingPlan& p, double t) {
+    return (p.Target(t + 1e-3) - p.Target(t - 1e-3)).norm() / 2e-3;
+  };
+  const double t = stroke->t0_s + 0.3;
+  EXPECT_GT(speed(steady, t), 0.9 * mean_speed);
+  EXPECT_LT(speed(jerk, t), 0.3 * mean_speed);
 }
 
 TEST(Recorder, SameSeedAndConfigGiveTheSameDemonstration) {

@@ -1,5 +1,5 @@
-// The four variants: the commands enter where DESIGN.md's table says, the real-time engine computes what
-// libtorch computes, and the artifact keeps the weights exactly under PyTorch's names.
+// The four variants: the commands enter where docs/design.md's table ("Models") says, the real-time engine
+// computes what libtorch computes, and the artifact keeps the weights exactly under PyTorch's names.
 #include <gtest/gtest.h>
 
 #include <filesystem>

@@ -113,7 +113,8 @@ TEST(TouchDynamics, GravityIsTheGradientOfThePotential) {
       EXPECT_NEAR(m.Gravity(q)[k], fd, 1e-9);
     }
   }
-  // DESIGN.md: about 0.07 N m on joint 2 and 0.03 N m on joint 3 at worst.
+  // docs/design.md ("The robot and its simulator"): about 0.07 N m on joint 2 and 0.03 N m on joint 3 at
+  // worst.
   EXPECT_NEAR(m.Gravity(Vec3(0, 0, 0))[1], 0.072, 0.003);
   EXPECT_NEAR(m.Gravity(Vec3(0, 0, M_PI / 2))[2], 0.031, 0.002);
 }

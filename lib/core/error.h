@@ -11,7 +11,7 @@
 
 namespace tempo {
 
-// Process exit codes, documented in the README.
+// Process exit codes, documented in docs/reference.md ("Exit codes").
 enum class ExitCode : int {
   kOk = 0,
   kRuntimeFault = 1,   // a run failed while running (non-finite state, controller fault)

@@ -8,7 +8,7 @@ namespace tempo {
 
 struct Rates {
   int control_hz = 1000;   // control loop and recording rate
-  int plant_substeps = 4;  // plant integration substeps per control tick (4 kHz, see README "Simulator")
+  int plant_substeps = 4;  // plant integration substeps per control tick (4 kHz, see docs/simulator.md)
 
   double control_period_s() const { return 1.0 / control_hz; }
   double substep_s() const { return control_period_s() / plant_substeps; }

@@ -1,5 +1,5 @@
 // The frame of every tempo executable: parse the command line with CLI11, run the body, turn errors into
-// one clear line on stderr and a documented exit code (core/error.h, README "Exit codes").
+// one clear line on stderr and a documented exit code (core/error.h, docs/reference.md "Exit codes").
 #pragma once
 
 #include <functional>

@@ -1,4 +1,4 @@
-// A small RAII layer over the HDF5 C API for tempo's files (DESIGN.md, "Data (HDF5)"): recordings, prepared
+// A small RAII layer over the HDF5 C API for tempo's files (docs/design.md, "Data"): recordings, prepared
 // datasets and model artifacts. The HDF5 headers stay in hdf5.cpp; an HDF5 identifier is an `Hid` here.
 //
 // Paths name objects from the root: "/data/demo_3/replica/q" ("data/demo_3" is read as "/data/demo_3", "/"

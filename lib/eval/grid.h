@@ -1,4 +1,4 @@
-// The paper's experiment (section IV, DESIGN.md "Evaluation"): every model writes every task at every
+// The paper's experiment (section IV, docs/design.md "Evaluation"): every model writes every task at every
 // completion-time command, several trials each, autonomously (run/rollout.h), judged by the letter judge.
 // Default grid: A, B, C x 2 to 10 s x 5 trials (135 per model) plus extrapolation at 1, 11 and 12 s.
 //

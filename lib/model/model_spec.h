@@ -1,5 +1,5 @@
-// The four LSTM variants of the paper (section III-B, DESIGN.md "Models"): a stack of LSTM layers and one
-// fully connected layer that map the replica's response plus a completion-time command (S) and a task
+// The four LSTM variants of the paper (section III-B, docs/design.md "Models"): a stack of LSTM layers and
+// one fully connected layer that map the replica's response plus a completion-time command (S) and a task
 // command (T, one-hot) to the primary's response lookahead_steps later. The variants differ only in where
 // the commands enter: I = with the response into the first LSTM layer, L = concatenated to the input of
 // the last LSTM layer.

@@ -1,6 +1,6 @@
 // Letter templates (data/letters/*.json): pen-down strokes in paper millimetres, u to the writer's right and
-// v up the page, in the stroke order of DESIGN.md. Segments are lines and circular arcs; the loader samples
-// them into polylines no coarser than 0.25 mm.
+// v up the page, in the stroke order of docs/design.md ("The operator"). Segments are lines and circular
+// arcs; the loader samples them into polylines no coarser than 0.25 mm.
 #pragma once
 
 #include <Eigen/Core>

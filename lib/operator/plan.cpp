@@ -33,6 +33,20 @@ Vec3 PointAtArc(const PlanSegment& s, double arc) {
 
 }  // namespace
 
+double SteadyProgress(double t, double duration, double start_stop) {
+  assert(duration > 0.0 && start_stop > 0.0);
+  if (t <= 0.0) return 0.0;
+  if (t >= duration) return 1.0;
+  const double ramp = std::min(start_stop, 0.5 * duration);
+  const double speed = 1.0 / (duration - ramp);
+  // The path done in a ramp's first x (0..1): ramp V times the integral of the minimum-jerk polynomial,
+  // 2.5 x^4 - 3 x^5 + x^6 (one half at x = 1).
+  const auto ramp_path = [&](double x) { return speed * ramp * x * x * x * x * (2.5 - 3.0 * x + x * x); };
+  if (t < ramp) return ramp_path(t / ramp);
+  if (t > duration - ramp) return 1.0 - ramp_path((duration - t) / ramp);
+  return speed * (0.5 * ramp + (t - ramp));
+}
+
 Vec3 PaperToBase(const Point2& uv, const std::array<double, 2>& center, double z) {
   return Vec3(center[0] + 1e-3 * uv.y(), center[1] - 1e-3 * uv.x(), z);
 }
@@ -66,6 +80,8 @@ WritingPlan PlanLetter(const LetterTemplate& letter, double T, const OperatorCon
 
   WritingPlan plan;
   plan.start_tip_ = start_tip;
+  plan.time_law_ = op.time_law;
+  plan.start_stop_s_ = op.start_stop_s;
   std::vector<PlanSegment> segs;
   segs.push_back(
       MakeSegment({start_tip, Vec3(strokes[0][0].x(), strokes[0][0].y(), z_up), strokes[0][0]}, false));
@@ -108,7 +124,11 @@ WritingPlan PlanLetter(const LetterTemplate& letter, double T, const OperatorCon
 Vec3 WritingPlan::Target(double t) const {
   if (t <= segments_.front().t0_s) return start_tip_;
   for (const PlanSegment& s : segments_) {
-    if (t < s.t1_s) return PointAtArc(s, s.arc_m.back() * sim::MinimumJerk((t - s.t0_s) / (s.t1_s - s.t0_s)));
+    if (t >= s.t1_s) continue;
+    const double duration = s.t1_s - s.t0_s;
+    const double done = time_law_ == TimeLaw::kSteady ? SteadyProgress(t - s.t0_s, duration, start_stop_s_)
+                                                      : sim::MinimumJerk((t - s.t0_s) / duration);
+    return PointAtArc(s, s.arc_m.back() * done);
   }
   return segments_.back().path.back();
 }

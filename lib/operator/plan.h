@@ -4,8 +4,9 @@
 //
 // Timeline: idle_before_s at rest, then (motion onset) the descent onto the first stroke, the strokes and the
 // pen-up moves between them, all within T; then the lift off the paper and a still tail. Each segment
-// follows a minimum-jerk time law along its path, its duration proportional to its length plus a fixed
-// overhead (a short move still takes time), scaled so that the durations add up to T.
+// follows a smooth time law along its path (minimum jerk, or the steady law below), its duration
+// proportional to its length plus a fixed overhead (a short move still takes time), scaled so that the
+// durations add up to T.
 #pragma once
 
 #include <Eigen/Core>
@@ -39,6 +40,20 @@ struct Disturbance {
   double interval_s = 1.0;
 };
 
+// How the hand moves along a segment in its time. kMinimumJerk: one minimum-jerk bell stretched over the
+// segment, whatever its duration. kSteady: the person starts and stops in start_stop_s whatever the
+// segment's duration and keeps a steady speed between (a segment of up to 2 start_stop_s is one bell):
+// arm movements are symmetric bells only near half a second; slower ones reach their speed early instead of
+// stretching the bell (Nagasaki 1989, Exp Brain Res 74:319), and a person writing slowly keeps the pen
+// moving (the paper: at low speeds "it is necessary to apply force to prevent the stroke from stopping").
+enum class TimeLaw { kMinimumJerk, kSteady };
+
+// The fraction of a segment's path done at time t of its duration_s under the steady law: the speed rises
+// from rest to V in ramp = min(start_stop_s, duration_s / 2) along the minimum-jerk polynomial
+// (10 x^3 - 15 x^4 + 6 x^5, so the acceleration is continuous and zero at both ends of the ramp), stays V,
+// and falls back likewise; V = 1 / (duration_s - ramp). 0 before the start, 1 after the end.
+double SteadyProgress(double t_s, double duration_s, double start_stop_s);
+
 struct OperatorConfig {
   double hand_stiffness_Npm = 200.0;
   double hand_damping_Nspm = 4.0;
@@ -49,6 +64,8 @@ struct OperatorConfig {
   // paper stays the impedance's. 0 (the default) is the plain impedance.
   double lag_correction_s = 0.0;
   double lag_push_max_N = 1.0;
+  TimeLaw time_law = TimeLaw::kMinimumJerk;
+  double start_stop_s = 0.25;   // the steady law's time to start and to stop (half of the symmetric 0.5 s)
   double press_depth_mm = 3.0;  // planned point below the paper during pen-down strokes
   double lift_height_mm = 4.0;  // planned point above the paper during pen-up moves
   double segment_overhead_mm = 6.0;
@@ -83,6 +100,8 @@ class WritingPlan {
   friend WritingPlan PlanLetter(const LetterTemplate&, double, const OperatorConfig&, double, const Vec3&,
                                 std::mt19937_64&);
   std::vector<PlanSegment> segments_;
+  TimeLaw time_law_ = TimeLaw::kMinimumJerk;
+  double start_stop_s_ = 0.25;
   Vec3 start_tip_ = Vec3::Zero();
   double onset_s_ = 0.0, end_s_ = 0.0, duration_s_ = 0.0;
 };

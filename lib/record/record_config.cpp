@@ -10,6 +10,10 @@ writing::OperatorConfig ReadOperatorConfig(JsonReader r) {
   r.Read("hand_damping_Nspm", o.hand_damping_Nspm, Need::kOptional, Range::NonNegative());
   r.Read("lag_correction_s", o.lag_correction_s, Need::kOptional, Range::Closed(0.0, 10.0));
   r.Read("lag_push_max_N", o.lag_push_max_N, Need::kOptional, Range::Closed(0.0, 5.0));
+  std::string time_law = o.time_law == writing::TimeLaw::kSteady ? "steady" : "minimum_jerk";
+  r.ReadChoice("time_law", time_law, Need::kOptional, {"minimum_jerk", "steady"});
+  o.time_law = time_law == "steady" ? writing::TimeLaw::kSteady : writing::TimeLaw::kMinimumJerk;
+  r.Read("start_stop_s", o.start_stop_s, Need::kOptional, Range::Closed(0.01, 5.0));
   r.Read("press_depth_mm", o.press_depth_mm, Need::kOptional, Range::Closed(0.0, 20.0));
   r.Read("lift_height_mm", o.lift_height_mm, Need::kOptional, Range::Closed(0.5, 50.0));
   r.Read("segment_overhead_mm", o.segment_overhead_mm, Need::kOptional, Range::NonNegative());
@@ -43,6 +47,8 @@ nlohmann::json OperatorConfigToJson(const writing::OperatorConfig& o) {
           {"hand_damping_Nspm", o.hand_damping_Nspm},
           {"lag_correction_s", o.lag_correction_s},
           {"lag_push_max_N", o.lag_push_max_N},
+          {"time_law", o.time_law == writing::TimeLaw::kSteady ? "steady" : "minimum_jerk"},
+          {"start_stop_s", o.start_stop_s},
           {"press_depth_mm", o.press_depth_mm},
           {"lift_height_mm", o.lift_height_mm},
           {"segment_overhead_mm", o.segment_overhead_mm},

@@ -147,8 +147,8 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
   const Perturbation& p = o.perturbation;
   if (p.encoder_noise_rad >= 0.0) sim.arm.encoder_noise_rad = p.encoder_noise_rad;
   // The trial's friction is the plant's; the controller's nominal model stays the one fitted on the
-  // unperturbed robot (DESIGN: fitted coefficients, off by the configured mismatch), so that the RFOB does
-  // not subtract a friction it could not know.
+  // unperturbed robot (docs/design.md, "Control": fitted coefficients, off by the configured mismatch), so
+  // that the RFOB does not subtract a friction it could not know.
   const robot::RobotModel fitted(sim::LoadRobotOf(sim));
   robot::RobotParameters params = fitted.params();
   params.friction.coulomb_Nm *= p.friction_scale;

@@ -1,12 +1,12 @@
 // tempo-train's config (schemas/train.schema.json). Defaults are the paper's (section III-B): eight LSTM
 // layers of 50 units, MSE loss, mini-batches of 100 random sequences, Adam, 12,000 iterations.
 //
-// What a training window is decides what the model learns about time (DESIGN.md, "What a quick prototype
-// showed"). In autonomous operation the model runs in closed loop from a letter's start, from a zero state,
-// for up to about 15 s. The default matches that: whole sequences from their first step (window_steps = 0,
-// window_start = "beginning"), a zero initial state, and the sequences of a batch padded to the longest by
-// holding their last sample (pad = "hold": the replica at rest and the writer holding still, which teaches
-// the model to stay still after the letter). The alternatives are there to measure them:
+// What a training window is decides what the model learns about time (docs/design.md, "What the first
+// prototype showed"). In autonomous operation the model runs in closed loop from a letter's start, from a
+// zero state, for up to about 15 s. The default matches that: whole sequences from their first step
+// (window_steps = 0, window_start = "beginning"), a zero initial state, and the sequences of a batch padded
+// to the longest by holding their last sample (pad = "hold": the replica at rest and the writer holding
+// still, which teaches the model to stay still after the letter). The alternatives are there to measure them:
 //   window_steps > 0      windows of that many model steps
 //   window_start "random" windows anywhere in their sequence, still from a zero state (the prototype's
 //                          random 2 s windows)
