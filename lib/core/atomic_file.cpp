@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -165,6 +166,32 @@ void CheckOutputIsNoInput(const std::string& output_option, const std::string& o
     if (::stat(input.c_str(), &in) == 0 && in.st_dev == out.st_dev && in.st_ino == out.st_ino)
       throw Error(ExitCode::kUsage, output_option + " " + output + " is the input " + option + " " + input +
                                         ": an output never replaces an input; write it elsewhere");
+  }
+}
+
+void CheckOutputsAreNoInputs(const std::string& output_option, const std::string& dir,
+                             const std::vector<std::string>& names,
+                             const std::vector<std::pair<std::string, std::string>>& inputs) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (dir.empty() || !fs::is_directory(dir, ec)) return;  // a new folder holds no input
+  for (const std::string& name : names) {
+    const std::string path = (fs::path(dir) / name).string();
+    if (name.empty() || name.back() != '/') {
+      CheckOutputIsNoInput(output_option + " " + dir + ":", path, inputs);
+      continue;
+    }
+    const fs::path folder = fs::weakly_canonical(path, ec);
+    if (ec) continue;
+    for (const auto& [option, input] : inputs) {
+      const fs::path in = fs::weakly_canonical(input, ec);
+      if (ec) continue;
+      const auto [end, unused] = std::mismatch(folder.begin(), folder.end(), in.begin(), in.end());
+      if (end == folder.end())
+        throw Error(ExitCode::kUsage, output_option + " " + dir + ": " + path + " is a folder it rewrites, and " +
+                                          "it holds the input " + option + " " + input +
+                                          ": an output never replaces an input; write it elsewhere");
+    }
   }
 }
 

@@ -40,6 +40,12 @@ void CheckCanCreate(const std::string& path);
 void CheckOutputIsNoInput(const std::string& output_option, const std::string& output,
                           const std::vector<std::pair<std::string, std::string>>& inputs);
 
+// The same for an output folder: each file the tool writes there (`names`, relative to `dir`) checked as
+// above; a name ending in '/' is a folder the tool fills, and any input inside it is refused as well.
+void CheckOutputsAreNoInputs(const std::string& output_option, const std::string& dir,
+                             const std::vector<std::string>& names,
+                             const std::vector<std::pair<std::string, std::string>>& inputs);
+
 // Writes `text` to `path` atomically. Throws IoError.
 void WriteTextFileAtomically(const std::string& path, const std::string& text);
 

@@ -339,5 +339,13 @@ same "--out $s/model.h5 is the input --model $s/model.h5" "$bin/tempo-evaluate" 
 same "--out $s/sim.json is the input --config $s/sim.json" "$bin/tempo-bilateral" --config "$s/sim.json" --out "$s/sim.json"
 same "--out $s/sim.json is the input --config $s/sim.json" "$bin/tempo-record" --quiet --config "$s/sim.json" --out "$s/sim.json"
 same "--out $s is the input parts $s" "$bin/tempo-evaluate" merge --out "$s" "$s"
+# Output folders: a file the tool writes there, or a folder it fills, holds an input.
+same "--out $s: $s/model.h5 is the input --data $s/model.h5" "$bin/tempo-train" --data "$s/model.h5" --out "$s"
+cp "$src/data/configs/evaluate-demo.json" "$s/summary.json"
+same "--out $s/../same: $s/../same/summary.json is the input --config $s/summary.json" \
+  "$bin/tempo-evaluate" --config "$s/summary.json" --model "$s/model.h5" --out "$s/../same"
+mkdir -p "$s/rollouts/m" && cp "$model" "$s/rollouts/m/model.h5"
+same "--out $s: $s/rollouts/ is a folder it rewrites, and it holds the input --model $s/rollouts/m/model.h5" \
+  "$bin/tempo-evaluate" --model "$s/rollouts/m/model.h5" --out "$s"
 [ "$(cd "$b/same" && sha256sum rec.h5 model.h5 dataset.h5 log.csv sim.json)" = "$sums" ] || fail "an input was changed"
 echo "ok"
