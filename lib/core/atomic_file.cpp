@@ -195,18 +195,26 @@ void CheckOutputsAreNoInputs(const std::string& output_option, const std::string
   }
 }
 
-std::string ReadTextFile(const std::string& path) {
+void CheckInputFile(const std::string& path, ExitCode code, const std::string& kind, bool nonempty,
+                    uintmax_t max_bytes, const std::string& limit_text) {
+  // As the caller's readers throw: a data file's fault is a DataError, a config's a ConfigError.
+  const auto fail = [&](const std::string& what) {
+    if (code == ExitCode::kBadData) throw DataError(path, "", what);
+    if (code == ExitCode::kBadConfig) throw ConfigError(path, "", what);
+    throw InputError(code, path, "", what);
+  };
   struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) throw InputError(ExitCode::kBadConfig, path, "", "no such file");
-  if (S_ISDIR(st.st_mode))
-    throw InputError(ExitCode::kBadConfig, path, "", "is a directory, expected a file");
-  // A pipe or a device would block or never end.
-  if (!S_ISREG(st.st_mode)) throw InputError(ExitCode::kBadConfig, path, "", "is not a regular file");
-  constexpr off_t kLimit = off_t{64} << 20;
-  if (st.st_size > kLimit)
-    throw InputError(
-        ExitCode::kBadConfig, path, "",
-        "is " + std::to_string(st.st_size) + " bytes, more than the 64 MiB a JSON file may have");
+  if (::stat(path.c_str(), &st) != 0)
+    fail(errno == ENOENT || errno == ENOTDIR ? "no such file" : "cannot read: " + ErrnoText());
+  if (S_ISDIR(st.st_mode)) fail("is a directory, expected " + kind);
+  if (!S_ISREG(st.st_mode)) fail("is not a regular file, expected " + kind);
+  if (nonempty && st.st_size == 0) fail("empty file, expected " + kind);
+  if (max_bytes > 0 && static_cast<uintmax_t>(st.st_size) > max_bytes)
+    fail("is " + std::to_string(st.st_size) + " bytes, more than the " + limit_text + " " + kind + " may have");
+}
+
+std::string ReadTextFile(const std::string& path) {
+  CheckInputFile(path, ExitCode::kBadConfig, "a JSON file", false, uintmax_t{64} << 20, "64 MiB");
   std::ifstream f(path, std::ios::binary);
   if (!f) throw InputError(ExitCode::kBadConfig, path, "", "cannot read: " + ErrnoText());
   std::ostringstream ss;

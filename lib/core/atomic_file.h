@@ -2,9 +2,12 @@
 // any moment leaves either the previous file or none at the target path, never a partial one.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "core/error.h"
 
 namespace tempo {
 
@@ -45,6 +48,13 @@ void CheckOutputIsNoInput(const std::string& output_option, const std::string& o
 void CheckOutputsAreNoInputs(const std::string& output_option, const std::string& dir,
                              const std::vector<std::string>& names,
                              const std::vector<std::pair<std::string, std::string>>& inputs);
+
+// Checks that an input may be opened and read to its end: it exists, is a regular file (a pipe would block
+// and a device such as /dev/zero never end), holds at least one byte where `nonempty`, and at most
+// `max_bytes` (0: no limit; `limit_text` says it, e.g. "64 MiB"). `kind` names what was expected ("a JSON
+// file"). Throws InputError(code) naming the file: "no such file", "is a directory, expected <kind>", ...
+void CheckInputFile(const std::string& path, ExitCode code, const std::string& kind, bool nonempty,
+                    uintmax_t max_bytes = 0, const std::string& limit_text = "");
 
 // Writes `text` to `path` atomically. Throws IoError.
 void WriteTextFileAtomically(const std::string& path, const std::string& text);

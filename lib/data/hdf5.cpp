@@ -2,7 +2,6 @@
 
 #include <fcntl.h>
 #include <hdf5.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -15,6 +14,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/version.h"
 
@@ -790,14 +790,7 @@ std::vector<std::string> ReadStringValues(const std::string& file, const Source&
 
 Reader Reader::Open(const std::string& path) {
   SilenceHdf5();
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) {
-    if (errno == ENOENT || errno == ENOTDIR) ThrowData(path, "", "no such file");
-    ThrowData(path, "", "cannot read: " + ErrnoText());
-  }
-  if (S_ISDIR(st.st_mode)) ThrowData(path, "", "is a directory, expected an HDF5 file");
-  if (!S_ISREG(st.st_mode)) ThrowData(path, "", "not a regular file, expected an HDF5 file");
-  if (st.st_size == 0) ThrowData(path, "", "empty file, expected an HDF5 file");
+  CheckInputFile(path, ExitCode::kBadData, "an HDF5 file", true);
   int fd = ::open(path.c_str(), O_RDONLY);
   if (fd < 0) ThrowData(path, "", "cannot read: " + ErrnoText());
   ::close(fd);

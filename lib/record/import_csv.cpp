@@ -6,11 +6,11 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
-#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/json_reader.h"
 
@@ -80,16 +80,8 @@ std::vector<std::string> TraceColumns(const std::string& prefix, const std::stri
 data::Demonstration ImportCsvDemonstration(const std::string& file, const std::string& task,
                                            double commanded_time_s, int64_t trial, int64_t rate_hz,
                                            const robot::RobotModel& robot, bool resample) {
-  std::error_code ec;
-  if (!std::filesystem::exists(file, ec)) throw DataError(file, "", "no such file");
-  if (std::filesystem::is_directory(file, ec))
-    throw DataError(file, "", "is a directory, expected a CSV file");
-  // A pipe would block forever and a device (/dev/zero) never end.
-  if (!std::filesystem::is_regular_file(file, ec)) throw DataError(file, "", "is not a regular file");
   // A demonstration is seconds long, about 0.4 MB of CSV a second at 1 kHz: 1 GiB is 40 minutes.
-  constexpr std::uintmax_t kLimit = std::uintmax_t{1} << 30;
-  if (const std::uintmax_t size = std::filesystem::file_size(file, ec); !ec && size > kLimit)
-    throw DataError(file, "", "is " + std::to_string(size) + " bytes, more than the 1 GiB a CSV log may have");
+  CheckInputFile(file, ExitCode::kBadData, "a CSV log", false, uintmax_t{1} << 30, "1 GiB");
   std::ifstream in(file);
   if (!in) throw DataError(file, "", "cannot open the CSV file: " + std::string(std::strerror(errno)));
   std::string line;
