@@ -188,8 +188,9 @@ void CheckOutputsAreNoInputs(const std::string& output_option, const std::string
       if (ec) continue;
       const auto [end, unused] = std::mismatch(folder.begin(), folder.end(), in.begin(), in.end());
       if (end == folder.end())
-        throw Error(ExitCode::kUsage, output_option + " " + dir + ": " + path + " is a folder it rewrites, and " +
-                                          "it holds the input " + option + " " + input +
+        throw Error(ExitCode::kUsage, output_option + " " + dir + ": " + path +
+                                          " is a folder it rewrites, and " + "it holds the input " + option +
+                                          " " + input +
                                           ": an output never replaces an input; write it elsewhere");
     }
   }
@@ -210,7 +211,8 @@ void CheckInputFile(const std::string& path, ExitCode code, const std::string& k
   if (!S_ISREG(st.st_mode)) fail("is not a regular file, expected " + kind);
   if (nonempty && st.st_size == 0) fail("empty file, expected " + kind);
   if (max_bytes > 0 && static_cast<uintmax_t>(st.st_size) > max_bytes)
-    fail("is " + std::to_string(st.st_size) + " bytes, more than the " + limit_text + " " + kind + " may have");
+    fail("is " + std::to_string(st.st_size) + " bytes, more than the " + limit_text + " " + kind +
+         " may have");
 }
 
 std::string ReadTextFile(const std::string& path) {
