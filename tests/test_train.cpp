@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "core/error.h"
+#include "data/hdf5.h"
 #include "prepare/prepare.h"
 #include "synthetic_recording.h"
 #include "train/trainer.h"
@@ -221,6 +222,25 @@ TEST(Train, ThePhaseInputChangesTheWeightsAndResumesBitForBit) {
   const model::ModelArtifact m = model::ReadModel(testing::TempDir() + "/tempo_train_phase_whole/model.h5");
   EXPECT_TRUE(m.spec.phase_input);
   EXPECT_EQ(m.weights.at("lstm.weight_ih_l0").shape[1], m.spec.first_input_size());
+}
+
+// The weights' moving average: the models written are the average's (every weight other than without it),
+// the training under it the same (the checkpoints' /weights equal a plain run's), and a stopped run resumes
+// the average bit for bit.
+TEST(Train, TheWeightsAverageIsTheModelWrittenAndResumesBitForBit) {
+  train::TrainConfig averaged = TinyConfig();
+  averaged.ema_decay = 0.9;
+  ExpectRemedyChangesWeightsAndResumes(TinyConfig(), averaged, "ema");
+  const std::string dir = testing::TempDir() + "/tempo_train_ema_";
+  const h5::Reader plain = h5::Reader::Open(dir + "without/checkpoint_last.h5"),
+                   with = h5::Reader::Open(dir + "whole/checkpoint_last.h5");
+  EXPECT_EQ(plain.ReadVector("/weights/fc/bias"), with.ReadVector("/weights/fc/bias"));
+  EXPECT_NE(with.ReadVector("/ema/fc/bias"), with.ReadVector("/weights/fc/bias"));
+  const model::ModelArtifact m = model::ReadModel(dir + "whole/model.h5");
+  const std::vector<double> ema = with.ReadVector("/ema/fc/bias");
+  const std::vector<float>& written = m.weights.at("fc.bias").data;
+  ASSERT_EQ(written.size(), ema.size());
+  for (size_t i = 0; i < ema.size(); ++i) EXPECT_EQ(written[i], static_cast<float>(ema[i]));
 }
 
 // A run resumed with --iterations at the checkpoint's step runs no iteration but still ends with a log row,

@@ -25,6 +25,7 @@ TrainConfig ReadTrainConfig(JsonReader r, std::optional<model::Variant> variant_
   r.ReadChoice("lstm", c.lstm, Need::kOptional, {"fused", "libtorch"});
   r.Read("first_window_fraction", c.first_window_fraction, Need::kOptional, Range::Closed(0.0, 1.0));
   r.Read("input_noise", c.input_noise, Need::kOptional, Range::Closed(0.0, 1.0));
+  r.Read("ema_decay", c.ema_decay, Need::kOptional, Range::Closed(0.0, 0.99999));
   {
     JsonReader by = r.Object("input_noise_by_quantity", Need::kOptional);
     by.Read("q_rad", c.input_noise_q, Need::kOptional, Range::Closed(0.0, 1.0));
@@ -77,7 +78,8 @@ nlohmann::json TrainConfigToJson(const TrainConfig& c) {
           {"input_noise", c.input_noise},
           {"input_noise_by_quantity", by},
           {"chunk_steps", c.chunk_steps},
-          {"phase_input", c.phase_input}};
+          {"phase_input", c.phase_input},
+          {"ema_decay", c.ema_decay}};
 }
 
 }  // namespace tempo::train

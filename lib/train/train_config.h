@@ -71,6 +71,12 @@ struct TrainConfig {
   double input_noise_q = -1.0, input_noise_dq = -1.0, input_noise_tau = -1.0;
   int chunk_steps = 1;       // model steps predicted at once (action chunk); 1 = the paper's one step
   bool phase_input = false;  // the letter's clock as an input (model/model_spec.h)
+  // An exponential moving average of the weights (Polyak averaging; the EMA model of diffusion policy and
+  // ACT's successors): after each Adam step ema = d ema + (1 - d) w, with d = min(ema_decay, (1 + n) /
+  // (10 + n)) at iteration n so that the first steps are not held at the initial weights. The models
+  // written (model.h5, model_best.h5, snapshots) and the validation loss are the average's; the training
+  // itself is unchanged. 0 (the default) is off.
+  double ema_decay = 0.0;
 };
 
 // `variant`, when given, overrides the config's (tempo-train --variant) before the layers are checked

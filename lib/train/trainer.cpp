@@ -154,7 +154,7 @@ nlohmann::json Identity(const TrainConfig& c) {
   nlohmann::json j = TrainConfigToJson(c);
   for (const char* k : {"iterations", "validation_every", "checkpoint_every", "snapshot_every", "threads"})
     j.erase(k);
-  for (const char* k : {"input_noise", "first_window_fraction"})
+  for (const char* k : {"input_noise", "first_window_fraction", "ema_decay"})
     if (j[k].get<double>() == 0.0) j.erase(k);
   if (c.chunk_steps == 1) j.erase("chunk_steps");
   if (j["input_noise_by_quantity"].empty()) j.erase("input_noise_by_quantity");
@@ -255,6 +255,16 @@ class Trainer {
       m_.push_back(torch::zeros_like(p.value()));
       v_.push_back(torch::zeros_like(p.value()));
     }
+    if (c.ema_decay > 0.0) {
+      // The average lives in a module of its own, so that it is evaluated and exported as a model is.
+      ema_module_ = VariantLstm(spec_, c.lstm == "libtorch" ? LstmBackend::kLibtorch : LstmBackend::kFused);
+      torch::NoGradGuard no_grad;
+      const auto ema_params = ema_module_->named_parameters();
+      for (size_t i = 0; i < names_.size(); ++i) {
+        ema_.push_back(ema_params[names_[i]]);
+        ema_.back().copy_(params_[i]);
+      }
+    }
     train_ = NormaliseSplit(d, false, c.chunk_steps);
     validation_ = NormaliseSplit(d, true, c.chunk_steps);
     if (train_.empty())
@@ -308,7 +318,7 @@ class Trainer {
     };
     // A log row: validation, the mean train loss since the last row, the best weights so far.
     auto log_row = [&] {
-      last_validation = EvaluateLoss(module_, validation_, config_.batch_size);
+      last_validation = EvaluateLoss(Written(), validation_, config_.batch_size);
       // A non-finite validation loss would never be the best, and the model at the end would have no best
       // weights to be written from.
       if (!std::isfinite(last_validation))
@@ -429,6 +439,7 @@ class Trainer {
     for (auto& p : params_) p.mutable_grad() = torch::Tensor();
     loss.backward();
     AdamStep();
+    if (!ema_.empty()) EmaStep();
     return loss.item<double>();
   }
 
@@ -449,6 +460,19 @@ class Trainer {
     }
   }
 
+  // The moving average after the Adam step of iteration state_.step + 1 (config's ema_decay).
+  void EmaStep() {
+    torch::NoGradGuard no_grad;
+    const double n = static_cast<double>(state_.step + 1);
+    const double d = std::min(config_.ema_decay, (1.0 + n) / (10.0 + n));
+    for (size_t i = 0; i < ema_.size(); ++i) ema_[i].mul_(d).add_(params_[i], 1.0 - d);
+  }
+
+  // The module whose weights are the models written and the validation loss: the average where it is on.
+  VariantLstm& Written() { return ema_.empty() ? module_ : ema_module_; }
+  // Where a checkpoint keeps those weights.
+  const char* WrittenGroup() const { return ema_.empty() ? "/weights" : "/ema"; }
+
   void WriteCheckpoint(const std::string& path, double elapsed_s) {
     h5::Writer w = h5::Writer::Create(path);
     h5::WriteHeader(w, kCheckpointKind, kCheckpointVersion);
@@ -467,6 +491,7 @@ class Trainer {
       WriteTensor(w, WeightPath("/weights", names_[i]), params_[i]);
       WriteTensor(w, WeightPath("/adam_m", names_[i]), m_[i]);
       WriteTensor(w, WeightPath("/adam_v", names_[i]), v_[i]);
+      if (!ema_.empty()) WriteTensor(w, WeightPath("/ema", names_[i]), ema_[i]);
     }
     std::vector<double> log;
     for (const LogRow& row : state_.log)
@@ -496,7 +521,7 @@ class Trainer {
 
   void LoadWeightsFrom(const std::string& path, VariantLstm& module) const {
     const h5::Reader r = OpenCheckpoint(path);
-    for (auto& p : module->named_parameters()) ReadTensor(r, WeightPath("/weights", p.key()), p.value());
+    for (auto& p : module->named_parameters()) ReadTensor(r, WeightPath(WrittenGroup(), p.key()), p.value());
   }
 
   // The end of a run writes model_best.h5 from checkpoint_best.h5: a resume checks it is there, at the best
@@ -553,6 +578,7 @@ class Trainer {
       ReadTensor(r, WeightPath("/weights", names_[i]), params_[i]);
       ReadTensor(r, WeightPath("/adam_m", names_[i]), m_[i]);
       ReadTensor(r, WeightPath("/adam_v", names_[i]), v_[i]);
+      if (!ema_.empty()) ReadTensor(r, WeightPath("/ema", names_[i]), ema_[i]);
     }
     const h5::Matrix log = r.ReadMatrix("/log", 4);
     state_.log.clear();
@@ -597,7 +623,7 @@ class Trainer {
     a.input_names = dataset_.input_names;
     a.target_names = dataset_.target_names;
     a.tasks = dataset_.tasks;
-    a.weights = ExportWeights(module_);
+    a.weights = ExportWeights(Written());
     for (const data::Sequence& s : dataset_.sequences) {
       if (s.validation) continue;
       std::vector<double>& times = a.trained_times[dataset_.tasks[static_cast<size_t>(s.task_index)]];
@@ -609,7 +635,7 @@ class Trainer {
     a.dataset_sha256 = options_.dataset_sha256;
     a.config_json = options_.config_json;
     a.training_json = nlohmann::json{{"iterations", r.iteration},
-                                     {"weights", "last"},
+                                     {"weights", ema_.empty() ? "last" : "last, averaged"},
                                      {"weights_iteration", r.iteration},
                                      {"train_loss", r.train_loss},
                                      {"validation_loss", r.validation_loss},
@@ -628,6 +654,8 @@ class Trainer {
   VariantLstm module_;
   std::vector<std::string> names_;
   std::vector<torch::Tensor> params_, m_, v_;
+  VariantLstm ema_module_{nullptr};
+  std::vector<torch::Tensor> ema_;  // ema_module_'s parameters in params_' order; empty = no average
   std::vector<Normalised> train_, validation_;
   std::vector<double> noise_sd_;  // per response feature, normalised units; empty = no noise
   State state_;
