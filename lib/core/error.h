@@ -35,13 +35,21 @@ class Error : public std::runtime_error {
 class InputError : public Error {
  public:
   InputError(ExitCode code, std::string file, std::string field, const std::string& what)
-      : Error(code, Compose(file, field, what)), file_(std::move(file)), field_(std::move(field)) {}
+      : Error(code, Compose(file, field, what)),
+        file_(std::move(file)),
+        field_(std::move(field)),
+        reason_(what) {}
   const std::string& file() const { return file_; }
   const std::string& field() const { return field_; }
+  // What is wrong, without the file and the field (the message's last part).
+  const std::string& reason() const { return reason_; }
 
   // The same error, its message followed by `context` (e.g. which config named the file).
   InputError(const InputError& e, const std::string& context)
-      : Error(e.code(), std::string(e.what()) + context), file_(e.file_), field_(e.field_) {}
+      : Error(e.code(), std::string(e.what()) + context),
+        file_(e.file_),
+        field_(e.field_),
+        reason_(e.reason_ + context) {}
 
  private:
   static std::string Compose(const std::string& file, const std::string& field, const std::string& what) {
@@ -51,6 +59,7 @@ class InputError : public Error {
   }
   std::string file_;
   std::string field_;
+  std::string reason_;
 };
 
 class ConfigError : public InputError {

@@ -23,10 +23,7 @@ void CheckRobotOverrides(const JsonReader& r, const SimConfig& c) {
     } catch (const nlohmann::json::exception&) {
     }
     if (!overridden) return;
-    const std::string prefix = e.file() + ": " + field + ": ";
-    std::string what = e.what();
-    if (what.rfind(prefix, 0) == 0) what.erase(0, prefix.size());
-    r.Fail("robot_overrides" + field, what + " (overriding " + robot_path + ")");
+    r.Fail("robot_overrides" + field, e.reason() + " (overriding " + robot_path + ")");
   }
 }
 
