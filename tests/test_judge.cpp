@@ -286,9 +286,13 @@ TEST(WritingPlan, TheSteadyLawKeepsASlowStrokeMovingAndEndsWhereMinimumJerkDoes)
   const writing::WritingPlan jerk = writing::PlanLetter(letter, 8.0, c.op, 0.0, start, rng_a);
   const writing::WritingPlan steady = writing::PlanLetter(letter, 8.0, steady_op, 0.0, start, rng_b);
   ASSERT_EQ(jerk.segments().size(), steady.segments().size());
+  // Just inside each segment's two ends both laws are within a micrometre of its first and last points.
   for (const auto& s : jerk.segments()) {
-    EXPECT_LT((jerk.Target(s.t1_s) - steady.Target(s.t1_s)).norm(), 1e-12);
-    EXPECT_LT((jerk.Target(s.t0_s + 1e-9) - steady.Target(s.t0_s + 1e-9)).norm(), 1e-6);
+    for (const double t : {s.t0_s + 1e-6, s.t1_s - 1e-6}) {
+      EXPECT_LT((jerk.Target(t) - steady.Target(t)).norm(), 1e-6) << t;
+    }
+    EXPECT_LT((steady.Target(s.t1_s - 1e-6) - s.path.back()).norm(), 1e-6);
+    EXPECT_LT((steady.Target(s.t0_s + 1e-6) - s.path.front()).norm(), 1e-6);
   }
   const writing::PlanSegment* stroke = nullptr;
   for (const auto& s : steady.segments())

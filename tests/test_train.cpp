@@ -241,6 +241,14 @@ TEST(Train, TheWeightsAverageIsTheModelWrittenAndResumesBitForBit) {
   const std::vector<float>& written = m.weights.at("fc.bias").data;
   ASSERT_EQ(written.size(), ema.size());
   for (size_t i = 0; i < ema.size(); ++i) EXPECT_EQ(written[i], static_cast<float>(ema[i]));
+  // The best model is the average's at its best validation, the same after a stop and a resume.
+  const std::vector<double> best_ema =
+      h5::Reader::Open(dir + "whole/checkpoint_best.h5").ReadVector("/ema/fc/bias");
+  const std::vector<float> best = model::ReadModel(dir + "whole/model_best.h5").weights.at("fc.bias").data;
+  ASSERT_EQ(best.size(), best_ema.size());
+  for (size_t i = 0; i < best.size(); ++i) EXPECT_EQ(best[i], static_cast<float>(best_ema[i]));
+  EXPECT_EQ(model::ReadModel(dir + "parts/model_best.h5").weights.at("fc.bias").data, best);
+  EXPECT_EQ(CsvRows(dir + "parts/log.csv").size(), CsvRows(dir + "whole/log.csv").size());
 }
 
 // A run resumed with --iterations at the checkpoint's step runs no iteration but still ends with a log row,

@@ -43,12 +43,10 @@ writing::OperatorConfig ReadOperatorConfig(JsonReader r) {
 
 nlohmann::json OperatorConfigToJson(const writing::OperatorConfig& o) {
   const auto& v = o.variability;
-  return {{"hand_stiffness_Npm", o.hand_stiffness_Npm},
+  nlohmann::json j{{"hand_stiffness_Npm", o.hand_stiffness_Npm},
           {"hand_damping_Nspm", o.hand_damping_Nspm},
           {"lag_correction_s", o.lag_correction_s},
           {"lag_push_max_N", o.lag_push_max_N},
-          {"time_law", o.time_law == writing::TimeLaw::kSteady ? "steady" : "minimum_jerk"},
-          {"start_stop_s", o.start_stop_s},
           {"press_depth_mm", o.press_depth_mm},
           {"lift_height_mm", o.lift_height_mm},
           {"segment_overhead_mm", o.segment_overhead_mm},
@@ -67,6 +65,13 @@ nlohmann::json OperatorConfigToJson(const writing::OperatorConfig& o) {
            {{"force_N", o.disturbance.force_N},
             {"pulse_s", o.disturbance.pulse_s},
             {"interval_s", o.disturbance.interval_s}}}};
+  // The steady time law only where it is on: the default operator's config, and so the recordings and
+  // grids made with it, read as before the option existed.
+  if (o.time_law == writing::TimeLaw::kSteady) {
+    j["time_law"] = "steady";
+    j["start_stop_s"] = o.start_stop_s;
+  }
+  return j;
 }
 
 RecordConfig ReadRecordConfig(JsonReader r) {
