@@ -150,9 +150,7 @@ int main(int argc, char** argv) {
         std::vector<std::pair<std::string, std::string>> grid_inputs{{"--config", config_file}};
         for (const std::string& m : model_files) grid_inputs.push_back({"--model", m});
         if (!baseline_file.empty()) grid_inputs.push_back({"--baseline", baseline_file});
-        tempo::CheckOutputsAreNoInputs(
-            "--out", out, {"trials.json", "summary.json", "table.md", "table.csv", "completion.md", "rollouts/"},
-            grid_inputs);
+        tempo::CheckOutputsAreNoInputs("--out", out, tempo::eval::OutputNames(), grid_inputs);
         const tempo::eval::EvaluateConfig config = tempo::eval::LoadEvaluateConfig(config_file);
         nlohmann::json models_json;
         const std::vector<tempo::eval::ModelEntry> models =

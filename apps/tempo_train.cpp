@@ -42,10 +42,8 @@ int main(int argc, char** argv) {
             config_file, variant.empty() ? std::nullopt : tempo::model::ParseVariant(variant));
         if (iterations > 0) config.iterations = iterations;
         if (threads >= 0) config.threads = threads;
-        tempo::CheckOutputsAreNoInputs(
-            "--out", options.out_dir,
-            {"log.csv", "checkpoint_last.h5", "checkpoint_best.h5", "model.h5", "model_best.h5", "snapshots/"},
-            {{"--data", data_file}, {"--config", config_file}});
+        tempo::CheckOutputsAreNoInputs("--out", options.out_dir, tempo::train::OutputNames(),
+                                       {{"--data", data_file}, {"--config", config_file}});
         tempo::CheckCanCreateDirectory(options.out_dir);  // now, not after reading the dataset
         const tempo::data::Dataset dataset = tempo::data::ReadDataset(data_file);
         options.dataset_file = data_file;

@@ -189,9 +189,8 @@ void CheckOutputsAreNoInputs(const std::string& output_option, const std::string
       const auto [end, unused] = std::mismatch(folder.begin(), folder.end(), in.begin(), in.end());
       if (end == folder.end())
         throw Error(ExitCode::kUsage, output_option + " " + dir + ": " + path +
-                                          " is a folder it rewrites, and " + "it holds the input " + option +
-                                          " " + input +
-                                          ": an output never replaces an input; write it elsewhere");
+                                          " is a folder it rewrites, and it holds the input " + option + " " +
+                                          input + ": an output never replaces an input; write it elsewhere");
     }
   }
 }

@@ -126,6 +126,10 @@ nlohmann::json ReadTrialsFile(const std::string& file) {
 
 }  // namespace
 
+std::vector<std::string> OutputNames() {
+  return {"trials.json", "summary.json", "table.md", "table.csv", "completion.md", "rollouts/"};
+}
+
 std::vector<ModelEntry> LoadModels(const std::vector<std::string>& files, const std::string& baseline_file,
                                    nlohmann::json& models_json) {
   std::vector<ModelEntry> models;

@@ -17,6 +17,9 @@
 
 namespace tempo::eval {
 
+// The names above, relative to the output folder (a trailing '/' a folder it fills): what no input may be.
+std::vector<std::string> OutputNames();
+
 // Reads the model artifacts (labels: the variant, "#2", "#3" for repeats) and, if `baseline_file` is not
 // empty, adds the baseline on that recording. `models_json` gets what the outputs record of each.
 std::vector<ModelEntry> LoadModels(const std::vector<std::string>& files, const std::string& baseline_file,

@@ -248,7 +248,8 @@ class Trainer {
     TuneForTraining();
     if (c.threads > 0) torch::set_num_threads(c.threads);
     torch::manual_seed(static_cast<uint64_t>(c.seed));
-    module_ = VariantLstm(spec_, c.lstm == "libtorch" ? LstmBackend::kLibtorch : LstmBackend::kFused);
+    const LstmBackend backend = c.lstm == "libtorch" ? LstmBackend::kLibtorch : LstmBackend::kFused;
+    module_ = VariantLstm(spec_, backend);
     for (const auto& p : module_->named_parameters()) {
       names_.push_back(p.key());
       params_.push_back(p.value());
@@ -257,7 +258,7 @@ class Trainer {
     }
     if (c.ema_decay > 0.0) {
       // The average lives in a module of its own, so that it is evaluated and exported as a model is.
-      ema_module_ = VariantLstm(spec_, c.lstm == "libtorch" ? LstmBackend::kLibtorch : LstmBackend::kFused);
+      ema_module_ = VariantLstm(spec_, backend);
       torch::NoGradGuard no_grad;
       const auto ema_params = ema_module_->named_parameters();
       for (size_t i = 0; i < names_.size(); ++i) {
@@ -662,6 +663,10 @@ class Trainer {
 };
 
 }  // namespace
+
+std::vector<std::string> OutputNames() {
+  return {"checkpoint_last.h5", "checkpoint_best.h5", "log.csv", "model.h5", "model_best.h5", "snapshots/"};
+}
 
 TrainResult Train(const TrainConfig& config, const data::Dataset& dataset, const TrainOptions& options) {
   // libtorch's errors (an allocation of a model too large for the memory among them) carry a C++ stack

@@ -17,12 +17,16 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "data/dataset.h"
 #include "model/artifact.h"
 #include "train/train_config.h"
 
 namespace tempo::train {
+
+// The files above, relative to the output directory (a trailing '/' a folder it fills): what no input may be.
+std::vector<std::string> OutputNames();
 
 struct TrainOptions {
   std::string out_dir;

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Bad input for every tool, as a table: each case gives one line on stderr naming the file, the field and the
-# value, the documented exit code (lib/core/error.h, docs/reference.md "Exit codes") and writes nothing. Cases the tool
-# tests already hold (test_tempo_*.sh) are not repeated here; every bad config of tests/bad_configs, checked
-# against the loaders in test_configs.cpp, is run here through its tool.
+# value, the documented exit code (lib/core/error.h, docs/reference.md "Exit codes") and writes nothing. Cases
+# the tool tests already hold (test_tempo_*.sh) are not repeated here; every bad config of tests/bad_configs,
+# checked against the loaders in test_configs.cpp, is run here through its tool.
 #   usage: test_bad_inputs.sh BIN_DIR PYTHON SOURCE_DIR
 set -u
 bin=$1
