@@ -1,5 +1,7 @@
 // tempo-run: the replica writes one letter autonomously with a trained model in the loop (lib/run/rollout.h);
-// `tempo-run playback`: demonstrations played back at other speeds, as training data (lib/run/playback.h).
+// `tempo-run playback`: demonstrations played back at other speeds, as training data (lib/run/playback.h);
+// `tempo-run correct`: the record grid with the model in the loop and the operator on the primary
+// (lib/run/corrected.h).
 #include <CLI/CLI.hpp>
 #include <iostream>
 
@@ -9,6 +11,7 @@
 #include "core/sha256.h"
 #include "core/tool_main.h"
 #include "core/version.h"
+#include "run/corrected.h"
 #include "run/playback.h"
 #include "run/rollout.h"
 
@@ -19,6 +22,9 @@ int main(int argc, char** argv) {
   CLI::App* playback = nullptr;
   std::string demos_file;
   tempo::run::PlaybackOptions playback_options;
+  CLI::App* correct = nullptr;
+  std::string correct_model, record_file;
+  tempo::run::CorrectionOptions correct_options;
   bool quiet = false;
   return tempo::ToolMain(
       argc, argv, "tempo-run",
@@ -73,11 +79,39 @@ int main(int argc, char** argv) {
             ->capture_default_str()
             ->check(CLI::Range(1, 1000));
         playback->add_flag("--quiet", quiet, "no progress on stderr");
-        playback->callback([&app] {
-          for (const char* o : {"--model", "--task", "--time", "--seed", "--realtime"})
-            if (app.count(o) > 0)
-              throw CLI::ValidationError(o, "is the rollout's; playback takes no " + std::string(o));
-        });
+        correct = app.add_subcommand(
+            "correct",
+            "Records the record config's grid again with the model in the loop: the simulated operator "
+            "writes on the primary while the replica tracks --share of the model's command and the rest of "
+            "the primary's response (DAgger with the operator as the expert; lib/run/corrected.h). Every "
+            "demonstration is written, as a recording tempo-prepare takes beside the demonstrations. "
+            "Progress on stderr, a JSON summary on stdout.");
+        correct->add_option("--model", correct_model, "model artifact (model.h5 from tempo-train)")
+            ->required();
+        correct->add_option("--out", out, "output recording (HDF5)")->required();
+        correct->add_option("--record", record_file,
+                            "record config of the grid, operator and simulator (default: the run config's)");
+        correct
+            ->add_option("--share", correct_options.model_share, "the model's share of the replica's command")
+            ->capture_default_str()
+            ->check(tempo::FiniteRange(0.0, 1.0));
+        correct
+            ->add_option("--seed", correct_options.seed,
+                         "seed of the demonstrations (default: the record config's)")
+            ->check(CLI::Range(0, 2147483647));
+        correct
+            ->add_option("--lead", correct_options.lead_s,
+                         "the model starts this long before the operator, s")
+            ->capture_default_str()
+            ->check(tempo::FiniteRange(0.0, 10.0));
+        correct->add_flag("--quiet", quiet, "no progress on stderr");
+        for (CLI::App* sub : {playback, correct})
+          sub->callback([&app, sub] {
+            for (const char* o : {"--model", "--task", "--time", "--seed", "--realtime"})
+              if (app.count(o) > 0)
+                throw CLI::ValidationError(
+                    o, "is the rollout's; " + sub->get_name() + " takes no " + std::string(o) + " before it");
+          });
       },
       [&] {
         if (playback->parsed()) {
@@ -111,6 +145,46 @@ int main(int argc, char** argv) {
                                    "no task and time with " + std::to_string(playback_options.min_per_time) +
                                        " playbacks the judge passes (of " + std::to_string(r.played) +
                                        " played); nothing written (--keep-failed keeps them)");
+          tempo::data::WriteRecording(out, r.recording);
+          std::cout << summary.dump(2) << "\n";
+          return 0;
+        }
+        if (correct->parsed()) {
+          tempo::CheckOutputIsNoInput(
+              "--out", out,
+              {{"--model", correct_model}, {"--config", config_file}, {"--record", record_file}});
+          tempo::run::RunConfig config = tempo::run::LoadRunConfig(config_file);
+          if (!record_file.empty()) {
+            config.record = tempo::record::LoadRecordConfig(record_file);
+            config.record_source = record_file;
+          }
+          const tempo::model::ModelArtifact model = tempo::model::ReadModel(correct_model);
+          tempo::CheckCanCreate(out);
+          const long total = tempo::run::CorrectionCount(config);
+          tempo::Progress progress("tempo-run correct", total, quiet);
+          tempo::run::CorrectionResult r =
+              tempo::run::RecordCorrected(model, correct_model, config, correct_options,
+                                          [&](int done, int) { progress.Update(done, ""); });
+          progress.Finish(total);
+          const nlohmann::json summary{{"out", out},
+                                       {"model", correct_model},
+                                       {"share", correct_options.model_share},
+                                       {"recorded", r.recorded},
+                                       {"passed", r.passed},
+                                       {"handed_back", r.holds}};
+          r.recording.config_json = nlohmann::json{
+              {"tool", "tempo-run correct"},
+              {"config_file", config_file},
+              {"config", tempo::run::RunConfigToJson(config)},
+              {"record_config", tempo::record::RecordConfigToJson(config.record)},
+              {"share", correct_options.model_share},
+              {"seed", correct_options.seed},
+              {"lead_s", correct_options.lead_s},
+              {"summary", summary}}.dump();
+          r.recording.inputs = {correct_model + " " + tempo::Sha256OfFile(correct_model),
+                                config_file + " " + tempo::Sha256OfFile(config_file)};
+          if (!record_file.empty())
+            r.recording.inputs.push_back(record_file + " " + tempo::Sha256OfFile(record_file));
           tempo::data::WriteRecording(out, r.recording);
           std::cout << summary.dump(2) << "\n";
           return 0;

@@ -10,8 +10,11 @@
 `make study STUDY=FILE STUDY_OUT=DIR` does the three in turn. The study file (schemas/study.schema.json)
 names the record, prepare and evaluate configs, a base train config, and recipes: each a set of keys laid
 over the base train config (and optionally a record config of its own, for a remedy that changes the
-demonstrations, and prepare keys over the study's prepare config), and optionally playbacks of the demonstrations at other speeds added to its training set
-(`tempo-run playback`, those the judge passes). Paths are relative to the study file's folder.
+demonstrations, and prepare keys over the study's prepare config), optionally playbacks of the
+demonstrations at other speeds added to its training set (`tempo-run playback`, those the judge passes), and
+optionally the record grid recorded again with a model in the loop and the operator correcting it
+(`correct`: `tempo-run correct`, DAgger with the simulated operator). Paths are relative to the study file's
+folder.
 
 A recipe's trainings are tempo-train runs (a stopped one resumes from its checkpoint), each followed by
 `tempo-evaluate offline` (validation MSE, the copy predictor's, the angle lead's R^2) and the study's grid
@@ -28,8 +31,9 @@ import sys
 
 STUDY_KEYS = {"description", "record", "prepare", "evaluate", "train", "recipes", "variants", "seeds",
               "baseline"}
-RECIPE_KEYS = {"description", "train", "prepare", "record", "playback", "select"}
+RECIPE_KEYS = {"description", "train", "prepare", "record", "playback", "correct", "select"}
 PLAYBACK_KEYS = {"times_s", "per_time", "seed"}
+CORRECT_KEYS = {"model", "share", "seed"}
 VARIANTS = ["SI-TI", "SL-TL", "SI-TL", "SL-TI"]
 # Command bands of the table: fast, middle, slow (extrapolated 1, 11, 12 s included where they fall).
 BANDS = [("1-3 s", 0.0, 3.0), ("4-8 s", 3.5, 8.0), ("9-12 s", 8.5, 99.0)]
@@ -127,6 +131,21 @@ def load_study(path):
                 if not isinstance(v, int) or isinstance(v, bool) or not lo <= v <= hi:
                     fail(path, where + "playback/" + k, f"expected an integer in [{lo}, {hi}], got {json.dumps(v)}")
             playback = {"times_s": times, "per_time": playback.get("per_time", 5), "seed": playback.get("seed", 1001)}
+        correct = r.get("correct")
+        if correct is not None:
+            # The record grid again with a model in the loop and the operator on the primary (tempo-run correct).
+            if not isinstance(correct, dict):
+                fail(path, where + "correct", "expected an object with model, share, seed")
+            for k in correct:
+                if k not in CORRECT_KEYS:
+                    fail(path, where + "correct/" + k, f"unknown key (known: {', '.join(sorted(CORRECT_KEYS))})")
+            share = correct.get("share", 1.0)
+            if not isinstance(share, (int, float)) or isinstance(share, bool) or not 0 <= share <= 1:
+                fail(path, where + "correct/share", f"expected a number in [0, 1], got {json.dumps(share)}")
+            seed = correct.get("seed", 7)
+            if not isinstance(seed, int) or isinstance(seed, bool) or not 0 <= seed <= 2147483647:
+                fail(path, where + "correct/seed", f"expected an integer in [0, 2147483647], got {json.dumps(seed)}")
+            correct = {"model": file_of(correct, "model", where + "correct/"), "share": share, "seed": seed}
         select = r.get("select")
         if select is not None:
             # The model chosen by closed-loop success on a held-out grid among the run's snapshots.
@@ -143,7 +162,7 @@ def load_study(path):
         study["recipes"][name] = {"description": r.get("description", ""), "train": {**base, **over},
                                   "prepare": prepare,
                                   "record": file_of(r, "record", where, required=False) or study["record"],
-                                  "playback": playback, "select": select}
+                                  "playback": playback, "correct": correct, "select": select}
     study["variants"], study["seeds"], study["baseline"] = variants, seeds, baseline
     return study
 
@@ -167,7 +186,11 @@ def data_key(record_file):
 
 
 def dataset_key(recipe):
-    """The folder of a recipe's dataset under its demonstrations' (one per playback set and prepare keys)."""
+    """The folder of a recipe's dataset under its demonstrations' (one per playback set, corrected recording and
+    prepare keys)."""
+    if recipe.get("correct"):
+        both = {"playback": recipe["playback"], "prepare": recipe["prepare"], "correct": recipe["correct"]}
+        return "correct-" + hashlib.sha256(json.dumps(both, sort_keys=True).encode()).hexdigest()[:10]
     if recipe["prepare"]:
         both = {"playback": recipe["playback"], "prepare": recipe["prepare"]}
         return "prepare-" + hashlib.sha256(json.dumps(both, sort_keys=True).encode()).hexdigest()[:10]
@@ -210,6 +233,12 @@ def plan(study, out, bin_dir):
                          f"--times {','.join(str(t) for t in p['times_s'])} --per-time {p['per_time']} "
                          f"--seed {p['seed']} > {ds}/playback.json\n")
             inputs += f" {ds}/playbacks.h5"
+        if r.get("correct"):
+            c = r["correct"]
+            rules.append(f"{ds}/corrected.h5: {c['model']} {r['record']}\n\t@mkdir -p {ds}\n"
+                         f"\t$(BIN)/tempo-run correct --model {c['model']} --record {r['record']} "
+                         f"--share {c['share']} --seed {c['seed']} --out $@ --quiet > {ds}/correct.json\n")
+            inputs += f" {ds}/corrected.h5"
         prepare = study["prepare"]
         if r["prepare"]:
             # The recipe's prepare keys over the study's prepare config, in a config of the dataset's own.

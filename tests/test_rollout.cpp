@@ -6,6 +6,7 @@
 
 #include "constant_model.h"
 #include "core/version.h"
+#include "run/corrected.h"
 #include "run/ensemble.h"
 #include "run/rollout.h"
 
@@ -34,8 +35,8 @@ TEST(Rollout, AModelAtAScaledRateIsSteppedInProportionToTheCommand) {
   m.rates.rate_reference_s = 2.0;
   EXPECT_EQ(run::Rollout(m, "scaled.h5", c, "A", 1.0, {}).model_steps, 450);  // 4500 ticks, 10 a step
   const run::RolloutResult slow = run::Rollout(m, "scaled.h5", c, "A", 3.0, {});
-  EXPECT_EQ(slow.log.size(), 8500);       // 2 x 3 s + 2 s + 0.5 s
-  EXPECT_EQ(slow.model_steps, 284);       // steps at the ticks nearest 30 n below 8500
+  EXPECT_EQ(slow.log.size(), 8500);  // 2 x 3 s + 2 s + 0.5 s
+  EXPECT_EQ(slow.model_steps, 284);  // steps at the ticks nearest 30 n below 8500
   const run::RolloutResult odd = run::Rollout(m, "scaled.h5", c, "A", 0.7, {});
   EXPECT_EQ(odd.model_steps, (odd.log.size() + 6) / 7);  // 7 ticks a step
   EXPECT_THROW(run::Rollout(m, "scaled.h5", c, "A", 0.05, {}), DataError);
@@ -111,6 +112,78 @@ TEST(Rollout, RefusesATaskTheModelWasNotTrainedFor) {
 
 // The temporal ensemble: one step's chunk passes through; longer chunks average every chunk's prediction of
 // the step (the chunk made a steps ago, its element a), fewer at the start, weighted from the oldest.
+// The operator corrects the model (run/corrected.h): the record grid with the model's share of the replica's
+// command. A small grid: A at 2 s, twice.
+run::RunConfig SmallGrid() {
+  run::RunConfig c = Config();
+  c.record.grid = {{"A", {2.0}}};
+  c.record.repetitions = 2;
+  return c;
+}
+
+void ExpectSameData(const data::Demonstration& a, const data::Demonstration& b) {
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(a.replica.q_rad, b.replica.q_rad);
+  EXPECT_EQ(a.replica.tau_res_Nm, b.replica.tau_res_Nm);
+  EXPECT_EQ(a.primary.q_rad, b.primary.q_rad);
+  EXPECT_EQ(a.primary.tau_res_Nm, b.primary.tau_res_Nm);
+  EXPECT_EQ(a.pen_tip_m, b.pen_tip_m);
+}
+
+TEST(Corrected, AtShareZeroTheRecordingIsTheDemonstrations) {
+  const run::RunConfig c = SmallGrid();
+  run::CorrectionOptions o;
+  o.model_share = 0.0;
+  const run::CorrectionResult r =
+      run::RecordCorrected(ConstantModel(Hold(StartOf(c, "A"))), "constant.h5", c, o);
+  const data::Recording plain = record::RecordGrid(c.record, nullptr);
+  ASSERT_EQ(r.recorded, 2);
+  ASSERT_EQ(r.recording.demos.size(), 2u);
+  EXPECT_EQ(r.recording.source, "corrected");
+  for (size_t i = 0; i < 2; ++i) ExpectSameData(r.recording.demos[i], plain.demos[i]);
+  EXPECT_TRUE(r.holds.empty());
+}
+
+// A model that holds the start pose keeps the replica there while the operator writes on the primary: the
+// label (the primary's response) is the operator's letter, the replica's pen never reaches the paper.
+TEST(Corrected, AtShareOneTheModelAloneMovesTheReplicaAndTheOperatorMovesThePrimary) {
+  const run::RunConfig c = SmallGrid();
+  const run::CorrectionResult r =
+      run::RecordCorrected(ConstantModel(Hold(StartOf(c, "A"))), "constant.h5", c, {});
+  ASSERT_EQ(r.recording.demos.size(), 2u);
+  EXPECT_EQ(r.passed, 0);
+  for (const data::Demonstration& d : r.recording.demos) {
+    const auto travel = [](const data::Trace& q) {
+      return (q.rowwise() - q.row(0)).rowwise().norm().maxCoeff();
+    };
+    EXPECT_LT(travel(d.replica.q_rad), 0.03);  // the start pose's variability, then held
+    EXPECT_GT(travel(d.primary.q_rad), 0.1);   // the operator's letter
+    EXPECT_EQ(d.contact_force_N.col(2).cwiseAbs().maxCoeff(), 0.0);
+  }
+}
+
+// A prediction the loop would refuse hands the replica back to the operator from that step on: a model
+// whose first prediction is outside the joint limits leaves plain demonstrations, the hand-back logged.
+TEST(Corrected, APredictionOutsideTheWorkspaceHandsTheReplicaBackToTheOperator) {
+  const run::RunConfig c = SmallGrid();
+  Eigen::Vector3d q = StartOf(c, "A");
+  q[0] = 1.5;  // q1 limit is 0.98 rad
+  const run::CorrectionResult r = run::RecordCorrected(ConstantModel(Hold(q)), "limits.h5", c, {});
+  const data::Recording plain = record::RecordGrid(c.record, nullptr);
+  ASSERT_EQ(r.holds.size(), 2u);
+  EXPECT_EQ(r.holds[0].at("reason"), "command outside the workspace");
+  // The model starts lead_s (0.2 s) before the operator's onset (idle_before_s).
+  EXPECT_NEAR(r.holds[0].at("at_s").get<double>(), c.record.op.idle_before_s - 0.2, 1e-9);
+  for (size_t i = 0; i < 2; ++i) ExpectSameData(r.recording.demos[i], plain.demos[i]);
+}
+
+TEST(Corrected, RefusesATaskTheModelWasNotTrainedFor) {
+  const run::RunConfig c = SmallGrid();
+  model::ModelArtifact m = ConstantModel(Hold(StartOf(c, "A")));
+  m.tasks = {"B", "C"};
+  EXPECT_THROW(run::RecordCorrected(m, "bc.h5", c, {}), DataError);
+}
+
 TEST(TemporalEnsemble, OneStepChunksAreThePredictionItself) {
   run::TemporalEnsemble e(1, 2, 0.7);
   for (double v : {1.5, -2.0, 4.0}) {

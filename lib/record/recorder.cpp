@@ -85,7 +85,8 @@ class PulsePush : public sim::StylusForce {
 }  // namespace
 
 data::Demonstration RecordDemonstration(const RecordConfig& c, const robot::RobotModel& truth,
-                                        const writing::LetterTemplate& letter, const DemoSpec& spec) {
+                                        const writing::LetterTemplate& letter, const DemoSpec& spec,
+                                        sim::ReplicaCommand* replica_command) {
   std::mt19937_64 rng(static_cast<uint64_t>(spec.seed));
   std::normal_distribution<double> normal(0.0, 1.0);
   // Start at rest with the stylus hovering above the first stroke, the pose varied as a person's would be.
@@ -99,7 +100,7 @@ data::Demonstration RecordDemonstration(const RecordConfig& c, const robot::Robo
   const writing::WritingPlan plan =
       writing::PlanLetter(letter, spec.commanded_time_s, c.op, paper, start_tip, rng);
   sim::ImpedanceHand<const writing::WritingPlan&> hand(plan, c.op.hand_stiffness_Npm, c.op.hand_damping_Nspm,
-                                                      c.op.lag_correction_s, c.op.lag_push_max_N);
+                                                       c.op.lag_correction_s, c.op.lag_push_max_N);
 
   std::optional<PulsePush> push;
   if (c.op.disturbance.force_N > 0.0) push.emplace(c.op.disturbance, plan, static_cast<uint64_t>(spec.seed));
@@ -113,7 +114,7 @@ data::Demonstration RecordDemonstration(const RecordConfig& c, const robot::Robo
   d.Resize(ticks);
   for (int64_t k = 0; k < ticks; ++k) {
     const double t_mid = c.sim.rates.TickToSeconds(k);
-    const sim::PairSample& s = pair.Tick(&hand, push ? &*push : nullptr);
+    const sim::PairSample& s = pair.Tick(&hand, push ? &*push : nullptr, replica_command);
     sim::LogPairSample(s, k, d);
     // Contact lost while the plan holds the pen down, past the first 100 ms of a stroke (touch-down).
     if (plan.PenDownAt(t_mid) && plan.PenDownAt(t_mid - 0.1) && !s.replica.in_contact) ++d.contact_lost_ticks;

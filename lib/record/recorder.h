@@ -9,6 +9,7 @@
 #include "data/recording.h"
 #include "operator/letters.h"
 #include "record/record_config.h"
+#include "sim/pair.h"
 
 namespace tempo::record {
 
@@ -30,9 +31,11 @@ int64_t DemoSeed(int64_t base_seed, const std::string& task, double time_s, int6
 Eigen::Vector3d StartPose(const RecordConfig& c, const robot::RobotModel& truth,
                           const writing::LetterTemplate& letter);
 
-// Records one demonstration. `truth` must be the model of c.sim.
+// Records one demonstration. `truth` must be the model of c.sim. With `replica_command` the replica tracks
+// it instead of the primary's response (sim::ReplicaCommand; a model in the loop, run/corrected.h).
 data::Demonstration RecordDemonstration(const RecordConfig& c, const robot::RobotModel& truth,
-                                        const writing::LetterTemplate& letter, const DemoSpec& spec);
+                                        const writing::LetterTemplate& letter, const DemoSpec& spec,
+                                        sim::ReplicaCommand* replica_command = nullptr);
 
 // Records the whole grid; `on_done(k, demo)` after each (for progress).
 data::Recording RecordGrid(const RecordConfig& c,

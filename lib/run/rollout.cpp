@@ -12,7 +12,7 @@
 #include "core/version.h"
 #include "model/engine.h"
 #include "record/recorder.h"
-#include "run/ensemble.h"
+#include "run/sources.h"
 #include "sim/arm.h"
 #include "sim/sim_config.h"
 
@@ -68,76 +68,6 @@ nlohmann::json RunConfigToJson(const RunConfig& c) {
 }
 
 namespace {
-
-// What commands the replica at every model step: the model, or a demonstration played back.
-class CommandSource {
- public:
-  virtual ~CommandSource() = default;
-  // The command (q, dq, tau of the primary, units) at model step time t_s from the replica's response.
-  virtual void Step(const double* response, double t_s, double* out) = 0;
-  // Whether a command lies within what the source may produce (the model: its training range and margin).
-  virtual bool InRange(const double* out) const = 0;
-};
-
-// The model's command: its prediction, or for a model with action chunks the temporal ensemble of its
-// chunks (run/ensemble.h).
-class ModelSource : public CommandSource {
- public:
-  ModelSource(const model::ModelArtifact& m, double T, int task_index, double margin, double ensemble_m)
-      : engine_(m),
-        norm_(m.normalisation),
-        T_(T),
-        task_(task_index),
-        ensemble_(m.spec.chunk_steps, m.spec.output_features, ensemble_m) {
-    lo_ = norm_.lo - margin * (norm_.hi - norm_.lo);
-    hi_ = norm_.hi + margin * (norm_.hi - norm_.lo);
-  }
-  void Step(const double* response, double, double* out) override {
-    engine_.Step(response, T_, task_, ensemble_.NextChunk());
-    std::copy_n(ensemble_.Command(), 9, out);
-  }
-  bool InRange(const double* out) const override {
-    for (int f = 0; f < 9; ++f) {
-      const double n = norm_.Target(f, out[f]);
-      if (!(n >= lo_ && n <= hi_)) return false;
-    }
-    return true;
-  }
-
- private:
-  model::LstmEngine engine_;
-  data::Normalisation norm_;
-  double T_;
-  int task_;
-  TemporalEnsemble ensemble_;
-  double lo_ = 0.0, hi_ = 1.0;
-};
-
-// The primary's response of a demonstration, time-scaled by `speed` (> 1 plays it faster): q(t) = q_d(speed
-// t), dq(t) = speed dq_d(speed t), tau(t) = tau_d(speed t), linearly interpolated, the last sample held.
-class PlaybackSource : public CommandSource {
- public:
-  PlaybackSource(const data::Demonstration& d, double speed) : d_(d), speed_(speed) {}
-  void Step(const double*, double t_s, double* out) override {
-    const double t = d_.t_s.front() + speed_ * t_s;
-    const auto n = static_cast<Eigen::Index>(d_.t_s.size());
-    const double period = d_.t_s.size() > 1 ? d_.t_s[1] - d_.t_s[0] : 1e-3;
-    const double x = std::clamp((t - d_.t_s.front()) / period, 0.0, static_cast<double>(n - 1));
-    const auto i = std::min<Eigen::Index>(static_cast<Eigen::Index>(x), n - 2 < 0 ? 0 : n - 2);
-    const double w = std::min(1.0, x - static_cast<double>(i));
-    const Eigen::Index k = std::min<Eigen::Index>(i + 1, n - 1);
-    for (int j = 0; j < 3; ++j) {
-      out[j] = (1 - w) * d_.primary.q_rad(i, j) + w * d_.primary.q_rad(k, j);
-      out[3 + j] = speed_ * ((1 - w) * d_.primary.dq_radps(i, j) + w * d_.primary.dq_radps(k, j));
-      out[6 + j] = (1 - w) * d_.primary.tau_res_Nm(i, j) + w * d_.primary.tau_res_Nm(k, j);
-    }
-  }
-  bool InRange(const double*) const override { return true; }
-
- private:
-  const data::Demonstration& d_;
-  double speed_;
-};
 
 // `step_ticks`: control ticks a model step (a fraction at a scaled rate: step n at the tick nearest n times
 // it).

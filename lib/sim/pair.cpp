@@ -14,14 +14,20 @@ void BilateralPair::Reset(const Vec3& q_primary, const Vec3& q_replica) {
   sample_ = PairSample{};
 }
 
-const PairSample& BilateralPair::Tick(StylusForce* hand, StylusForce* replica_push) {
+const PairSample& BilateralPair::Tick(StylusForce* hand, StylusForce* replica_push,
+                                      ReplicaCommand* replica_command) {
   const double t0 = config_.rates.TickToSeconds(tick_);
   const control::JointResponse& p = primary_.Sense();
   const control::JointResponse& r = replica_.Sense();
   const Vec3& Jp = primary_.controller().nominal().inertia_kgm2;
   const Vec3& Jr = replica_.controller().nominal().inertia_kgm2;
   primary_.Actuate(control::PrimaryTorqueReference(Jp, config_.gains, p, r));
-  replica_.Actuate(control::ReplicaTorqueReference(Jr, config_.gains, p, r));
+  if (replica_command) {
+    replica_.Actuate(
+        control::ReplicaTorqueReference(Jr, config_.gains, replica_command->Command(tick_, p, r), r));
+  } else {
+    replica_.Actuate(control::ReplicaTorqueReference(Jr, config_.gains, p, r));
+  }
   primary_.Advance(t0, hand);
   replica_.Advance(t0, replica_push);
   ++tick_;

@@ -17,6 +17,15 @@ struct PairSample {
   ArmSample replica;
 };
 
+// What the replica's controller tracks in place of the primary's response, for a model in the loop while the
+// operator holds the primary (run/corrected.h): a function of the two responses sensed this tick.
+class ReplicaCommand {
+ public:
+  virtual ~ReplicaCommand() = default;
+  virtual control::JointResponse Command(int64_t tick, const control::JointResponse& primary,
+                                         const control::JointResponse& replica) = 0;
+};
+
 class BilateralPair {
  public:
   // Both arms share the plant truth `truth` (two units of one product); each has its own controller.
@@ -25,8 +34,10 @@ class BilateralPair {
   // Both arms at rest, the replica at q_replica, the primary at q_primary.
   void Reset(const Vec3& q_primary, const Vec3& q_replica);
   // One control period: sense both, bilateral law, actuate, integrate under the hand force (on the
-  // primary) and `replica_push` (on the replica's stylus, if any).
-  const PairSample& Tick(StylusForce* hand, StylusForce* replica_push = nullptr);
+  // primary) and `replica_push` (on the replica's stylus, if any). With `replica_command` the replica's
+  // law tracks its command instead of the primary's response (the primary's law is unchanged).
+  const PairSample& Tick(StylusForce* hand, StylusForce* replica_push = nullptr,
+                         ReplicaCommand* replica_command = nullptr);
 
   const PairSample& sample() const { return sample_; }
   const SimulatedArm& primary() const { return primary_; }

@@ -96,4 +96,35 @@ expect_error 2 "--model: is the rollout's" "$tmp/bad.h5" -- \
   "$bin/tempo-run" --model "$tmp/run/model.h5" playback --demos "$tmp/demos.h5" --out "$tmp/bad.h5"
 expect_error 2 "--times" "$tmp/bad.h5" -- \
   "$bin/tempo-run" playback --demos "$tmp/demos.h5" --times 0 --out "$tmp/bad.h5"
+
+# Correct: the record grid (A at 3 s, C at 2 s, twice) recorded again with the tiny model in the loop and the
+# operator on the primary, every demonstration written, which tempo-prepare takes beside the demonstrations.
+# With the workspace and range checks relaxed the model keeps the replica to the end.
+"$bin/tempo-run" --config "$tmp/relaxed.json" correct --model "$tmp/run/model.h5" --record "$tmp/record.json" \
+  --share 0.5 --out "$tmp/corrected.h5" --quiet > "$tmp/correct.out" \
+  || fail "tempo-run correct exited non-zero: $(cat "$tmp/correct.out")"
+"$py" - "$tmp" <<'PY' || fail "the corrected recording or its summary do not parse or do not agree"
+import json, sys, h5py, numpy as np
+tmp = sys.argv[1]
+s = json.load(open(f"{tmp}/correct.out"))
+assert s["recorded"] == 4 and 0 <= s["passed"] <= 4 and s["share"] == 0.5 and s["handed_back"] == [], s
+with h5py.File(f"{tmp}/corrected.h5", "r") as f, h5py.File(f"{tmp}/demos.h5", "r") as g:
+    assert f.attrs["source"] in ("corrected", b"corrected"), dict(f.attrs)
+    made = json.loads(f.attrs["config"])
+    assert made["tool"] == "tempo-run correct" and made["share"] == 0.5, made
+    assert sorted(f["data"]) == sorted(g["data"]), (list(f["data"]), list(g["data"]))
+    for k in f["data"]:
+        a, b = f["data"][k], g["data"][k]
+        # The operator's plan is the same; the replica moves otherwise, the model commanding half of it.
+        assert a["t_s"].shape == b["t_s"].shape, k
+        assert not np.array_equal(a["replica/q_rad"][()], b["replica/q_rad"][()]), k
+PY
+"$bin/tempo-prepare" --in "$tmp/demos.h5" "$tmp/corrected.h5" --out "$tmp/with_corrected.h5" > /dev/null \
+  || fail "tempo-prepare does not take the corrected recording"
+expect_error 2 "--share" "$tmp/bad.h5" -- \
+  "$bin/tempo-run" correct --model "$tmp/run/model.h5" --record "$tmp/record.json" --share 1.5 --out "$tmp/bad.h5"
+expect_error 2 "is the input --model" "$tmp/run/model.h5.bak" -- \
+  "$bin/tempo-run" correct --model "$tmp/run/model.h5" --out "$tmp/run/model.h5"
+expect_error 4 "model.h5: /trained_times: the model was not trained for task 'B'" "$tmp/bad.h5" -- \
+  "$bin/tempo-run" correct --model "$tmp/run/model.h5" --out "$tmp/bad.h5"
 echo "ok"

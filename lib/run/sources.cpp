@@ -1,0 +1,46 @@
+#include "run/sources.h"
+
+#include <algorithm>
+
+namespace tempo::run {
+
+ModelSource::ModelSource(const model::ModelArtifact& m, double T, int task_index, double margin,
+                         double ensemble_m)
+    : engine_(m),
+      norm_(m.normalisation),
+      T_(T),
+      task_(task_index),
+      ensemble_(m.spec.chunk_steps, m.spec.output_features, ensemble_m) {
+  lo_ = norm_.lo - margin * (norm_.hi - norm_.lo);
+  hi_ = norm_.hi + margin * (norm_.hi - norm_.lo);
+}
+
+void ModelSource::Step(const double* response, double, double* out) {
+  engine_.Step(response, T_, task_, ensemble_.NextChunk());
+  std::copy_n(ensemble_.Command(), 9, out);
+}
+
+bool ModelSource::InRange(const double* out) const {
+  for (int f = 0; f < 9; ++f) {
+    const double n = norm_.Target(f, out[f]);
+    if (!(n >= lo_ && n <= hi_)) return false;
+  }
+  return true;
+}
+
+void PlaybackSource::Step(const double*, double t_s, double* out) {
+  const double t = d_.t_s.front() + speed_ * t_s;
+  const auto n = static_cast<Eigen::Index>(d_.t_s.size());
+  const double period = d_.t_s.size() > 1 ? d_.t_s[1] - d_.t_s[0] : 1e-3;
+  const double x = std::clamp((t - d_.t_s.front()) / period, 0.0, static_cast<double>(n - 1));
+  const auto i = std::min<Eigen::Index>(static_cast<Eigen::Index>(x), n - 2 < 0 ? 0 : n - 2);
+  const double w = std::min(1.0, x - static_cast<double>(i));
+  const Eigen::Index k = std::min<Eigen::Index>(i + 1, n - 1);
+  for (int j = 0; j < 3; ++j) {
+    out[j] = (1 - w) * d_.primary.q_rad(i, j) + w * d_.primary.q_rad(k, j);
+    out[3 + j] = speed_ * ((1 - w) * d_.primary.dq_radps(i, j) + w * d_.primary.dq_radps(k, j));
+    out[6 + j] = (1 - w) * d_.primary.tau_res_Nm(i, j) + w * d_.primary.tau_res_Nm(k, j);
+  }
+}
+
+}  // namespace tempo::run
