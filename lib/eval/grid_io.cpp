@@ -16,6 +16,20 @@ namespace tempo::eval {
 
 namespace {
 
+// The output folder's files (the layout in grid_io.h), each named once.
+constexpr const char* kTrials = "trials.json";
+constexpr const char* kSummary = "summary.json";
+constexpr const char* kTableMd = "table.md";
+constexpr const char* kTableCsv = "table.csv";
+constexpr const char* kCompletion = "completion.md";
+constexpr const char* kRollouts = "rollouts";
+
+std::string In(const std::string& dir, const char* name) { return dir + "/" + name; }
+
+}  // namespace
+
+namespace {
+
 namespace fs = std::filesystem;
 
 // What the trials depend on beyond the config as written: the run, record and sim configs it names, as
@@ -40,19 +54,19 @@ nlohmann::json WriteResults(const std::string& dir, const EvaluateConfig& config
   const nlohmann::json aggregate = complete ? Aggregate(config, models, trials, where) : nlohmann::json();
   CreateDirectories(dir);
   if (before_writing) before_writing();
-  WriteTextFileAtomically(dir + "/trials.json", nlohmann::json{{"tool", ToolVersion()},
-                                                               {"config", EvaluateConfigToJson(config)},
-                                                               {"inputs", inputs},
-                                                               {"models", models},
-                                                               {"shard", shard},
-                                                               {"trials", trials}}
-                                                        .dump(1) +
-                                                    "\n");
+  WriteTextFileAtomically(In(dir, kTrials), nlohmann::json{{"tool", ToolVersion()},
+                                                           {"config", EvaluateConfigToJson(config)},
+                                                           {"inputs", inputs},
+                                                           {"models", models},
+                                                           {"shard", shard},
+                                                           {"trials", trials}}
+                                                    .dump(1) +
+                                                "\n");
   if (!complete) return aggregate;
-  WriteTextFileAtomically(dir + "/summary.json", aggregate.dump(2) + "\n");
-  WriteTextFileAtomically(dir + "/table.md", TableMarkdown(aggregate));
-  WriteTextFileAtomically(dir + "/table.csv", TableCsv(aggregate));
-  WriteTextFileAtomically(dir + "/completion.md", CompletionMarkdown(aggregate));
+  WriteTextFileAtomically(In(dir, kSummary), aggregate.dump(2) + "\n");
+  WriteTextFileAtomically(In(dir, kTableMd), TableMarkdown(aggregate));
+  WriteTextFileAtomically(In(dir, kTableCsv), TableCsv(aggregate));
+  WriteTextFileAtomically(In(dir, kCompletion), CompletionMarkdown(aggregate));
   return aggregate;
 }
 
@@ -127,7 +141,7 @@ nlohmann::json ReadTrialsFile(const std::string& file) {
 }  // namespace
 
 std::vector<std::string> OutputNames() {
-  return {"trials.json", "summary.json", "table.md", "table.csv", "completion.md", "rollouts/"};
+  return {kTrials, kSummary, kTableMd, kTableCsv, kCompletion, std::string(kRollouts) + "/"};
 }
 
 std::vector<ModelEntry> LoadModels(const std::vector<std::string>& files, const std::string& baseline_file,
@@ -167,7 +181,7 @@ nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<Mode
   const std::string shard_label =
       shards == 1 ? "complete" : std::to_string(shard) + "/" + std::to_string(shards);
   nlohmann::json finished = nlohmann::json::array();
-  const std::string previous = out + "/trials.json";
+  const std::string previous = In(out, kTrials);
   const nlohmann::json inputs = GridInputs(config);
   if (fs::exists(previous)) {
     const nlohmann::json j = ReadTrialsFile(previous);
@@ -198,7 +212,7 @@ nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<Mode
     }
   }
   CreateDirectories(out);
-  CheckCanCreate(out + "/trials.json");  // now, not after the grid
+  CheckCanCreate(In(out, kTrials));  // now, not after the grid
   const size_t total = ExpandTrials(config, models.size()).size();
   const auto mine =
       static_cast<long>((total + static_cast<size_t>(shards - 1 - shard)) / static_cast<size_t>(shards));
@@ -223,7 +237,7 @@ nlohmann::json MergeShards(const std::vector<std::string>& parts, const std::str
   std::map<int, std::string> shard_parts;  // K of "K/N" -> the part that holds it
   int split = 0;                           // N
   for (const std::string& part : parts) {
-    const std::string file = part + "/trials.json";
+    const std::string file = In(part, kTrials);
     const nlohmann::json j = ReadTrialsFile(file);
     // The parts of one split, each once and finished.
     const std::string label = StringAt(j, "shard");
@@ -273,7 +287,7 @@ nlohmann::json MergeShards(const std::vector<std::string>& parts, const std::str
             [](const auto& a, const auto& b) { return a["index"] < b["index"]; });
   auto copy_rollouts = [&] {
     for (const std::string& part : parts)
-      if (fs::exists(part + "/rollouts")) CopyTreeAtomically(part + "/rollouts", out + "/rollouts");
+      if (fs::exists(In(part, kRollouts))) CopyTreeAtomically(In(part, kRollouts), In(out, kRollouts));
   };
   return WriteResults(out, config, first.value("inputs", nlohmann::json()), first["models"], trials,
                       "complete", "the parts " + parts.front() + " ...", copy_rollouts);

@@ -5,8 +5,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <csignal>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <sstream>
@@ -21,6 +21,14 @@
 namespace tempo::train {
 
 namespace {
+
+// The run folder's files (the layout in trainer.h), each named once.
+constexpr const char* kCheckpointLast = "checkpoint_last.h5";
+constexpr const char* kCheckpointBest = "checkpoint_best.h5";
+constexpr const char* kLog = "log.csv";
+constexpr const char* kModel = "model.h5";
+constexpr const char* kModelBest = "model_best.h5";
+constexpr const char* kSnapshots = "snapshots";
 
 constexpr const char* kCheckpointKind = "checkpoint";
 constexpr int64_t kCheckpointVersion = 1;
@@ -283,7 +291,7 @@ class Trainer {
   }
 
   TrainResult Run() {
-    if (options_.resume) Resume(Path("checkpoint_last.h5"));
+    if (options_.resume) Resume(Path(kCheckpointLast));
     CreateDirectories(options_.out_dir);
 
     g_stop_requested = false;
@@ -325,8 +333,7 @@ class Trainer {
       if (!std::isfinite(last_validation))
         throw RuntimeFault("tempo-train " + model::VariantName(config_.variant) +
                            ": the validation loss is " + (std::isnan(last_validation) ? "nan" : "inf") +
-                           " at iteration " + std::to_string(state_.step) + "; " +
-                           Path("checkpoint_last.h5") +
+                           " at iteration " + std::to_string(state_.step) + "; " + Path(kCheckpointLast) +
                            " holds the last state before it. Check the dataset's validation split");
       state_.log.push_back({state_.step,
                             state_.interval_count > 0
@@ -339,7 +346,7 @@ class Trainer {
       if (last_validation < state_.best_validation) {
         state_.best_validation = last_validation;
         state_.best_iteration = state_.step;
-        WriteCheckpoint(Path("checkpoint_best.h5"), elapsed());
+        WriteCheckpoint(Path(kCheckpointBest), elapsed());
       }
     };
     // The first iteration of a run is timed apart: it grows the heap to the working set (page faults).
@@ -352,7 +359,7 @@ class Trainer {
       if (!std::isfinite(loss))
         throw RuntimeFault("tempo-train " + model::VariantName(config_.variant) + ": the train loss is " +
                            (std::isnan(loss) ? "nan" : "inf") + " at iteration " +
-                           std::to_string(state_.step + 1) + " (diverged); " + Path("checkpoint_last.h5") +
+                           std::to_string(state_.step + 1) + " (diverged); " + Path(kCheckpointLast) +
                            " holds the last finite state. Check the dataset, or lower learning_rate");
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - i0).count();
       (state_.step == first_step ? first_iteration_seconds : iteration_seconds) += seconds;
@@ -373,7 +380,7 @@ class Trainer {
       const bool stop = g_stop_requested || (options_.stop_after > 0 && state_.step >= options_.stop_after);
       if (config_.snapshot_every > 0 && state_.step % config_.snapshot_every == 0) WriteSnapshot();
       if (state_.step % config_.checkpoint_every == 0 || last || stop)
-        WriteCheckpoint(Path("checkpoint_last.h5"), elapsed());
+        WriteCheckpoint(Path(kCheckpointLast), elapsed());
       if (stop && !last) {
         r.interrupted = g_stop_requested;
         break;
@@ -384,7 +391,7 @@ class Trainer {
     if (state_.step == config_.iterations &&
         (state_.log.empty() || state_.log.back().iteration != state_.step)) {
       log_row();
-      WriteCheckpoint(Path("checkpoint_last.h5"), elapsed());
+      WriteCheckpoint(Path(kCheckpointLast), elapsed());
     }
     progress.Finish(static_cast<long>(state_.step));
     r.iteration = state_.step;
@@ -403,7 +410,7 @@ class Trainer {
       // The best weights, from their checkpoint, are read before either model is written.
       VariantLstm best(spec_);
       TakeBestWeights(best);
-      r.model_file = Path("model.h5");
+      r.model_file = Path(kModel);
       model::WriteModel(r.model_file, Artifact(r));
       model::ModelArtifact a = Artifact(r);
       a.weights = ExportWeights(best);
@@ -411,7 +418,7 @@ class Trainer {
       training["weights"] = "best";
       training["weights_iteration"] = r.best_iteration;
       a.training_json = training.dump();
-      model::WriteModel(Path("model_best.h5"), a);
+      model::WriteModel(Path(kModelBest), a);
     }
     return r;
   }
@@ -510,7 +517,7 @@ class Trainer {
 
   // The best weights, from checkpoint_best.h5, which must be of the best iteration this run recorded.
   void TakeBestWeights(VariantLstm& module) const {
-    const std::string path = Path("checkpoint_best.h5");
+    const std::string path = Path(kCheckpointBest);
     const int64_t step = OpenCheckpoint(path).AttrInt("/", "step");
     if (step != state_.best_iteration)
       throw RuntimeFault("tempo-train " + model::VariantName(config_.variant) + ": " + path +
@@ -531,7 +538,7 @@ class Trainer {
   // run replays those iterations bit for bit and writes that best again (TakeBestWeights checks it did).
   void CheckBestCheckpoint(const std::string& last) const {
     if (state_.best_iteration <= 0) return;
-    const std::string best = Path("checkpoint_best.h5");
+    const std::string best = Path(kCheckpointBest);
     const std::string why = last + " records its best validation at iteration " +
                             std::to_string(state_.best_iteration) +
                             "; copy checkpoint_best.h5 with it, or run without --resume";
@@ -594,7 +601,7 @@ class Trainer {
     for (const LogRow& row : state_.log)
       s << row.iteration << "," << row.train_loss << "," << row.validation_loss << "," << row.elapsed_s
         << "\n";
-    WriteTextFileAtomically(Path("log.csv"), s.str());
+    WriteTextFileAtomically(Path(kLog), s.str());
   }
 
   // snapshots/model_<iteration>.h5: the weights now as a model, written before the checkpoint of the same
@@ -610,9 +617,9 @@ class Trainer {
     }
     r.best_validation_loss = state_.best_validation;
     r.best_iteration = state_.best_iteration;
-    CreateDirectories(Path("snapshots"));
+    CreateDirectories(Path(kSnapshots));
     char name[32];
-    std::snprintf(name, sizeof name, "snapshots/model_%07lld.h5", static_cast<long long>(state_.step));
+    std::snprintf(name, sizeof name, "%s/model_%07lld.h5", kSnapshots, static_cast<long long>(state_.step));
     model::WriteModel(Path(name), Artifact(r));
   }
 
@@ -665,7 +672,7 @@ class Trainer {
 }  // namespace
 
 std::vector<std::string> OutputNames() {
-  return {"checkpoint_last.h5", "checkpoint_best.h5", "log.csv", "model.h5", "model_best.h5", "snapshots/"};
+  return {kCheckpointLast, kCheckpointBest, kLog, kModel, kModelBest, std::string(kSnapshots) + "/"};
 }
 
 TrainResult Train(const TrainConfig& config, const data::Dataset& dataset, const TrainOptions& options) {
