@@ -133,19 +133,27 @@ def load_study(path):
             playback = {"times_s": times, "per_time": playback.get("per_time", 5), "seed": playback.get("seed", 1001)}
         correct = r.get("correct")
         if correct is not None:
-            # The record grid again with a model in the loop and the operator on the primary (tempo-run correct).
-            if not isinstance(correct, dict):
-                fail(path, where + "correct", "expected an object with model, share, seed")
-            for k in correct:
-                if k not in CORRECT_KEYS:
-                    fail(path, where + "correct/" + k, f"unknown key (known: {', '.join(sorted(CORRECT_KEYS))})")
-            share = correct.get("share", 1.0)
-            if not isinstance(share, (int, float)) or isinstance(share, bool) or not 0 <= share <= 1:
-                fail(path, where + "correct/share", f"expected a number in [0, 1], got {json.dumps(share)}")
-            seed = correct.get("seed", 7)
-            if not isinstance(seed, int) or isinstance(seed, bool) or not 0 <= seed <= 2147483647:
-                fail(path, where + "correct/seed", f"expected an integer in [0, 2147483647], got {json.dumps(seed)}")
-            correct = {"model": file_of(correct, "model", where + "correct/"), "share": share, "seed": seed}
+            # The record grid again with a model in the loop and the operator on the primary (tempo-run correct);
+            # a list records it once for each (DAgger's rounds: each round's model, every round's data kept).
+            items = correct if isinstance(correct, list) else [correct]
+            if not items:
+                fail(path, where + "correct", "expected an object with model, share, seed, or a list of them")
+            checked = []
+            for n, c in enumerate(items):
+                at = where + "correct/" + (f"{n}/" if isinstance(correct, list) else "")
+                if not isinstance(c, dict):
+                    fail(path, at.rstrip("/"), "expected an object with model, share, seed")
+                for k in c:
+                    if k not in CORRECT_KEYS:
+                        fail(path, at + k, f"unknown key (known: {', '.join(sorted(CORRECT_KEYS))})")
+                share = c.get("share", 1.0)
+                if not isinstance(share, (int, float)) or isinstance(share, bool) or not 0 <= share <= 1:
+                    fail(path, at + "share", f"expected a number in [0, 1], got {json.dumps(share)}")
+                seed = c.get("seed", 7)
+                if not isinstance(seed, int) or isinstance(seed, bool) or not 0 <= seed <= 2147483647:
+                    fail(path, at + "seed", f"expected an integer in [0, 2147483647], got {json.dumps(seed)}")
+                checked.append({"model": file_of(c, "model", at), "share": share, "seed": seed})
+            correct = checked if isinstance(correct, list) else checked[0]
         select = r.get("select")
         if select is not None:
             # The model chosen by closed-loop success on a held-out grid among the run's snapshots.
@@ -234,11 +242,13 @@ def plan(study, out, bin_dir):
                          f"--seed {p['seed']} > {ds}/playback.json\n")
             inputs += f" {ds}/playbacks.h5"
         if r.get("correct"):
-            c = r["correct"]
-            rules.append(f"{ds}/corrected.h5: {c['model']} {r['record']}\n\t@mkdir -p {ds}\n"
-                         f"\t$(BIN)/tempo-run correct --model {c['model']} --record {r['record']} "
-                         f"--share {c['share']} --seed {c['seed']} --out $@ --quiet > {ds}/correct.json\n")
-            inputs += f" {ds}/corrected.h5"
+            many = isinstance(r["correct"], list)
+            for n, c in enumerate(r["correct"] if many else [r["correct"]]):
+                name = f"corrected-{n}" if many else "corrected"
+                rules.append(f"{ds}/{name}.h5: {c['model']} {r['record']}\n\t@mkdir -p {ds}\n"
+                             f"\t$(BIN)/tempo-run correct --model {c['model']} --record {r['record']} "
+                             f"--share {c['share']} --seed {c['seed']} --out $@ --quiet > {ds}/{name}.json\n")
+                inputs += f" {ds}/{name}.h5"
         prepare = study["prepare"]
         if r["prepare"]:
             # The recipe's prepare keys over the study's prepare config, in a config of the dataset's own.

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# A tiny study end to end (scripts/study.py, `make study`): three recipes (one with playbacks added to its
-# data, one with prepare keys of its own: a model rate scaled with the command) x one variant x two seeds, each
+# A tiny study end to end (scripts/study.py, `make study`): five recipes (one with playbacks added to its
+# data, one with prepare keys of its own: a model rate scaled with the command, one with the model chosen
+# among snapshots, one with two rounds of the grid recorded with a model in the loop) x one variant x two seeds, each
 # trained, judged offline and on a small grid, the baseline beside them; the table agrees with the trials;
 # a rerun has nothing to do; a recipe whose keys change is trained again and the others are not; an
 # unfinished study says what is missing; bad study files give one line naming the file and the field.
@@ -22,13 +23,15 @@ echo '{"tasks": ["A", "C"], "completion_times_s": [2, 3], "extrapolation_times_s
   > "$tmp/evaluate.json"
 echo '{"tasks": ["A", "C"], "completion_times_s": [2, 3], "extrapolation_times_s": [], "trials": 2, "seed": 7, "keep_rollouts": false}' \
   > "$tmp/evaluate-select.json"
+tiny_model "$bin"  # $tmp/run/model.h5: the model in the loop of the corrected recipe
 write_study() {  # write_study NOISE
   cat > "$tmp/study.json" <<JSON
 {"description": "tiny", "record": "record.json", "prepare": "prepare.json", "evaluate": "evaluate.json",
  "train": "train.json", "variants": ["SI-TL"], "seeds": [1, 2],
  "recipes": {"plain": {}, "noisy": {"train": {"input_noise": $1}, "prepare": {"rate_reference_s": 3}},
              "played": {"playback": {"times_s": [2, 3], "per_time": 2}},
-             "chosen": {"train": {"snapshot_every": 5}, "select": {"evaluate": "evaluate-select.json"}}}}
+             "chosen": {"train": {"snapshot_every": 5}, "select": {"evaluate": "evaluate-select.json"}},
+             "corrected": {"correct": [{"model": "run/model.h5"}, {"model": "run/model.h5", "share": 0.5, "seed": 8}]}}}
 JSON
 }
 write_study 0.1
@@ -38,7 +41,7 @@ mk=$("$py" "$study" plan "$tmp/study.json" --out "$out" --bin "$bin") || fail "p
 make -s -f "$mk" -j 2 > "$tmp/make.log" 2>&1 || fail "the study's make: $(tail -5 "$tmp/make.log")"
 "$py" "$study" table "$tmp/study.json" --out "$out" > "$tmp/table.out" || fail "table exited non-zero"
 "$py" "$study" status "$tmp/study.json" --out "$out" > "$tmp/status.out" || fail "status of a finished study"
-[ "$(grep -c ': done$' "$tmp/status.out")" -eq 8 ] || fail "status: $(cat "$tmp/status.out")"
+[ "$(grep -c ': done$' "$tmp/status.out")" -eq 10 ] || fail "status: $(cat "$tmp/status.out")"
 
 "$py" - "$out" <<'PY' || fail "the table does not agree with the trials"
 import json, sys
@@ -46,7 +49,8 @@ out = sys.argv[1]
 t = json.load(open(f"{out}/table.json"))
 assert not t["missing"], t["missing"]
 rows = {(r["recipe"], r["variant"]): r for r in t["rows"]}
-assert set(rows) == {("plain", "SI-TL"), ("noisy", "SI-TL"), ("played", "SI-TL"), ("chosen", "SI-TL")}, rows.keys()
+assert set(rows) == {("plain", "SI-TL"), ("noisy", "SI-TL"), ("played", "SI-TL"), ("chosen", "SI-TL"),
+                     ("corrected", "SI-TL")}, rows.keys()
 for (recipe, variant), r in rows.items():
     seeds = [s["seed"] for s in r["seeds"]]
     assert seeds == [1, 2], seeds
@@ -80,6 +84,13 @@ assert h5py.File(f"{out}/runs/noisy/SI-TL-s1/model.h5", "r").attrs["rate_referen
 n = lambda p: len(h5py.File(p, "r")["sequences"]["length"])
 played = json.load(open(played_dir.replace("dataset.h5", "playback.json")))
 assert played["passed"] > 0 and n(played_dir) > n(plain_dir), (played, n(played_dir), n(plain_dir))
+# The corrected recipe trains on the demonstrations and both rounds of the grid recorded with the model in the
+# loop (every demonstration kept: three times the plain dataset's sequences).
+(corrected_dir,) = glob.glob(f"{out}/data/*/correct-*/dataset.h5")
+for k, share in ((0, 1.0), (1, 0.5)):
+    c = json.load(open(corrected_dir.replace("dataset.h5", f"corrected-{k}.json")))
+    assert c["recorded"] == 4 and c["share"] == share, c
+assert n(corrected_dir) == 3 * n(plain_dir), (n(corrected_dir), n(plain_dir))
 # The copy predictor's MSE, computed here from the dataset: angles and velocities copied, torques mirrored,
 # on the validation split, in the normalised units of the targets.
 import numpy as np
@@ -157,5 +168,9 @@ bad "bad.json: recipes/A B: a recipe's name" "{$base, \"recipes\": {\"A B\": {}}
 bad "bad.json: recipes/a/train/snapshot_every: select needs snapshots" \
   "{$base, \"recipes\": {\"a\": {\"select\": {\"evaluate\": \"evaluate.json\"}}}}"
 bad "bad.json: recipes/a/select: expected" "{$base, \"recipes\": {\"a\": {\"select\": \"evaluate.json\"}}}"
+bad "bad.json: recipes/a/correct/share: expected a number in" \
+  "{$base, \"recipes\": {\"a\": {\"correct\": {\"model\": \"run/model.h5\", \"share\": 2}}}}"
+bad "bad.json: recipes/a/correct/1/model: no such file" \
+  "{$base, \"recipes\": {\"a\": {\"correct\": [{\"model\": \"run/model.h5\"}, {\"model\": \"none.h5\"}]}}}"
 bad "bad.json: line 2: not JSON" "{"
 echo "study: ok"
