@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
                                   .dump();
         dataset.inputs.clear();
         for (size_t k = 0; k < in.size(); ++k) dataset.inputs.push_back(in[k] + " " + sha256[k]);
-        dataset.inputs.push_back(config_file + " " + tempo::Sha256OfFile(config_file));
+        dataset.inputs.push_back(tempo::HashedInput(config_file));
         tempo::data::WriteDataset(out, dataset);
         int64_t steps = 0, longest = 0;
         for (const auto& s : dataset.sequences) {

@@ -119,7 +119,7 @@ int main(int argc, char** argv) {
                                    {"config_file", config_file},
                                    {"config", tempo::record::RecordConfigToJson(config)}}
                         .dump();
-  rec.inputs = {config_file + " " + tempo::Sha256OfFile(config_file)};
+  rec.inputs = {tempo::HashedInput(config_file)};
   tempo::data::WriteRecording(out, rec);
   // Summary: per condition, the measured completion time against the command, the QA counters and how
   // many demonstrations the letter judge passes.

@@ -138,8 +138,7 @@ int main(int argc, char** argv) {
               {"keep_failed", playback_options.keep_failed},
               {"min_per_time", playback_options.min_per_time},
               {"summary", summary}}.dump();
-          r.recording.inputs = {demos_file + " " + tempo::Sha256OfFile(demos_file),
-                                config_file + " " + tempo::Sha256OfFile(config_file)};
+          r.recording.inputs = {tempo::HashedInput(demos_file), tempo::HashedInput(config_file)};
           if (r.recording.demos.empty())
             throw tempo::DataError(demos_file, "/data",
                                    "no task and time with " + std::to_string(playback_options.min_per_time) +
@@ -181,10 +180,8 @@ int main(int argc, char** argv) {
               {"seed", correct_options.seed},
               {"lead_s", correct_options.lead_s},
               {"summary", summary}}.dump();
-          r.recording.inputs = {correct_model + " " + tempo::Sha256OfFile(correct_model),
-                                config_file + " " + tempo::Sha256OfFile(config_file)};
-          if (!record_file.empty())
-            r.recording.inputs.push_back(record_file + " " + tempo::Sha256OfFile(record_file));
+          r.recording.inputs = {tempo::HashedInput(correct_model), tempo::HashedInput(config_file)};
+          if (!record_file.empty()) r.recording.inputs.push_back(tempo::HashedInput(record_file));
           tempo::data::WriteRecording(out, r.recording);
           std::cout << summary.dump(2) << "\n";
           return 0;
@@ -220,10 +217,9 @@ int main(int argc, char** argv) {
              summary}}.dump();
         // The files the rollout read: the model, the run config, and the robot and letter files its record
         // config names (whose values are in record_config).
-        rec.inputs = {model_file + " " + tempo::Sha256OfFile(model_file),
-                      config_file + " " + tempo::Sha256OfFile(config_file)};
+        rec.inputs = {tempo::HashedInput(model_file), tempo::HashedInput(config_file)};
         for (const std::string& named : tempo::run::NamedFiles(config, {task}))
-          rec.inputs.push_back(named + " " + tempo::Sha256OfFile(tempo::ResolveDataPath(named)));
+          rec.inputs.push_back(tempo::HashedInput(named, tempo::ResolveDataPath(named)));
         rec.demos.push_back(std::move(r.log));
         tempo::data::WriteRecording(out, rec);
         std::cout << summary.dump(2) << "\n";

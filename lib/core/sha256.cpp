@@ -119,4 +119,8 @@ std::vector<std::string> DistinctFiles(const std::vector<std::string>& paths) {
   return sha256;
 }
 
+std::string HashedInput(const std::string& name, const std::string& path) {
+  return name + " " + Sha256OfFile(path.empty() ? name : path);
+}
+
 }  // namespace tempo
