@@ -35,26 +35,14 @@ class SharedCommand : public sim::ReplicaCommand {
     if (!handed_back_ && tick == next_step_) {
       next_step_ = start_tick_ + std::llround(static_cast<double>(++steps_) * step_ticks_);
       double response[9], prediction[9];
-      for (int j = 0; j < 3; ++j) {
-        response[j] = r.q[j];
-        response[3 + j] = r.dq[j];
-        response[6 + j] = r.tau[j];
-      }
+      ResponseValues(r, response);
       const double t_s = static_cast<double>(tick) * period_s_;
       model_.Step(response, t_s, prediction);
-      bool finite = true;
-      for (double v : prediction) finite &= std::isfinite(v);
-      const Vec3 q(prediction[0], prediction[1], prediction[2]);
-      if (!finite) {
-        HandBack(t_s, "non-finite prediction");
-      } else if (!model_.InRange(prediction)) {
-        HandBack(t_s, "prediction out of range");
-      } else if (!truth_.WithinLimits(q) || truth_.TipPosition(q).z() < floor_m_) {
-        HandBack(t_s, "command outside the workspace");
+      if (const char* refused = CheckCommand(model_, prediction, truth_, floor_m_, model_command_)) {
+        handed_back_ = true;
+        hand_back_s_ = t_s;
+        reason_ = refused;
       } else {
-        model_command_.q = q;
-        model_command_.dq = Vec3(prediction[3], prediction[4], prediction[5]);
-        model_command_.tau = Vec3(prediction[6], prediction[7], prediction[8]);
         started_ = true;
       }
     }
@@ -71,13 +59,6 @@ class SharedCommand : public sim::ReplicaCommand {
   const std::string& reason() const { return reason_; }
 
  private:
-  using Vec3 = Eigen::Vector3d;
-  void HandBack(double t_s, const char* reason) {
-    handed_back_ = true;
-    hand_back_s_ = t_s;
-    reason_ = reason;
-  }
-
   CommandSource& model_;
   int64_t start_tick_, next_step_;
   double step_ticks_, share_;
@@ -112,19 +93,14 @@ CorrectionResult RecordCorrected(const model::ModelArtifact& m, const std::strin
   const double period_s = rc.sim.rates.control_period_s();
   const int64_t start_tick =
       std::max<int64_t>(0, rc.sim.rates.SecondsToTicks(rc.op.idle_before_s - o.lead_s));
-  ModelRates rates = m.rates;
-  rates.control_hz = rc.sim.rates.control_hz;
   for (const record::DemoSpec& s : specs) {
     if (!letters.count(s.task)) letters[s.task] = writing::LoadLetter(rc.letters_dir, s.task);
-    if (rates.StepTicks(s.commanded_time_s) < 1.0)
-      throw DataError(model_file, "/rate_reference_s",
-                      "a command of " + std::to_string(s.commanded_time_s) +
-                          " s steps the model faster than the control loop");
     const int task_index =
         static_cast<int>(std::find(m.tasks.begin(), m.tasks.end(), s.task) - m.tasks.begin());
     ModelSource source(m, s.commanded_time_s, task_index, c.safety.output_margin, c.chunk_ensemble_m);
-    SharedCommand command(source, start_tick, rates.StepTicks(s.commanded_time_s), o.model_share, truth,
-                          rc.sim.paper.height_m, c.safety, period_s);
+    SharedCommand command(source, start_tick,
+                          ModelStepTicks(m, model_file, rc.sim.rates.control_hz, s.commanded_time_s),
+                          o.model_share, truth, rc.sim.paper.height_m, c.safety, period_s);
     data::Demonstration d = record::RecordDemonstration(rc, truth, letters[s.task], s, &command);
     const eval::Verdict v = judge.Evaluate(record::PenTraceOf(d), s.task, s.commanded_time_s);
     ++r.recorded;

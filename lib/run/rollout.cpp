@@ -98,6 +98,7 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
   const auto saturation_limit =
       static_cast<int64_t>(std::ceil(c.safety.saturation_hold_s * sim.rates.control_hz));
   const double period_s = sim.rates.control_period_s();
+  const double floor_m = sim.paper.height_m - c.safety.below_paper_m;
 
   RolloutResult r;
   r.duration_s = duration;
@@ -133,31 +134,13 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
     const bool step_now = k == next_step;
     if (step_now) next_step = std::llround(static_cast<double>(++step) * step_ticks);
     if (step_now && !r.held) {
-      for (int j = 0; j < 3; ++j) {
-        response[j] = now.q[j];
-        response[3 + j] = now.dq[j];
-        response[6 + j] = now.tau[j];
-      }
+      ResponseValues(now, response);
       source.Step(response, t_s, prediction);
       ++r.model_steps;
       if (o.inject_at_s >= 0.0 && t_s >= o.inject_at_s)
         for (double& v : prediction) v += o.inject_value;
-      bool finite = true;
-      for (double v : prediction) finite &= std::isfinite(v);
-      const bool in_range = finite && source.InRange(prediction);
-      const Vec3 q_cmd(prediction[0], prediction[1], prediction[2]);
-      if (!finite) {
-        hold("non-finite prediction", t_s, now.q);
-      } else if (!in_range) {
-        hold("prediction out of range", t_s, now.q);
-      } else if (!truth.WithinLimits(q_cmd) ||
-                 truth.TipPosition(q_cmd).z() < sim.paper.height_m - c.safety.below_paper_m) {
-        hold("command outside the workspace", t_s, now.q);
-      } else {
-        command.q = q_cmd;
-        command.dq = Vec3(prediction[3], prediction[4], prediction[5]);
-        command.tau = Vec3(prediction[6], prediction[7], prediction[8]);
-      }
+      if (const char* refused = CheckCommand(source, prediction, truth, floor_m, command))
+        hold(refused, t_s, now.q);
     }
     const Vec3 tau_ref = control::ReplicaTorqueReference(inertia, sim.gains, command, now);
     replica.Actuate(tau_ref);
@@ -244,6 +227,17 @@ Perturbation DrawPerturbation(const PerturbationRanges& ranges, uint64_t seed) {
   return p;
 }
 
+double ModelStepTicks(const model::ModelArtifact& m, const std::string& model_file, int control_hz,
+                      double T) {
+  ModelRates rates = m.rates;
+  rates.control_hz = control_hz;
+  if (rates.StepTicks(T) < 1.0)
+    throw DataError(model_file, "/rate_reference_s",
+                    "at a rate scaled to " + std::to_string(rates.rate_reference_s) + " s a command of " +
+                        std::to_string(T) + " s steps the model faster than the control loop");
+  return rates.StepTicks(T);
+}
+
 RolloutResult Rollout(const model::ModelArtifact& m, const std::string& model_file, const RunConfig& c,
                       const std::string& task, double T, const RolloutOptions& o) {
   CheckModelTask(m, model_file, task);
@@ -251,13 +245,7 @@ RolloutResult Rollout(const model::ModelArtifact& m, const std::string& model_fi
   const int task_index = static_cast<int>(std::find(m.tasks.begin(), m.tasks.end(), task) - m.tasks.begin());
   const int control_hz = c.record.sim.rates.control_hz;
   ModelSource source(m, T, task_index, c.safety.output_margin, c.chunk_ensemble_m);
-  ModelRates rates = m.rates;
-  rates.control_hz = control_hz;
-  if (rates.StepTicks(T) < 1.0)
-    throw DataError(model_file, "/rate_reference_s",
-                    "at a rate scaled to " + std::to_string(rates.rate_reference_s) + " s a command of " +
-                        std::to_string(T) + " s steps the model faster than the control loop");
-  return RunLoop(source, rates.StepTicks(T), c, task, T, o);
+  return RunLoop(source, ModelStepTicks(m, model_file, control_hz, T), c, task, T, o);
 }
 
 const data::Demonstration& BaselineDemonstration(const data::Recording& rec, const std::string& file,

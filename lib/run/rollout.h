@@ -1,10 +1,11 @@
 // Autonomous operation (paper, section III-A-3): the replica writes by itself with a trained model in the
 // loop. The replica runs under its four-channel controller at the control rate, with the same plant, paper
 // contact and sensors as the demonstrations (the run config names the record config they were recorded
-// with). Every model period (core/rates.h: fixed, or scaled with the command) the model is stepped with the replica's measured response and the
-// commands, its hidden state kept from the start; its prediction of the primary's response (angle,
-// velocity, torque) is held as the replica's command until the next step, in place of the primary. A model
-// that predicts action chunks is commanded with the temporal ensemble of its chunks (run/ensemble.h).
+// with). Every model period (core/rates.h: fixed, or scaled with the command) the model is stepped with the
+// replica's measured response and the commands, its hidden state kept from the start; its prediction of the
+// primary's response (angle, velocity, torque) is held as the replica's command until the next step, in place
+// of the primary. A model that predicts action chunks is commanded with the temporal ensemble of its chunks
+// (run/ensemble.h).
 //
 // The loop owns safety (STYLE.md, habit 3). It holds the replica where it is (command: the angle at the
 // fault, zero velocity, zero torque) for the rest of the rollout, and logs why, when
@@ -110,8 +111,13 @@ void CheckModelFitsLoop(const model::ModelArtifact& model, const std::string& mo
 void CheckModelTask(const model::ModelArtifact& model, const std::string& model_file,
                     const std::string& task);
 
+// Control ticks per model step of a command of T s in a control_hz loop (fixed, or scaled with the command:
+// core/rates.h). Throws DataError when the model would step faster than the loop.
+double ModelStepTicks(const model::ModelArtifact& model, const std::string& model_file, int control_hz,
+                      double T);
+
 // Throws ConfigError/DataError when the model cannot run here: CheckModelTask's or CheckModelFitsLoop's
-// reasons.
+// reasons, or ModelStepTicks'.
 RolloutResult Rollout(const model::ModelArtifact& model, const std::string& model_file,
                       const RunConfig& config, const std::string& task, double commanded_time_s,
                       const RolloutOptions& options);

@@ -1,6 +1,7 @@
 #include "run/sources.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace tempo::run {
 
@@ -41,6 +42,27 @@ void PlaybackSource::Step(const double*, double t_s, double* out) {
     out[3 + j] = speed_ * ((1 - w) * d_.primary.dq_radps(i, j) + w * d_.primary.dq_radps(k, j));
     out[6 + j] = (1 - w) * d_.primary.tau_res_Nm(i, j) + w * d_.primary.tau_res_Nm(k, j);
   }
+}
+
+void ResponseValues(const control::JointResponse& r, double* out) {
+  for (int j = 0; j < 3; ++j) {
+    out[j] = r.q[j];
+    out[3 + j] = r.dq[j];
+    out[6 + j] = r.tau[j];
+  }
+}
+
+const char* CheckCommand(const CommandSource& source, const double* prediction,
+                         const robot::RobotModel& truth, double floor_m, control::JointResponse& command) {
+  for (int f = 0; f < 9; ++f)
+    if (!std::isfinite(prediction[f])) return "non-finite prediction";
+  if (!source.InRange(prediction)) return "prediction out of range";
+  const Eigen::Vector3d q(prediction[0], prediction[1], prediction[2]);
+  if (!truth.WithinLimits(q) || truth.TipPosition(q).z() < floor_m) return "command outside the workspace";
+  command.q = q;
+  command.dq = Eigen::Vector3d(prediction[3], prediction[4], prediction[5]);
+  command.tau = Eigen::Vector3d(prediction[6], prediction[7], prediction[8]);
+  return nullptr;
 }
 
 }  // namespace tempo::run

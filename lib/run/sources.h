@@ -3,10 +3,12 @@
 // and by the loop with the operator's hand on the primary (corrected.h).
 #pragma once
 
+#include "control/bilateral.h"
 #include "data/dataset.h"
 #include "data/recording.h"
 #include "model/artifact.h"
 #include "model/engine.h"
+#include "robot/touch_model.h"
 #include "run/ensemble.h"
 
 namespace tempo::run {
@@ -50,5 +52,15 @@ class PlaybackSource : public CommandSource {
   const data::Demonstration& d_;
   double speed_;
 };
+
+// The replica's response as the 9 values a source steps with (angle, velocity, torque of the 3 joints).
+void ResponseValues(const control::JointResponse& response, double* out);
+
+// A source's command checked as every loop with the replica checks it: nullptr when the replica may track
+// it (`command` is then set from it), else the reason it may not: "non-finite prediction", "prediction out
+// of range" (source.InRange), "command outside the workspace" (outside the joint limits of `truth`, or the
+// tip below floor_m).
+const char* CheckCommand(const CommandSource& source, const double* prediction,
+                         const robot::RobotModel& truth, double floor_m, control::JointResponse& command);
 
 }  // namespace tempo::run
