@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
       [&](CLI::App& app) {
         app.add_option("--config", config_file, "evaluate config (schemas/evaluate.schema.json)")
             ->capture_default_str();
-        app.add_option("--model", model_files, "model artifacts (model.h5), one or more");
+        app.add_option("--model", model_files, "model artifacts (model.h5) or ensemble manifests (.json, schemas/model.md), one or more");
         app.add_option("--out", out, "output directory");
         app.add_option(
             "--baseline", baseline_file,
@@ -95,6 +95,10 @@ int main(int argc, char** argv) {
         if (offline->parsed()) {
           tempo::CheckOutputIsNoInput("--out", offline_out, {{"--model", offline_model}, {"--data", data_file}});
           const tempo::model::ModelArtifact model = tempo::model::ReadModel(offline_model);
+          if (!model.members.empty())
+            throw tempo::ConfigError(offline_model, "/members",
+                                     "an ensemble runs in the loop only (tempo-run, tempo-evaluate); judge its "
+                                     "members offline one by one");
           const tempo::data::Dataset dataset = tempo::data::ReadDataset(data_file);
           tempo::CheckCanCreate(offline_out);  // now, not after the predictions
           const tempo::eval::OfflineResult result =

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <memory>
 
 #include "artifact_of.h"
@@ -198,6 +199,55 @@ TEST(ModelArtifact, KeepsWeightsExactlyUnderPyTorchNames) {
   const torch::Tensor t = torch::rand({2, 1}), k = torch::ones({2, 3});
   EXPECT_TRUE(torch::equal(m->forward(x, t, k), back->forward(x, t, k)));
   std::filesystem::remove(path);
+}
+
+// An ensemble manifest (schemas/model.md, "Ensembles"): its members are read from paths relative to the
+// manifest's folder and must be models of one variant, dataset and rate; anything else is refused with the
+// manifest and the member named.
+TEST(ModelArtifact, AnEnsembleManifestReadsItsMembersAndRefusesMembersThatDiffer) {
+  const std::string dir = testing::TempDir() + "/tempo_ensemble";
+  std::filesystem::create_directories(dir + "/s2");
+  torch::manual_seed(3);
+  auto write = [&](const std::string& file, model::Variant v, int hidden) {
+    train::VariantLstm m(Spec(v, 2, hidden));
+    model::ModelArtifact a = ArtifactOf(m);
+    a.dataset = "d.h5";
+    a.rates.model_hz = 50;
+    model::WriteModel(dir + "/" + file, a);
+    return a;
+  };
+  const model::ModelArtifact one = write("one.h5", model::Variant::kSITI, 4);
+  write("s2/two.h5", model::Variant::kSITI, 6);  // another size is fine: the same inputs and outputs
+  write("other.h5", model::Variant::kSLTL, 4);
+  auto manifest = [&](const std::string& text) {
+    const std::string path = dir + "/ensemble.json";
+    std::ofstream(path) << text;
+    return path;
+  };
+  const model::ModelArtifact e =
+      model::ReadModel(manifest(R"({"tempo_kind": "ensemble", "members": ["one.h5", "s2/two.h5"]})"));
+  ASSERT_EQ(e.members.size(), 2u);
+  EXPECT_EQ(e.member_files, (std::vector<std::string>{dir + "/one.h5", dir + "/s2/two.h5"}));
+  EXPECT_EQ(e.spec.hidden, 4);  // the first member's fields
+  EXPECT_EQ(e.members[1].spec.hidden, 6);
+  EXPECT_EQ(e.weights.at("fc.bias").data, one.weights.at("fc.bias").data);
+  auto refused = [&](const std::string& text, const std::string& expected) {
+    try {
+      model::ReadModel(manifest(text));
+      ADD_FAILURE() << "accepted " << text;
+    } catch (const Error& err) {
+      EXPECT_NE(std::string(err.what()).find(expected), std::string::npos) << err.what();
+    }
+  };
+  refused(R"({"tempo_kind": "ensemble", "members": ["one.h5"]})", "ensemble.json: /members: expected an array");
+  refused(R"({"tempo_kind": "ensemble", "members": ["one.h5", "other.h5"]})",
+          "/members/1: 'other.h5' differs from the first member in its variant SL-TL");
+  refused(R"({"tempo_kind": "ensemble", "members": ["one.h5", "ensemble.json"]})", "an ensemble of ensembles");
+  refused(R"({"tempo_kind": "ensemble", "members": ["one.h5", "missing.h5"]})", "missing.h5");
+  refused(R"({"tempo_kind": "ensemble", "members": ["one.h5", 3]})", "/members/1: expected a model file's path");
+  refused(R"({"tempo_kind": "model", "members": ["one.h5", "s2/two.h5"]})", "tempo_kind");
+  refused(R"({"tempo_kind": "ensemble", "members": ["one.h5", "s2/two.h5"], "weights": [1]})", "weights");
+  std::filesystem::remove_all(dir);
 }
 
 TEST(ModelArtifact, RefusesAModelThatDoesNotFitTheDataset) {

@@ -9,6 +9,7 @@
 #include "run/corrected.h"
 #include "run/ensemble.h"
 #include "run/rollout.h"
+#include "run/sources.h"
 
 namespace tempo {
 namespace {
@@ -40,6 +41,30 @@ TEST(Rollout, AModelAtAScaledRateIsSteppedInProportionToTheCommand) {
   const run::RolloutResult odd = run::Rollout(m, "scaled.h5", c, "A", 0.7, {});
   EXPECT_EQ(odd.model_steps, (odd.log.size() + 6) / 7);  // 7 ticks a step
   EXPECT_THROW(run::Rollout(m, "scaled.h5", c, "A", 0.05, {}), DataError);
+}
+
+// An ensemble's command is the mean of its members' predictions (here two constant models 0.5 apart on
+// every feature), and an ensemble of one model twice runs exactly as the model alone.
+TEST(Rollout, AnEnsembleCommandsTheMeanOfItsMembers) {
+  const run::RunConfig c = Config();
+  const Eigen::Vector3d q0 = StartOf(c, "A");
+  const model::ModelArtifact alone = ConstantModel(Hold(q0));
+  model::ModelArtifact ahead = alone;
+  ahead.weights["fc.bias"].data.assign(9, 0.75f);  // 0.25 of the range (2) further: 0.5 in units
+  model::ModelArtifact pair = alone;
+  pair.members = {alone, ahead};
+  run::ModelSource source(pair, 1.0, 0, 0.1, 0.0);
+  const std::array<double, 9> response{};
+  std::array<double, 9> out{};
+  source.Step(response.data(), 0.0, out.data());
+  const std::array<double, 9> hold = Hold(q0);
+  for (int f = 0; f < 9; ++f) EXPECT_NEAR(out[f], hold[f] + 0.25, 1e-6) << f;
+  model::ModelArtifact twice = alone;
+  twice.members = {alone, alone};
+  const run::RolloutResult a = run::Rollout(alone, "alone.h5", c, "A", 1.0, {});
+  const run::RolloutResult b = run::Rollout(twice, "twice.json", c, "A", 1.0, {});
+  EXPECT_EQ(a.log.replica.q_rad, b.log.replica.q_rad);
+  EXPECT_EQ(a.log.primary.q_rad, b.log.primary.q_rad);
 }
 
 TEST(Rollout, ANonFinitePredictionEndsInASafeHold) {

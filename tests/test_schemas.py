@@ -12,7 +12,8 @@ import jsonschema
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # Which schema each shipped config follows: robot parameter files by folder, configs by the prefix of
-# their name (data/configs/<kind>[-variant].json); in data/studies/, study files and recipes' configs.
+# their name (data/configs/<kind>[-variant].json); in data/studies/, study files, recipes' configs and pool
+# files (pool-*.json, scripts/pool_grids.py).
 DEFAULTS = {"robot": "data/robots/touch.json", "sim": "data/configs/sim.json", "record": "data/configs/record.json",
             "prepare": "data/configs/prepare.json", "train": "data/configs/train.json",
             "run": "data/configs/run.json", "evaluate": "data/configs/evaluate.json"}
@@ -26,7 +27,7 @@ def schema_for(path):
         return os.path.basename(rel).split(".")[0].split("-")[0]
     if rel.startswith("data/studies/"):  # study files, and the configs of their recipes by prefix
         kind = os.path.basename(rel).split(".")[0].split("-")[0]
-        return kind if kind in DEFAULTS else "study"
+        return kind if kind in DEFAULTS or kind == "pool" else "study"
     return None
 
 

@@ -149,11 +149,15 @@ std::vector<ModelEntry> LoadModels(const std::vector<std::string>& files, const 
   std::vector<ModelEntry> models;
   models_json = nlohmann::json::array();
   auto record = [&](ModelEntry e, const std::string& variant) {
-    models_json.push_back({{"label", e.label},
-                           {"file", e.file},
-                           {"variant", variant},
-                           {"sha256", e.sha256},
-                           {"trained_times", e.artifact.trained_times}});
+    nlohmann::json entry{{"label", e.label},
+                         {"file", e.file},
+                         {"variant", variant},
+                         {"sha256", e.sha256},
+                         {"trained_times", e.artifact.trained_times}};
+    // An ensemble's manifest names its members; their digests record what ran.
+    for (const std::string& member : e.artifact.member_files)
+      entry["members"].push_back({{"file", member}, {"sha256", Sha256OfFile(member)}});
+    models_json.push_back(std::move(entry));
     models.push_back(std::move(e));
   };
   for (const std::string& f : files) {

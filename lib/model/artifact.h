@@ -47,6 +47,10 @@ struct ModelArtifact {
   std::string dataset, dataset_sha256;
   std::string config_json = "{}";
   std::string training_json = "{}";
+  // An ensemble (a manifest, ReadModel): every member, the first of which the fields above are. Its
+  // command is the mean of the members' predictions (run/sources.h). Empty for a single model.
+  std::vector<ModelArtifact> members;
+  std::vector<std::string> member_files;  // their files, as the manifest's folder and entries make them
 };
 
 // The names and shapes of every weight a spec has, in PyTorch's state_dict order.
@@ -56,6 +60,11 @@ std::vector<std::pair<std::string, std::vector<int64_t>>> ExpectedWeights(const 
 void WriteModel(const std::string& path, const ModelArtifact& model);
 // Reads and checks: kind and version, a known variant, every weight present with its expected shape and
 // finite, names and normalisation of the right sizes. Throws DataError naming the file and the field.
+//
+// A path ending in .json is an ensemble manifest: {"tempo_kind":
+// "ensemble", "members": ["s1/model.h5", "s2/model.h5", ...]}, member paths relative to the manifest's
+// folder, at least two, each a model file of the same variant, features, tasks, rates, action chunk and
+// normalisation (models of one dataset; schemas/model.md, "Ensembles"). Returns the first member with `members` holding all of them.
 ModelArtifact ReadModel(const std::string& path);
 
 // Throws DataError (naming `model_file`) unless the model fits the dataset: the same feature names and order,

@@ -7,17 +7,29 @@ namespace tempo::run {
 
 ModelSource::ModelSource(const model::ModelArtifact& m, double T, int task_index, double margin,
                          double ensemble_m)
-    : engine_(m),
+    : member_out_(static_cast<size_t>(m.spec.fc_outputs())),
       norm_(m.normalisation),
       T_(T),
       task_(task_index),
       ensemble_(m.spec.chunk_steps, m.spec.output_features, ensemble_m) {
+  if (m.members.empty()) engines_.emplace_back(m);
+  for (const model::ModelArtifact& member : m.members) engines_.emplace_back(member);
   lo_ = norm_.lo - margin * (norm_.hi - norm_.lo);
   hi_ = norm_.hi + margin * (norm_.hi - norm_.lo);
 }
 
 void ModelSource::Step(const double* response, double, double* out) {
-  engine_.Step(response, T_, task_, ensemble_.NextChunk());
+  double* chunk = ensemble_.NextChunk();
+  engines_.front().Step(response, T_, task_, chunk);
+  if (engines_.size() > 1) {
+    const size_t n = member_out_.size();
+    for (size_t e = 1; e < engines_.size(); ++e) {
+      engines_[e].Step(response, T_, task_, member_out_.data());
+      for (size_t i = 0; i < n; ++i) chunk[i] += member_out_[i];
+    }
+    const double members = static_cast<double>(engines_.size());
+    for (size_t i = 0; i < n; ++i) chunk[i] /= members;
+  }
   std::copy_n(ensemble_.Command(), 9, out);
 }
 

@@ -23,8 +23,9 @@ class CommandSource {
 };
 
 // The model's command: its prediction, or for a model with action chunks the temporal ensemble of its
-// chunks (run/ensemble.h). `margin`: how far beyond the training range (a fraction of it) a command is in
-// range.
+// chunks (run/ensemble.h). An ensemble of models (model/artifact.h, `members`) steps every member with the
+// same response and commands the mean of their predictions (of their chunks, before the temporal
+// ensemble). `margin`: how far beyond the training range (a fraction of it) a command is in range.
 class ModelSource : public CommandSource {
  public:
   ModelSource(const model::ModelArtifact& m, double T, int task_index, double margin, double ensemble_m);
@@ -32,7 +33,8 @@ class ModelSource : public CommandSource {
   bool InRange(const double* out) const override;
 
  private:
-  model::LstmEngine engine_;
+  std::vector<model::LstmEngine> engines_;  // one per member (one for a single model)
+  std::vector<double> member_out_;           // a member's chunk, before the mean
   data::Normalisation norm_;
   double T_;
   int task_;

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# The models committed under models/ run as the docs say: every model.h5 loads into tempo-run and writes a
-# rollout; and where a folder records its models' grid successes (grid.json: {"<variant>-s<seed>": N}, from
-# the study that trained them), the default grid of one of them (evaluate.json) gives that number again, so
-# a table in docs/results/ is what the committed files do.
+# The models committed under models/ run as the docs say: every model.h5 and every ensemble manifest
+# (ensemble*.json) loads into tempo-run and writes a rollout; and where a folder records its models' grid
+# successes (grid.json: {"<variant>-s<seed>": N, "<manifest>.json": N}, from the study that trained them),
+# the default grid (evaluate.json) of its first run and of each manifest it names gives that number again,
+# so a table in docs/results/ is what the committed files do.
 #   usage: test_committed_models.sh BIN_DIR PYTHON SOURCE_DIR
 set -u
 bin=$1
@@ -19,22 +20,37 @@ for m in "$src"/models/*/*/model.h5; do
   n=$((n + 1))
 done
 [ "$n" -ge 8 ] || fail "only $n committed models found under $src/models"
+e=0
+for m in "$src"/models/*/ensemble*.json; do  # ensemble manifests (schemas/model.md, "Ensembles")
+  [ -f "$m" ] || continue
+  "$bin/tempo-run" --model "$m" --task C --time 2 --out "$tmp/rollout.h5" > /dev/null 2> "$tmp/err" ||
+    fail "tempo-run on $m: $(cat "$tmp/err")"
+  e=$((e + 1))
+done
 
 checked=0
 for g in "$src"/models/*/grid.json; do
   [ -f "$g" ] || continue
   dir=$(dirname "$g")
-  run=$("$py" -c "import json, sys; print(sorted(json.load(open(sys.argv[1])))[0])" "$g")
+  # The first run's model, and every ensemble manifest the file names ("ensemble.json": N).
+  for run in $("$py" -c "
+import json, sys
+g = json.load(open(sys.argv[1]))
+print(' '.join([sorted(k for k in g if not k.endswith('.json'))[0]] + sorted(k for k in g if k.endswith('.json'))))" "$g"); do
   expected=$("$py" -c "import json, sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])" "$g" "$run")
-  "$bin/tempo-evaluate" --config "$src/data/configs/evaluate.json" --model "$dir/$run/model.h5" \
-    --out "$tmp/grid" --jobs 2 --quiet > /dev/null 2> "$tmp/err" || fail "the grid of $dir/$run: $(cat "$tmp/err")"
+  file="$dir/$run/model.h5"
+  [ "${run%.json}" = "$run" ] || file="$dir/$run"
+  "$bin/tempo-evaluate" --config "$src/data/configs/evaluate.json" --model "$file" \
+    --out "$tmp/grid" --jobs 2 --quiet > /dev/null 2> "$tmp/err" || fail "the grid of $file: $(cat "$tmp/err")"
   got=$("$py" -c "
 import json, sys
 t = json.load(open(sys.argv[1]))['trials']
 print(sum(1 for x in t if x['success'] and x['kind'] != 'extrapolated'))" "$tmp/grid/trials.json")
-  [ "$got" = "$expected" ] || fail "$dir/$run writes $got of the grid's trials, $g says $expected"
+  [ "$got" = "$expected" ] || fail "$file writes $got of the grid's trials, $g says $expected"
   rm -rf "$tmp/grid"
   checked=$((checked + 1))
+  done
 done
 [ "$checked" -ge 1 ] || fail "no models/*/grid.json to check against"
-echo "ok: $n models run, $checked grid(s) reproduced"
+[ "$e" -ge 1 ] || fail "no ensemble manifest under $src/models"
+echo "ok: $n models and $e ensembles run, $checked grid(s) reproduced"
