@@ -56,15 +56,22 @@ def open_h5(path, tempo_kind):
     return f
 
 
-def read_recording_traces(path, kind):
-    """(meta, tip_m [N,3], force_N [N]) per demonstration of a recording, at RATE_HZ."""
+def read_recording_traces(path, kind, only=None):
+    """(meta, tip_m [N,3], force_N [N]) per demonstration of a recording (only the groups named in `only`,
+    when given), at RATE_HZ."""
     with open_h5(path, "recording") as f:
         rate = int(f.attrs["rate_hz"])
         if rate % RATE_HZ:
             fail(f"{path}: /rate_hz: expected a multiple of {RATE_HZ}, got {rate}")
         step = rate // RATE_HZ
         out = []
-        for name in sorted(f["data"].keys(), key=lambda s: int(s.split("_")[-1]) if s.split("_")[-1].isdigit() else s):
+        names = sorted(f["data"].keys(), key=lambda s: int(s.split("_")[-1]) if s.split("_")[-1].isdigit() else s)
+        if only is not None:
+            missing = sorted(set(only) - set(names))
+            if missing:
+                fail(f"{path}: /data/{missing[0]}: no such group")
+            names = [n for n in names if n in only]
+        for name in names:
             g = f["data"][name]
             tip = g["replica/pen_tip_m"][::step]
             force = g["replica/contact_force_N"][::step, 2]
@@ -242,9 +249,13 @@ def collect(a):
     traces = []
     for spec in a.recordings:
         if "=" not in spec:
-            fail(f"{spec}: expected KIND=RECORDING.h5")
+            fail(f"{spec}: expected KIND=RECORDING.h5[::GROUP,GROUP...]")
         kind, path = spec.split("=", 1)
-        traces += read_recording_traces(path, kind)
+        only = None
+        if "::" in path:
+            path, groups = path.rsplit("::", 1)
+            only = [g for g in groups.split(",") if g]
+        traces += read_recording_traces(path, kind, only)
     rng = np.random.default_rng(a.seed)
     demos = [t for t in traces if t[0]["kind"] == "demonstration"]
     if a.broken and not demos:
@@ -260,14 +271,20 @@ def collect(a):
         traces.append(({"kind": f"broken: {kind}", "task": task, "commanded_time_s": meta["commanded_time_s"],
                         "source": f"{meta['source']} ({what})"}, t, f))
         made += 1
-    ids = random.Random(a.seed).sample(range(1000, 10000), len(traces))
+    # --append keeps every trace of OUT under its id and draws the new ones' ids from those still free.
+    kept = read_traces(a.out) if a.append else {}
+    free = sorted(set(range(1000, 10000)) - {int(n[1:]) for n in kept})
+    if len(traces) > len(free):
+        fail(f"{a.out}: room for {len(free)} more trace ids, {len(traces)} asked")
+    ids = random.Random(a.seed).sample(free, len(traces))
     tmp = a.out + ".tmp"
     with h5py.File(tmp, "w") as f:
         f.attrs["tempo_kind"] = "judge_traces"
         f.attrs["rate_hz"] = RATE_HZ
         f.attrs["units"] = "tip_um: replica pen tip in the base frame, micrometres; force_mN: normal force"
         g = f.create_group("traces")
-        for (meta, tip, force), i in zip(traces, ids):
+        old = [(meta, tip, force, int(n[1:])) for n, (meta, tip, force) in sorted(kept.items())]
+        for meta, tip, force, i in old + [(m, t, fo, i) for (m, t, fo), i in zip(traces, ids)]:
             h = g.create_group(f"t{i}")
             for k, v in meta.items():
                 h.attrs[k] = v
@@ -279,7 +296,8 @@ def collect(a):
     kinds = {}
     for meta, _, _ in traces:
         kinds[meta["kind"]] = kinds.get(meta["kind"], 0) + 1
-    print(json.dumps({"out": a.out, "traces": len(traces), "kinds": kinds}, indent=2))
+    print(json.dumps({"out": a.out, "kept": len(kept), "traces": len(traces), "kinds": kinds,
+                      "new_ids": [f"t{i}" for i in ids]}, indent=2))
 
 
 # ---- reading the compact traces ---------------------------------------------------------------------------
@@ -576,6 +594,61 @@ def merge_labels(a):
     print(json.dumps({k: out[k] for k in ("labellings", "between_labellings_mean", "unsettled")}, indent=2))
 
 
+def add_labels(a):
+    """Labellings of traces added to traces.h5 (collect --append) merged into an existing labels.json: each
+    touched trace's final answers again the majority of all its labels, every trace must end with at least
+    two, and the agreement and kappa of every pair of the new labellings over the traces they share."""
+    names = set(read_traces(a.traces))
+    with open(a.labels) as f:
+        out = json.load(f)
+    labels = out["labels"]
+    passes = []
+    for group in a.labelling:
+        name, files = group[0], group[1:]
+        if not files:
+            fail(f"--labelling {name}: expected a name and at least one JSON-lines file")
+        if name in out["labellings"]:
+            fail(f"--labelling {name}: {a.labels} has a labelling of that name")
+        passes.append((name, read_label_lines(files, names)))
+    for name, p in passes:
+        for t, row in p.items():
+            labels.setdefault(t, {})[name] = row
+        out["labellings"][name] = len(p)
+    short = sorted(t for t in names if len([k for k in labels.get(t, {}) if k != "final"]) < 2)
+    if short:
+        fail(f"{len(short)} traces have fewer than two labels (e.g. {short[0]})")
+    todo = []
+    for t in sorted(names):
+        row = {k: v for k, v in labels[t].items() if k != "final"}
+        final = {}
+        for q in QUESTIONS:
+            yes = sum(r[q] for r in row.values())
+            no = len(row) - yes
+            final[q] = True if yes > no else False if no > yes else None
+        if any(v is None for v in final.values()):
+            todo.append(t)
+        labels[t]["final"] = final
+    for i in range(len(passes)):
+        for j in range(i + 1, len(passes)):
+            (ni, pi), (nj, pj) = passes[i], passes[j]
+            shared = sorted(set(pi) & set(pj))
+            if not shared:
+                continue
+            out["between_labellings"][f"{ni} / {nj}"] = {
+                q: {"agreement": float(np.mean([pi[t][q] == pj[t][q] for t in shared])),
+                    "kappa": cohen_kappa([pi[t][q] for t in shared], [pj[t][q] for t in shared])}
+                for q in QUESTIONS} | {"traces": len(shared)}
+    if a.disputed:
+        with open(a.disputed, "w") as f:
+            f.write("\n".join(todo) + "\n")
+    out["unsettled"] = len(todo)
+    tmp = a.labels + ".tmp"
+    with open(tmp, "w") as f:
+        json.dump(out, f, indent=1, sort_keys=True)
+    os.replace(tmp, a.labels)
+    print(json.dumps({"labellings": out["labellings"], "unsettled": len(todo)}, indent=2))
+
+
 def read_verdicts(path):
     with open(path) as f:
         return {v["group"]: v for v in (json.loads(line) for line in f if line.strip())}
@@ -767,7 +840,8 @@ def main():
     sub = p.add_subparsers(dest="command", required=True)
     c = sub.add_parser("collect")
     c.add_argument("out")
-    c.add_argument("recordings", nargs="+", help="KIND=RECORDING.h5")
+    c.add_argument("recordings", nargs="+", help="KIND=RECORDING.h5, or KIND=RECORDING.h5::GROUP,GROUP,... for some of its groups")
+    c.add_argument("--append", action="store_true", help="keep OUT's traces and ids, add these under new ids")
     c.add_argument("--broken", type=int, default=0)
     c.add_argument("--seed", type=int, default=1)
     r = sub.add_parser("render")
@@ -785,6 +859,12 @@ def main():
     m.add_argument("--labelling", nargs="+", action="append", required=True, metavar="NAME FILE",
                    help="a labelling's name and its JSON-lines files (repeat for each labelling)")
     m.add_argument("--disputed", help="write the ids whose labels tie on any question to this file")
+    al = sub.add_parser("add-labels")
+    al.add_argument("traces")
+    al.add_argument("labels", help="an existing labels.json, updated in place")
+    al.add_argument("--labelling", nargs="+", action="append", required=True, metavar="NAME FILE",
+                    help="a labelling's name, then its JSON-lines files (repeat for each labelling)")
+    al.add_argument("--disputed", help="write the ids whose labels tie on any question to this file")
     q = sub.add_parser("report")
     q.add_argument("traces")
     q.add_argument("labels")
@@ -799,6 +879,7 @@ def main():
     k.add_argument("--sweeps", type=int, default=3)
     a = p.parse_args()
     {"collect": collect, "render": render, "to-recording": to_recording, "merge-labels": merge_labels,
+     "add-labels": add_labels,
      "report": report, "calibrate": calibrate}[a.command](a)
 
 

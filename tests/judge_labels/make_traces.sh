@@ -31,3 +31,4 @@ for f in "$W/grid11-weak"/rollouts/*/*.h5; do args+=("model (3 x 32, 400 iterati
 for f in "$W/grid13-baseline"/rollouts/*/*.h5; do args+=("baseline, rough perturbation=$f"); done
 $PY scripts/judge_labels.py collect tests/judge_labels/traces.h5 "demonstration=$W/demos.h5" "${args[@]}" \
   --broken 144 --seed 1
+tests/judge_labels/make_traces_2.sh "$W"
