@@ -181,6 +181,8 @@ int main(int argc, char** argv) {
               {"lead_s", correct_options.lead_s},
               {"summary", summary}}.dump();
           r.recording.inputs = {tempo::HashedInput(correct_model), tempo::HashedInput(config_file)};
+          for (const std::string& member : model.member_files)
+            r.recording.inputs.push_back(tempo::HashedInput(member));
           if (!record_file.empty()) r.recording.inputs.push_back(tempo::HashedInput(record_file));
           tempo::data::WriteRecording(out, r.recording);
           std::cout << summary.dump(2) << "\n";
@@ -215,9 +217,10 @@ int main(int argc, char** argv) {
             {"realtime", options.realtime},
             {"summary",
              summary}}.dump();
-        // The files the rollout read: the model, the run config, and the robot and letter files its record
-        // config names (whose values are in record_config).
+        // The files the rollout read: the model (and an ensemble's members), the run config, and the robot
+        // and letter files its record config names (whose values are in record_config).
         rec.inputs = {tempo::HashedInput(model_file), tempo::HashedInput(config_file)};
+        for (const std::string& member : model.member_files) rec.inputs.push_back(tempo::HashedInput(member));
         for (const std::string& named : tempo::run::NamedFiles(config, {task}))
           rec.inputs.push_back(tempo::HashedInput(named, tempo::ResolveDataPath(named)));
         rec.demos.push_back(std::move(r.log));

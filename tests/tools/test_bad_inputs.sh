@@ -208,6 +208,11 @@ bad 4 "demos.h5: /tempo_kind: expected a tempo model file, got 'recording'" grid
 bad 3 "pair.json: /members: an ensemble runs in the loop only" offline --data "$dataset" --model "$b/pair.json"
 "$bin/tempo-run" --task A --time 2 --model "$b/pair.json" --out "$tmp/pair_rollout.h5" > /dev/null 2> "$tmp/err" ||
   fail "an ensemble of the model twice does not run: $(cat "$tmp/err")"
+"$py" -c "
+import h5py, sys
+inputs = [str(x) for x in h5py.File(sys.argv[1]).attrs['inputs']]
+assert inputs[0].startswith(sys.argv[2] + ' ') and sum(x.startswith(sys.argv[3] + ' ') for x in inputs) == 2, inputs
+" "$tmp/pair_rollout.h5" "$b/pair.json" "$model" || fail "the ensemble's rollout does not record its members"
 bad 4 "model.h5: /model_hz: model at 50 Hz with look-ahead 1, dataset at 40 Hz" offline --data "$b/ds_rate40.h5" --model "$model"
 bad 4 "model_inverted.h5: /normalisation/target_max: feature 7: maximum .* below its minimum" run "$b/model_inverted.h5"
 # A checkpoint with a NaN: resumed from, it wrote a model with a NaN weight (a finished run) or blamed a
