@@ -73,6 +73,13 @@ add_test(NAME EveryToolOnAFullDiskExitsFiveWithOneLineAndKeepsTheOlderFile
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_disk_full.sh $<TARGET_FILE_DIR:tempo-record> ${TEMPO_PYTHON}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(EveryToolOnAFullDiskExitsFiveWithOneLineAndKeepsTheOlderFile PROPERTIES SKIP_RETURN_CODE 77)
+# A test-only library that makes writes fail with EIO (tests/tools/fault_io.c), preloaded into the tools.
+add_library(tempo_fault_io MODULE tools/fault_io.c)
+target_link_libraries(tempo_fault_io PRIVATE ${CMAKE_DL_LIBS})
+add_test(NAME EveryToolOnAnIoErrorExitsFiveWithOneLineAndKeepsTheOlderFile
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_io_error.sh $<TARGET_FILE_DIR:tempo-record> ${TEMPO_PYTHON}
+                 $<TARGET_FILE:tempo_fault_io>
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 add_test(NAME ToolsKilledAtAnyMomentLeaveNothingOrWholeFilesAndEvaluationResumes
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tools_killed.sh $<TARGET_FILE_DIR:tempo-record> ${TEMPO_PYTHON}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

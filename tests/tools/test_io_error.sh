@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# A disk that fails with an I/O error (EIO) in the middle of a write, made by a test library preloaded into
+# the tools (fault_io.c: writes to the output's folder fail once a few kB went there): every tool that
+# writes ends with exit 5 and one line naming the target and the reason in plain words, no crash at exit, no
+# HDF5 error stack; an older file at the target keeps its bytes and no temporary file is left. Runs as any
+# user (the full disk of test_disk_full.sh needs root).
+#   usage: test_io_error.sh BIN_DIR PYTHON FAULT_LIBRARY
+set -u
+bin=$1
+lib=$3
+source "$(dirname "$0")/common.sh"
+
+tiny_model "$bin"
+model=$tmp/run/model.h5 dataset=$tmp/dataset.h5 demos=$tmp/demos.h5
+"$2" "$(dirname "$0")/make_csv.py" "$demos" demo_0 "$tmp/log.csv" || fail "make_csv"
+echo '{"tasks": ["A"], "completion_times_s": [2], "extrapolation_times_s": [], "trials": 1}' > "$tmp/grid.json"
+head -c 20000 /dev/urandom > "$tmp/older"
+eio=$tmp/eio
+mkdir -p "$eio"
+
+# eio CMD...: the command writes $eio/out.h5 (or a folder under $eio) and must fail as a failing disk does.
+eio() {
+  cp "$tmp/older" "$eio/out.h5"
+  LD_PRELOAD=$lib TEMPO_FAULT_PATH=$eio/ TEMPO_FAULT_AFTER=4096 "$@" > /dev/null 2> "$tmp/err"
+  local rc=$?
+  [ $rc -eq 5 ] || fail "$* exited $rc on an I/O error, expected 5: $(cat "$tmp/err")"
+  grep -q "Input/output error" "$tmp/err" || fail "no plain reason from $*: $(cat "$tmp/err")"
+  [ "$(wc -l < "$tmp/err")" -eq 1 ] || fail "error of $* is not one line: $(cat "$tmp/err")"
+  grep -q "errno\|file descriptor\|buf = " "$tmp/err" && fail "HDF5's text in the error of $*: $(cat "$tmp/err")"
+  cmp -s "$tmp/older" "$eio/out.h5" || fail "$* changed the older file at the target"
+  [ -z "$(find "$eio" -name '*.tmp.*')" ] || fail "$* left a temporary file: $(find "$eio" -name '*.tmp.*')"
+  rm -rf "${eio:?}"/*
+}
+# The library works: the same write without it succeeds, with it fails.
+"$bin/tempo-record" --quiet --config "$tmp/record.json" --out "$eio/ok.h5" > /dev/null || fail "tempo-record alone"
+rm -f "$eio/ok.h5"
+eio "$bin/tempo-record" --quiet --config "$tmp/record.json" --out "$eio/out.h5"
+eio "$bin/tempo-record" import --task A --time 3 --out "$eio/out.h5" "$tmp/log.csv"
+eio "$bin/tempo-prepare" --config "$tmp/prepare.json" --in "$demos" --out "$eio/out.h5"
+eio "$bin/tempo-run" --task A --time 2 --model "$model" --out "$eio/out.h5"
+eio "$bin/tempo-bilateral" --out "$eio/out.h5"
+eio "$bin/tempo-evaluate" offline --model "$model" --data "$dataset" --out "$eio/out.h5"
+eio "$bin/tempo-evaluate" --quiet --config "$tmp/grid.json" --model "$model" --out "$eio/grid"
+eio "$bin/tempo-train" --quiet --config "$tmp/train.json" --data "$dataset" --out "$eio/run"
+echo "ok"
