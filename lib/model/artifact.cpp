@@ -86,70 +86,6 @@ bool EndsWith(const std::string& s, const std::string& tail) {
   return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
 }
 
-ModelArtifact ReadModelFile(const std::string& path);
-
-// What every member of an ensemble must share with the first so that their mean is one command of one
-// loop: "" when it does, else what differs.
-std::string Mismatch(const ModelArtifact& a, const ModelArtifact& b) {
-  if (a.spec.variant != b.spec.variant) return "variant " + VariantName(b.spec.variant);
-  if (a.spec.chunk_steps != b.spec.chunk_steps) return "chunk_steps " + std::to_string(b.spec.chunk_steps);
-  if (a.input_names != b.input_names) return "input_names " + Join(b.input_names);
-  if (a.target_names != b.target_names) return "target_names " + Join(b.target_names);
-  if (a.tasks != b.tasks) return "tasks " + Join(b.tasks);
-  if (a.rates.control_hz != b.rates.control_hz || a.rates.model_hz != b.rates.model_hz ||
-      a.rates.lookahead_steps != b.rates.lookahead_steps || a.rates.rate_reference_s != b.rates.rate_reference_s)
-    return "rates (model_hz " + std::to_string(b.rates.model_hz) + ", rate_reference_s " +
-           std::to_string(b.rates.rate_reference_s) + ")";
-  const data::Normalisation &n = a.normalisation, &m = b.normalisation;
-  if (n.input_min != m.input_min || n.input_max != m.input_max || n.target_min != m.target_min ||
-      n.target_max != m.target_max || n.time_min_s != m.time_min_s || n.time_max_s != m.time_max_s ||
-      n.lo != m.lo || n.hi != m.hi)
-    return "normalisation (members must be models of one dataset)";
-  if (a.trained_times != b.trained_times) return "trained_times";
-  return "";
-}
-
-ModelArtifact ReadEnsemble(const std::string& path) {
-  const nlohmann::json root = JsonReader::ParseFile(path);
-  JsonReader r(root, path);
-  std::string kind;
-  r.ReadChoice("tempo_kind", kind, Need::kRequired, {"ensemble"});
-  const nlohmann::json* list = r.Raw("members", Need::kRequired);
-  r.Finish();
-  if (!list->is_array() || list->size() < 2)
-    throw ConfigError(path, "/members", "expected an array of at least two model files, got " + Excerpt(*list));
-  const size_t slash = path.rfind('/');
-  const std::string folder = slash == std::string::npos ? "" : path.substr(0, slash + 1);
-  std::vector<ModelArtifact> members;
-  std::vector<std::string> files;
-  for (size_t i = 0; i < list->size(); ++i) {
-    const nlohmann::json& item = (*list)[i];
-    const std::string where = "/members/" + std::to_string(i);
-    if (!item.is_string() || item.get<std::string>().empty())
-      throw ConfigError(path, where, "expected a model file's path, got " + Excerpt(item));
-    const std::string name = item.get<std::string>();
-    if (EndsWith(name, ".json")) throw ConfigError(path, where, "'" + name + "': an ensemble of ensembles");
-    const std::string file = !name.empty() && name[0] == '/' ? name : folder + name;
-    members.push_back(ReadModelFile(file));
-    files.push_back(file);
-    if (i > 0)
-      if (const std::string what = Mismatch(members.front(), members.back()); !what.empty())
-        throw ConfigError(path, where, "'" + name + "' differs from the first member in its " + what);
-  }
-  ModelArtifact first = members.front();
-  first.members = std::move(members);
-  first.member_files = std::move(files);
-  return first;
-}
-
-}  // namespace
-
-ModelArtifact ReadModel(const std::string& path) {
-  return EndsWith(path, ".json") ? ReadEnsemble(path) : ReadModelFile(path);
-}
-
-namespace {
-
 ModelArtifact ReadModelFile(const std::string& path) {
   const h5::Reader r = h5::Reader::Open(path);
   h5::CheckHeader(r, kModelKind, kModelSchemaVersion);
@@ -240,7 +176,65 @@ ModelArtifact ReadModelFile(const std::string& path) {
   return m;
 }
 
+// What every member of an ensemble must share with the first so that their mean is one command of one
+// loop: "" when it does, else what differs.
+std::string Mismatch(const ModelArtifact& a, const ModelArtifact& b) {
+  if (a.spec.variant != b.spec.variant) return "variant " + VariantName(b.spec.variant);
+  if (a.spec.chunk_steps != b.spec.chunk_steps) return "chunk_steps " + std::to_string(b.spec.chunk_steps);
+  if (a.input_names != b.input_names) return "input_names " + Join(b.input_names);
+  if (a.target_names != b.target_names) return "target_names " + Join(b.target_names);
+  if (a.tasks != b.tasks) return "tasks " + Join(b.tasks);
+  if (a.rates.control_hz != b.rates.control_hz || a.rates.model_hz != b.rates.model_hz ||
+      a.rates.lookahead_steps != b.rates.lookahead_steps || a.rates.rate_reference_s != b.rates.rate_reference_s)
+    return "rates (model_hz " + std::to_string(b.rates.model_hz) + ", rate_reference_s " +
+           std::to_string(b.rates.rate_reference_s) + ")";
+  const data::Normalisation &n = a.normalisation, &m = b.normalisation;
+  if (n.input_min != m.input_min || n.input_max != m.input_max || n.target_min != m.target_min ||
+      n.target_max != m.target_max || n.time_min_s != m.time_min_s || n.time_max_s != m.time_max_s ||
+      n.lo != m.lo || n.hi != m.hi)
+    return "normalisation (members must be models of one dataset)";
+  if (a.trained_times != b.trained_times) return "trained_times";
+  return "";
+}
+
+ModelArtifact ReadEnsemble(const std::string& path) {
+  const nlohmann::json root = JsonReader::ParseFile(path);
+  JsonReader r(root, path);
+  std::string kind;
+  r.ReadChoice("tempo_kind", kind, Need::kRequired, {"ensemble"});
+  const nlohmann::json* list = r.Raw("members", Need::kRequired);
+  r.Finish();
+  if (!list->is_array() || list->size() < 2)
+    throw ConfigError(path, "/members", "expected an array of at least two model files, got " + Excerpt(*list));
+  const size_t slash = path.rfind('/');
+  const std::string folder = slash == std::string::npos ? "" : path.substr(0, slash + 1);
+  std::vector<ModelArtifact> members;
+  std::vector<std::string> files;
+  for (size_t i = 0; i < list->size(); ++i) {
+    const nlohmann::json& item = (*list)[i];
+    const std::string where = "/members/" + std::to_string(i);
+    if (!item.is_string() || item.get<std::string>().empty())
+      throw ConfigError(path, where, "expected a model file's path, got " + Excerpt(item));
+    const std::string name = item.get<std::string>();
+    if (EndsWith(name, ".json")) throw ConfigError(path, where, "'" + name + "': an ensemble of ensembles");
+    const std::string file = !name.empty() && name[0] == '/' ? name : folder + name;
+    members.push_back(ReadModelFile(file));
+    files.push_back(file);
+    if (i > 0)
+      if (const std::string what = Mismatch(members.front(), members.back()); !what.empty())
+        throw ConfigError(path, where, "'" + name + "' differs from the first member in its " + what);
+  }
+  ModelArtifact first = members.front();
+  first.members = std::move(members);
+  first.member_files = std::move(files);
+  return first;
+}
+
 }  // namespace
+
+ModelArtifact ReadModel(const std::string& path) {
+  return EndsWith(path, ".json") ? ReadEnsemble(path) : ReadModelFile(path);
+}
 
 void CheckModelFitsDataset(const ModelArtifact& m, const std::string& model_file, const data::Dataset& d,
                            const std::string& dataset_file) {
