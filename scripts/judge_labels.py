@@ -537,6 +537,16 @@ def read_label_lines(paths, names):
     return out
 
 
+def majority(row):
+    """Each question's final answer from a trace's labels {labelling: answers}: the majority, None on a tie."""
+    final = {}
+    for q in QUESTIONS:
+        yes = sum(r[q] for r in row.values())
+        no = len(row) - yes
+        final[q] = True if yes > no else False if no > yes else None
+    return final
+
+
 def merge_labels(a):
     """Every labelling in one file. Each question's final answer is the majority of the labels it has; a tie
     is unsettled (and listed by --disputed for another look). Agreement and Cohen's kappa are reported for
@@ -554,14 +564,9 @@ def merge_labels(a):
     labels, todo = {}, []
     for t in sorted(names):
         row = {n: p[t] for n, p in passes if t in p}
-        final = {}
-        for q in QUESTIONS:
-            yes = sum(r[q] for r in row.values())
-            no = len(row) - yes
-            final[q] = True if yes > no else False if no > yes else None
-        if any(v is None for v in final.values()):
+        row["final"] = majority(row)
+        if any(v is None for v in row["final"].values()):
             todo.append(t)
-        row["final"] = final
         labels[t] = row
     if a.disputed:
         with open(a.disputed, "w") as f:
@@ -619,15 +624,9 @@ def add_labels(a):
         fail(f"{len(short)} traces have fewer than two labels (e.g. {short[0]})")
     todo = []
     for t in sorted(names):
-        row = {k: v for k, v in labels[t].items() if k != "final"}
-        final = {}
-        for q in QUESTIONS:
-            yes = sum(r[q] for r in row.values())
-            no = len(row) - yes
-            final[q] = True if yes > no else False if no > yes else None
-        if any(v is None for v in final.values()):
+        labels[t]["final"] = majority({k: v for k, v in labels[t].items() if k != "final"})
+        if any(v is None for v in labels[t]["final"].values()):
             todo.append(t)
-        labels[t]["final"] = final
     for i in range(len(passes)):
         for j in range(i + 1, len(passes)):
             (ni, pi), (nj, pj) = passes[i], passes[j]

@@ -17,21 +17,7 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from study import BANDS, fmt_rate, summarise_trials  # noqa: E402
-
-
-class PoolError(Exception):
-    pass
-
-
-def load_json(path, what):
-    try:
-        with open(path) as f:
-            return json.load(f)
-    except OSError as e:
-        raise PoolError(f"{path}: cannot read the {what}: {e.strerror}")
-    except json.JSONDecodeError as e:
-        raise PoolError(f"{path}: line {e.lineno}: malformed JSON ({e.msg})")
+from study import BANDS, StudyError as PoolError, fmt_rate, load_json, summarise_trials  # noqa: E402
 
 
 def load_pool(path):

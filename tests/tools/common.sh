@@ -34,3 +34,22 @@ JSON
   "$bin/tempo-train" --config "$tmp/train.json" --data "$tmp/dataset.h5" --out "$tmp/run" --quiet > /dev/null \
     || fail "tempo-train"
 }
+
+# write_fails REASON DIR CMD...: CMD writes under DIR (an older file DIR/out.h5 is put there first) and must
+# fail as a failing disk does: exit 5, one line with REASON (strerror's words) and none of HDF5's own text,
+# the older file's bytes kept, no temporary file left; DIR is emptied after.
+write_fails() {
+  local reason=$1 dir=$2
+  shift 2
+  head -c 20000 /dev/urandom > "$tmp/older"
+  cp "$tmp/older" "$dir/out.h5"
+  "$@" > /dev/null 2> "$tmp/err"
+  local rc=$?
+  [ $rc -eq 5 ] || fail "$* exited $rc ($reason), expected 5: $(cat "$tmp/err")"
+  grep -q "$reason" "$tmp/err" || fail "no plain reason from $*: $(cat "$tmp/err")"
+  [ "$(wc -l < "$tmp/err")" -eq 1 ] || fail "error of $* is not one line: $(cat "$tmp/err")"
+  grep -q "errno\|file descriptor\|buf = " "$tmp/err" && fail "HDF5's text in the error of $*: $(cat "$tmp/err")"
+  cmp -s "$tmp/older" "$dir/out.h5" || fail "$* changed the older file at the target"
+  [ -z "$(find "$dir" -name '*.tmp.*')" ] || fail "$* left a temporary file: $(find "$dir" -name '*.tmp.*')"
+  rm -rf "${dir:?}"/*
+}

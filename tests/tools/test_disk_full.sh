@@ -21,21 +21,9 @@ tiny_model "$bin"
 model=$tmp/run/model.h5 dataset=$tmp/dataset.h5 demos=$tmp/demos.h5
 "$2" "$(dirname "$0")/make_csv.py" "$demos" demo_0 "$tmp/log.csv" || fail "make_csv"
 echo '{"tasks": ["A"], "completion_times_s": [2], "extrapolation_times_s": [], "trials": 1}' > "$tmp/grid.json"
-head -c 20000 /dev/urandom > "$tmp/older"
 
 # full CMD...: the command writes $full/out.h5 (or a folder under $full) and must fail as a full disk does.
-full() {
-  cp "$tmp/older" "$full/out.h5"
-  "$@" > /dev/null 2> "$tmp/err"
-  local rc=$?
-  [ $rc -eq 5 ] || fail "$* exited $rc on a full disk, expected 5: $(cat "$tmp/err")"
-  grep -q "No space left on device" "$tmp/err" || fail "no plain reason from $*: $(cat "$tmp/err")"
-  [ "$(wc -l < "$tmp/err")" -eq 1 ] || fail "error of $* is not one line: $(cat "$tmp/err")"
-  grep -q "errno\|file descriptor\|buf = " "$tmp/err" && fail "HDF5's text in the error of $*: $(cat "$tmp/err")"
-  cmp -s "$tmp/older" "$full/out.h5" || fail "$* changed the older file at the target"
-  [ -z "$(find "$full" -name '*.tmp.*')" ] || fail "$* left a temporary file: $(find "$full" -name '*.tmp.*')"
-  rm -rf "${full:?}"/*
-}
+full() { write_fails "No space left on device" "$full" "$@"; }
 full "$bin/tempo-record" --quiet --config "$tmp/record.json" --out "$full/out.h5"
 full "$bin/tempo-record" import --task A --time 3 --out "$full/out.h5" "$tmp/log.csv"
 full "$bin/tempo-prepare" --config "$tmp/prepare.json" --in "$demos" --out "$full/out.h5"

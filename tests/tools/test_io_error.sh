@@ -14,23 +14,11 @@ tiny_model "$bin"
 model=$tmp/run/model.h5 dataset=$tmp/dataset.h5 demos=$tmp/demos.h5
 "$2" "$(dirname "$0")/make_csv.py" "$demos" demo_0 "$tmp/log.csv" || fail "make_csv"
 echo '{"tasks": ["A"], "completion_times_s": [2], "extrapolation_times_s": [], "trials": 1}' > "$tmp/grid.json"
-head -c 20000 /dev/urandom > "$tmp/older"
 eio=$tmp/eio
 mkdir -p "$eio"
 
 # eio CMD...: the command writes $eio/out.h5 (or a folder under $eio) and must fail as a failing disk does.
-eio() {
-  cp "$tmp/older" "$eio/out.h5"
-  LD_PRELOAD=$lib TEMPO_FAULT_PATH=$eio/ TEMPO_FAULT_AFTER=4096 "$@" > /dev/null 2> "$tmp/err"
-  local rc=$?
-  [ $rc -eq 5 ] || fail "$* exited $rc on an I/O error, expected 5: $(cat "$tmp/err")"
-  grep -q "Input/output error" "$tmp/err" || fail "no plain reason from $*: $(cat "$tmp/err")"
-  [ "$(wc -l < "$tmp/err")" -eq 1 ] || fail "error of $* is not one line: $(cat "$tmp/err")"
-  grep -q "errno\|file descriptor\|buf = " "$tmp/err" && fail "HDF5's text in the error of $*: $(cat "$tmp/err")"
-  cmp -s "$tmp/older" "$eio/out.h5" || fail "$* changed the older file at the target"
-  [ -z "$(find "$eio" -name '*.tmp.*')" ] || fail "$* left a temporary file: $(find "$eio" -name '*.tmp.*')"
-  rm -rf "${eio:?}"/*
-}
+eio() { write_fails "Input/output error" "$eio" env LD_PRELOAD="$lib" TEMPO_FAULT_PATH="$eio/" TEMPO_FAULT_AFTER=4096 "$@"; }
 # The library works: the same write without it succeeds, with it fails.
 "$bin/tempo-record" --quiet --config "$tmp/record.json" --out "$eio/ok.h5" > /dev/null || fail "tempo-record alone"
 rm -f "$eio/ok.h5"
