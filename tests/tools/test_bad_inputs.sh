@@ -206,6 +206,11 @@ echo "{\"tempo_kind\": \"ensemble\", \"members\": [\"$model\", \"$model\"]}" > "
 bad 3 "one.json: /members: expected an array of at least two model files" run "$b/one.json"
 bad 4 "demos.h5: /tempo_kind: expected a tempo model file, got 'recording'" grid --model "$b/with_demos.json"
 bad 3 "pair.json: /members: an ensemble runs in the loop only" offline --data "$dataset" --model "$b/pair.json"
+# An output that is an ensemble's member is an input (exit 2, the model kept).
+cp "$model" "$b/member.h5"
+echo "{\"tempo_kind\": \"ensemble\", \"members\": [\"$model\", \"$b/member.h5\"]}" > "$b/with_member.json"
+expect_error 2 "member.h5" "$tmp/none" -- "$bin/tempo-run" --task A --time 2 --model "$b/with_member.json" --out "$b/member.h5"
+cmp -s "$model" "$b/member.h5" || fail "tempo-run overwrote an ensemble's member"
 "$bin/tempo-run" --task A --time 2 --model "$b/pair.json" --out "$tmp/pair_rollout.h5" > /dev/null 2> "$tmp/err" ||
   fail "an ensemble of the model twice does not run: $(cat "$tmp/err")"
 "$py" -c "
