@@ -17,8 +17,11 @@ echo '{"tasks": ["A"], "completion_times_s": [2], "extrapolation_times_s": [], "
 eio=$tmp/eio
 mkdir -p "$eio"
 
+# Under AddressSanitizer (make test-sanitize) its runtime must come first among the preloaded libraries.
+asan=$(ldd "$bin/tempo-record" | awk '/libasan/ {print $3}')
+preload="${asan:+$asan }$lib"
 # eio CMD...: the command writes $eio/out.h5 (or a folder under $eio) and must fail as a failing disk does.
-eio() { write_fails "Input/output error" "$eio" env LD_PRELOAD="$lib" TEMPO_FAULT_PATH="$eio/" TEMPO_FAULT_AFTER=4096 "$@"; }
+eio() { write_fails "Input/output error" "$eio" env LD_PRELOAD="$preload" TEMPO_FAULT_PATH="$eio/" TEMPO_FAULT_AFTER=4096 "$@"; }
 # The library works: the same write without it succeeds, with it fails.
 "$bin/tempo-record" --quiet --config "$tmp/record.json" --out "$eio/ok.h5" > /dev/null || fail "tempo-record alone"
 rm -f "$eio/ok.h5"
