@@ -159,10 +159,11 @@ int main(int argc, char** argv) {
         nlohmann::json models_json;
         const std::vector<tempo::eval::ModelEntry> models =
             tempo::eval::LoadModels(model_files, baseline_file, models_json);
-        // An ensemble's members are inputs too.
+        // An ensemble's members are inputs too (the rest were checked before anything was read).
+        std::vector<std::pair<std::string, std::string>> members;
         for (const tempo::eval::ModelEntry& m : models)
-          for (const std::string& member : m.artifact.member_files) grid_inputs.push_back({"--model", member});
-        tempo::CheckOutputsAreNoInputs("--out", out, tempo::eval::OutputNames(), grid_inputs);
+          for (const std::string& member : m.artifact.member_files) members.push_back({"--model", member});
+        if (!members.empty()) tempo::CheckOutputsAreNoInputs("--out", out, tempo::eval::OutputNames(), members);
         PrintTables(tempo::eval::EvaluateGrid(config, models, models_json, shard, shards, out, quiet, jobs,
                                               save_every_s));
         return 0;

@@ -547,6 +547,13 @@ def majority(row):
     return final
 
 
+def between(pi, pj, traces):
+    """Two labellings' agreement and Cohen's kappa per question over `traces`."""
+    return {q: {"agreement": float(np.mean([pi[t][q] == pj[t][q] for t in traces])),
+                "kappa": cohen_kappa([pi[t][q] for t in traces], [pj[t][q] for t in traces])}
+            for q in QUESTIONS}
+
+
 def merge_labels(a):
     """Every labelling in one file. Each question's final answer is the majority of the labels it has; a tie
     is unsettled (and listed by --disputed for another look). Agreement and Cohen's kappa are reported for
@@ -575,10 +582,7 @@ def merge_labels(a):
     for i in range(len(complete)):
         for j in range(i + 1, len(complete)):
             (ni, pi), (nj, pj) = complete[i], complete[j]
-            pairs[f"{ni} / {nj}"] = {
-                q: {"agreement": float(np.mean([pi[t][q] == pj[t][q] for t in sorted(names)])),
-                    "kappa": cohen_kappa([pi[t][q] for t in sorted(names)], [pj[t][q] for t in sorted(names)])}
-                for q in QUESTIONS}
+            pairs[f"{ni} / {nj}"] = between(pi, pj, sorted(names))
     mean = {q: {k: float(np.mean([p[q][k] for p in pairs.values()])) for k in ("agreement", "kappa")}
             for q in QUESTIONS}
     out = {
@@ -633,10 +637,7 @@ def add_labels(a):
             shared = sorted(set(pi) & set(pj))
             if not shared:
                 continue
-            out["between_labellings"][f"{ni} / {nj}"] = {
-                q: {"agreement": float(np.mean([pi[t][q] == pj[t][q] for t in shared])),
-                    "kappa": cohen_kappa([pi[t][q] for t in shared], [pj[t][q] for t in shared])}
-                for q in QUESTIONS} | {"traces": len(shared)}
+            out["between_labellings"][f"{ni} / {nj}"] = between(pi, pj, shared) | {"traces": len(shared)}
     if a.disputed:
         with open(a.disputed, "w") as f:
             f.write("\n".join(todo) + "\n")
