@@ -8,7 +8,7 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 OUT ?= out
 BIN = $(BUILD)/apps
 
-.PHONY: all setup build test test-sanitize fuzz demo reproduce study study-status bench bench-train clean
+.PHONY: all setup build test test-sanitize fuzz demo reproduce reproduce-paper study study-status bench bench-train clean
 
 all: build
 
@@ -69,18 +69,33 @@ demo: build
 	$(PYTHON) scripts/plot_evaluation.py $(OUT)/demo/evaluate
 	@echo "demo: results in $(OUT)/demo/ (record.json, demos.h5, letters.png, responses_*.png, bilateral.*, dataset.h5, si-tl/, training.png, offline.*, rollout_A_3s.*, evaluate/)"
 
-# The paper's experiment: the 90 demonstrations, the four variants with the paper's settings (12,000
-# iterations each; independent trainings run in parallel under make -j), the full grid with extrapolation
-# (sharded over JOBS processes and merged), the table and the figures, all in $(RESULTS).
+# The experiment: the 90 demonstrations, the four variants trained with the recommended recipe
+# (data/configs/train.json on the dataset of data/configs/prepare.json: docs/autonomy.md) for each seed of
+# SEEDS (independent trainings, run in parallel under make -j), each variant's seeds run as one ensemble
+# (models/<variant>/ensemble.json, the mean of their predictions), the full grid with extrapolation
+# (sharded over JOBS processes and merged), the table and the figures, all in $(RESULTS). With one seed
+# the model itself is judged. `make reproduce-paper` is the paper's exact configuration (8 x 50, whole
+# sequences, a fixed model rate, one seed) into results/paper/.
 RESULTS ?= results/reproduce
 VARIANTS = SI-TI SL-TL SI-TL SL-TI
+SEEDS ?= 1 2
 TRAIN_CONFIG ?= data/configs/train.json
+PREPARE_CONFIG ?= data/configs/prepare.json
 TRAIN_THREADS ?= 1
 SHARDS = $(shell seq 0 $$(($(JOBS) - 1)))
 # One folder per shard of a JOBS-way split; its `complete` stamp is made when its grid finished (a killed
 # shard leaves a partial trials.json and no stamp, so the next make resumes it).
 SHARD_STAMPS = $(foreach k,$(SHARDS),$(RESULTS)/evaluate/shard_$(k)_of_$(JOBS)/complete)
-MODELS = $(foreach v,$(VARIANTS),$(RESULTS)/models/$(v)/model.h5)
+TRAINED = $(foreach v,$(VARIANTS),$(foreach s,$(SEEDS),$(RESULTS)/models/$(v)/s$(s)/model.h5))
+# What the grid judges per variant: the ensemble of its seeds, or with one seed its model.
+ifeq ($(words $(SEEDS)),1)
+MODELS = $(foreach v,$(VARIANTS),$(RESULTS)/models/$(v)/s$(SEEDS)/model.h5)
+else
+MODELS = $(foreach v,$(VARIANTS),$(RESULTS)/models/$(v)/ensemble.json)
+endif
+
+comma := ,
+space := $(subst ,, )
 
 # Keep every file of the chain (models, shards): none is an intermediate to delete.
 .SECONDARY:
@@ -88,19 +103,28 @@ MODELS = $(foreach v,$(VARIANTS),$(RESULTS)/models/$(v)/model.h5)
 reproduce: build
 	$(MAKE) -j $(JOBS) $(RESULTS)/evaluate/summary.json
 	$(PYTHON) scripts/plot_evaluation.py $(RESULTS)/evaluate
-	$(PYTHON) scripts/plot_training.py $(RESULTS)/training.png $(foreach v,$(VARIANTS),$(RESULTS)/models/$(v))
+	$(PYTHON) scripts/plot_training.py $(RESULTS)/training.png $(foreach v,$(VARIANTS),$(foreach s,$(SEEDS),$(RESULTS)/models/$(v)/s$(s)))
 	@cat $(RESULTS)/evaluate/table.md
+reproduce-paper:
+	$(MAKE) reproduce RESULTS=results/paper TRAIN_CONFIG=data/configs/train-paper.json \
+	  PREPARE_CONFIG=data/configs/prepare-paper.json SEEDS=1
 $(RESULTS)/demos.h5: data/configs/record.json
 	@mkdir -p $(RESULTS)
 	$(BIN)/tempo-record --config data/configs/record.json --out $@ > $(RESULTS)/record.json
-$(RESULTS)/dataset.h5: $(RESULTS)/demos.h5 data/configs/prepare.json
-	$(BIN)/tempo-prepare --config data/configs/prepare.json --in $< --out $@ > $(RESULTS)/prepare.json
+$(RESULTS)/dataset.h5: $(RESULTS)/demos.h5 $(PREPARE_CONFIG)
+	$(BIN)/tempo-prepare --config $(PREPARE_CONFIG) --in $< --out $@ > $(RESULTS)/prepare.json
 # A stopped training (SIGTERM, a killed job) continues where it stopped when make runs again, from a
 # checkpoint newer than the dataset (one of an older dataset cannot continue: the training starts afresh).
+# The target's stem is VARIANT/sSEED.
 $(RESULTS)/models/%/model.h5: $(RESULTS)/dataset.h5 $(TRAIN_CONFIG)
 	@mkdir -p $(@D)
-	$(BIN)/tempo-train --config $(TRAIN_CONFIG) --variant $* --threads $(TRAIN_THREADS) --data $< --out $(@D) \
+	$(BIN)/tempo-train --config $(TRAIN_CONFIG) --variant $(patsubst %/,%,$(dir $*)) \
+	  --seed $(patsubst s%,%,$(notdir $*)) --threads $(TRAIN_THREADS) --data $< --out $(@D) \
 	  $$([ $(@D)/checkpoint_last.h5 -nt $< ] && echo --resume) > $(@D)/train.json.tmp && mv $(@D)/train.json.tmp $(@D)/train.json
+# An ensemble manifest (schemas/model.md, "Ensembles"): the variant's trained seeds, relative to it.
+$(RESULTS)/models/%/ensemble.json: $(foreach s,$(SEEDS),$(RESULTS)/models/%/s$(s)/model.h5)
+	@echo '{"tempo_kind": "ensemble", "members": [$(subst $(space),$(comma),$(foreach s,$(SEEDS),"s$(s)/model.h5"))]}' > $@.tmp
+	@mv $@.tmp $@
 # A shard whose stamp is older than the models holds another grid's trials: it starts afresh.
 $(RESULTS)/evaluate/shard_%/complete: $(MODELS) data/configs/evaluate.json data/configs/run.json
 	@if [ -f $@ ]; then rm -rf $(@D); fi
@@ -142,7 +166,7 @@ $(OUT)/bench/demos.h5: | build
 	@mkdir -p $(OUT)/bench
 	$(BIN)/tempo-record --quiet --out $@ > /dev/null
 $(OUT)/bench/dataset.h5: $(OUT)/bench/demos.h5
-	$(BIN)/tempo-prepare --in $< --out $@ > /dev/null
+	$(BIN)/tempo-prepare --config data/configs/prepare-paper.json --in $< --out $@ > /dev/null
 bench-train: build $(OUT)/bench/dataset.h5
 	bash bench/bench_train.sh $(BIN) $(PYTHON) $(OUT)/bench/dataset.h5
 

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   std::string config_file = tempo::DataDir() + "/configs/train.json", data_file, variant;
   tempo::train::TrainOptions options;
   int iterations = 0, threads = -1;
+  int64_t seed = -1;
   return tempo::ToolMain(
       argc, argv, "tempo-train",
       "Trains one LSTM variant (SI-TI, SL-TL, SI-TL, SL-TI) on a prepared dataset: MSE on the normalised "
@@ -29,6 +30,8 @@ int main(int argc, char** argv) {
             ->check(CLI::IsMember({"SI-TI", "SL-TL", "SI-TL", "SL-TI"}));
         app.add_option("--iterations", iterations, "overrides the config's iterations")
             ->check(CLI::Range(1, 10000000));
+        app.add_option("--seed", seed, "overrides the config's seed (initial weights, batches, noise)")
+            ->check(CLI::Range(int64_t{0}, int64_t{2147483647}));
         app.add_option("--threads", threads, "overrides the config's torch threads (0: torch's default)")
             ->check(CLI::Range(0, 256));
         app.add_flag("--resume", options.resume, "continue from DIR/checkpoint_last.h5");
@@ -42,6 +45,7 @@ int main(int argc, char** argv) {
             config_file, variant.empty() ? std::nullopt : tempo::model::ParseVariant(variant));
         if (iterations > 0) config.iterations = iterations;
         if (threads >= 0) config.threads = threads;
+        if (seed >= 0) config.seed = seed;
         tempo::CheckOutputsAreNoInputs("--out", options.out_dir, tempo::train::OutputNames(),
                                        {{"--data", data_file}, {"--config", config_file}});
         tempo::CheckCanCreateDirectory(options.out_dir);  // now, not after reading the dataset

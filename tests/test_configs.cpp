@@ -84,10 +84,16 @@ TEST(BadRecordConfigs, AreEachRejectedWithTheFileAndField) {
                               });
 }
 
-TEST(ShippedPrepareConfig, LoadsAndEqualsTheBuiltInDefaults) {
-  const prepare::PrepareConfig loaded = prepare::LoadPrepareConfig(DataDir() + "/configs/prepare.json");
+// The built-in defaults are the paper's configuration (prepare-paper.json); the shipped prepare.json is the
+// recommended recipe's, the same but for the model rate scaled with the command (docs/autonomy.md).
+TEST(ShippedPrepareConfig, ThePapersEqualsTheBuiltInDefaultsAndTheDefaultScalesTheRate) {
+  const prepare::PrepareConfig paper = prepare::LoadPrepareConfig(DataDir() + "/configs/prepare-paper.json");
   const prepare::PrepareConfig defaults;
-  EXPECT_EQ(prepare::PrepareConfigToJson(loaded), prepare::PrepareConfigToJson(defaults));
+  EXPECT_EQ(prepare::PrepareConfigToJson(paper), prepare::PrepareConfigToJson(defaults));
+  prepare::PrepareConfig recommended = prepare::LoadPrepareConfig(DataDir() + "/configs/prepare.json");
+  EXPECT_EQ(recommended.rate_reference_s, 6.0);
+  recommended.rate_reference_s = defaults.rate_reference_s;
+  EXPECT_EQ(prepare::PrepareConfigToJson(recommended), prepare::PrepareConfigToJson(defaults));
 }
 
 TEST(BadPrepareConfigs, AreEachRejectedWithTheFileAndField) {
@@ -97,10 +103,19 @@ TEST(BadPrepareConfigs, AreEachRejectedWithTheFileAndField) {
                               });
 }
 
-TEST(ShippedTrainConfig, LoadsAndEqualsTheBuiltInDefaults) {
-  const train::TrainConfig loaded = train::LoadTrainConfig(DataDir() + "/configs/train.json");
+// The built-in defaults are the paper's (train-paper.json: 8 x 50, whole sequences); the shipped train.json
+// is the recommended recipe (3 x 64 on random 2 s windows, noise, the letter's clock, the weights' moving
+// average: docs/autonomy.md), which the committed models/ema-ensemble/ were trained with.
+TEST(ShippedTrainConfig, ThePapersEqualsTheBuiltInDefaultsAndTheDefaultIsTheRecommendedRecipe) {
+  const train::TrainConfig paper = train::LoadTrainConfig(DataDir() + "/configs/train-paper.json");
   const train::TrainConfig defaults;
-  EXPECT_EQ(train::TrainConfigToJson(loaded), train::TrainConfigToJson(defaults));
+  EXPECT_EQ(train::TrainConfigToJson(paper), train::TrainConfigToJson(defaults));
+  nlohmann::json recommended = train::TrainConfigToJson(train::LoadTrainConfig(DataDir() + "/configs/train.json"));
+  nlohmann::json committed = train::TrainConfigToJson(
+      train::LoadTrainConfig(DataDir() + "/../models/ema-ensemble/train-s1.json"));
+  recommended.erase("threads");  // how many torch threads, not what is trained
+  committed.erase("threads");
+  EXPECT_EQ(recommended, committed);
 }
 
 TEST(BadTrainConfigs, AreEachRejectedWithTheFileAndField) {

@@ -11,7 +11,7 @@ PY=${PYTHON:-/usr/bin/python3}
 C=tests/judge_labels/configs
 mkdir -p "$W"
 [ -f "$W/demos.h5" ] || $B/tempo-record --config $C/record.json --out "$W/demos.h5" > "$W/record.json"
-[ -f "$W/dataset.h5" ] || $B/tempo-prepare --config data/configs/prepare.json --in "$W/demos.h5" --out "$W/dataset.h5" > /dev/null
+[ -f "$W/dataset.h5" ] || $B/tempo-prepare --config data/configs/prepare-paper.json --in "$W/demos.h5" --out "$W/dataset.h5" > /dev/null
 [ -f "$W/weak/model.h5" ] || $B/tempo-train --config data/configs/train-demo.json --data "$W/dataset.h5" --out "$W/weak" > /dev/null
 [ -f "$W/better/model.h5" ] || $B/tempo-train --config $C/train-3x64.json --data "$W/dataset.h5" --out "$W/better" > /dev/null
 args=()

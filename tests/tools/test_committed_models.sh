@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The models committed under models/ run as the docs say: every model.h5 and every ensemble manifest
-# (ensemble*.json) loads into tempo-run and writes a rollout; and where a folder records its models' grid
+# (ensemble*.json, and the four recommended ones, models/<variant>.json) loads into tempo-run and writes a rollout; and where a folder records its models' grid
 # successes (grid.json: {"<variant>-s<seed>": N, "<manifest>.json": N}, from the study that trained them),
 # the default grid (evaluate.json) of its first run and of each manifest it names gives that number again,
 # so a table in docs/results/ is what the committed files do.
@@ -21,7 +21,8 @@ for m in "$src"/models/*/*/model.h5; do
 done
 [ "$n" -ge 8 ] || fail "only $n committed models found under $src/models"
 e=0
-for m in "$src"/models/*/ensemble*.json; do  # ensemble manifests (schemas/model.md, "Ensembles")
+# Ensemble manifests (schemas/model.md, "Ensembles"), and the recommended models at the top (models/si-tl.json).
+for m in "$src"/models/*/ensemble*.json "$src"/models/*.json; do
   [ -f "$m" ] || continue
   "$bin/tempo-run" --model "$m" --task C --time 2 --out "$tmp/rollout.h5" > /dev/null 2> "$tmp/err" ||
     fail "tempo-run on $m: $(cat "$tmp/err")"
@@ -55,7 +56,7 @@ print(sum(1 for x in t if x['success'] and x['kind'] != 'extrapolated'))" "$tmp/
   done
 done
 [ "$checked" -ge 1 ] || fail "no models/*/grid.json to check against"
-[ "$e" -ge 1 ] || fail "no ensemble manifest under $src/models"
+[ "$e" -ge 5 ] || fail "only $e ensemble manifests under $src/models"
 if [ -n "$sanitized" ]; then
   echo "ok: $n models and $e ensembles run, $checked grid(s) run (a sanitizer build: counts not compared)"
 else
