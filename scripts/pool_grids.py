@@ -6,7 +6,8 @@ trainings. For remedies that need no training (an ensemble of models already tra
 
   pool_grids.py POOL.json --out DIR --bin BUILD/apps [--jobs N]
 
-Runs one `tempo-evaluate` per grid over every model the rows name (a rerun resumes an unfinished grid and
+Runs one `tempo-evaluate` per grid over every model of the rows pooled on it (a row's `grids`, every grid
+unless it names some; a rerun resumes an unfinished grid and
 skips a finished one whose models and config are unchanged), then writes DIR/table.md and DIR/table.json.
 Run with Debian's /usr/bin/python3."""
 import argparse
@@ -44,13 +45,22 @@ def load_pool(path):
         if not isinstance(r, dict) or not isinstance(r.get("name"), str) or not isinstance(r.get("models"), list) \
                 or not r["models"]:
             raise PoolError(f"{path}: /rows/{i}: expected {{\"name\": text, \"models\": [files]}}")
+        unknown = set(r) - {"name", "models", "grids"}
+        if unknown:
+            raise PoolError(f"{path}: /rows/{i}/{sorted(unknown)[0]}: unknown key")
         models = []
         for j, m in enumerate(r["models"]):
             f = os.path.normpath(os.path.join(where, m))
             if not os.path.isfile(f):
                 raise PoolError(f"{path}: /rows/{i}/models/{j}: no model file '{m}' ({f})")
             models.append(f)
-        rows.append({"name": r["name"], "models": models})
+        row_grids = r.get("grids", list(grids))
+        if not isinstance(row_grids, list) or not row_grids:
+            raise PoolError(f"{path}: /rows/{i}/grids: expected an array of at least one grid name")
+        for j, g in enumerate(row_grids):
+            if g not in grids:
+                raise PoolError(f"{path}: /rows/{i}/grids/{j}: no grid named '{g}' in /grids")
+        rows.append({"name": r["name"], "models": models, "grids": row_grids})
     return {"file": path, "description": p.get("description", ""), "grids": grids, "rows": rows}
 
 
@@ -95,40 +105,48 @@ def trials_by_file(grid_dir):
     return by
 
 
+def grid_models(pool, name):
+    """The models of every row pooled on grid `name`."""
+    return sorted({m for r in pool["rows"] if name in r["grids"] for m in r["models"]})
+
+
 def table(pool, out, grid_dirs):
     per_grid = {name: trials_by_file(d) for name, d in grid_dirs.items()}
+    own_grids = any(r["grids"] != list(pool["grids"]) for r in pool["rows"])  # rows on grids of their own
     rows = []
     for r in pool["rows"]:
         pooled, each = [], []
-        for name in pool["grids"]:
+        for name in r["grids"]:
             for m in r["models"]:
                 trials = per_grid[name][m]
                 pooled += trials
                 g = [t for t in trials if t["kind"] != "extrapolated"]
                 each.append({"grid": name, "model": os.path.relpath(m), "successes": sum(t["success"] for t in g),
                              "trials": len(g)})
-        rows.append({"name": r["name"], "models": [os.path.relpath(m) for m in r["models"]], "each": each,
-                     "pooled": summarise_trials(pooled),
+        rows.append({"name": r["name"], "models": [os.path.relpath(m) for m in r["models"]], "grids": r["grids"],
+                     "each": each, "pooled": summarise_trials(pooled),
                      "per_grid": {name: summarise_trials([t for m in r["models"] for t in per_grid[name][m]])
-                                  for name in pool["grids"]}})
+                                  for name in r["grids"]}})
     letters = ["A", "B", "C"]
     lines = [f"# Pooled grids: {os.path.relpath(pool['file'])}", ""]
     if pool["description"]:
         lines += [pool["description"], ""]
     lines += [f"Grids: {', '.join(f'{n} ({os.path.relpath(c)})' for n, c in pool['grids'].items())}. Each row's "
-              "models on every grid, pooled: success of the grid's trained and untrained commands, then the "
+              f"models on {'its grids' if own_grids else 'every grid'}, pooled: success of the grid's trained and untrained commands, then the "
               "extrapolated ones, per letter and per command band over all commands, Wilson 95 % intervals "
               "(a difference counts only where they separate); time error: the mean relative completion-time "
               "error of the successes.", ""]
-    head = ["row", "grid", *[f"grid: {n}" for n in pool["grids"]], "extrapolated", *letters,
+    per_grid_head = ["each grid"] if own_grids else [f"grid: {n}" for n in pool["grids"]]
+    head = ["row", "grid", *per_grid_head, "extrapolated", *letters,
             *[b for b, _, _ in BANDS], "time error", "each model, each grid"]
     lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for row in rows:
         p = row["pooled"]
         te = f"{100 * p['time_error_mean']:.1f} %" if p["time_error_mean"] is not None else "-"
         each = ", ".join(str(e["successes"]) for e in row["each"])
-        lines.append("| " + " | ".join([row["name"], fmt_rate(p["grid"]),
-                                        *[fmt_rate(row["per_grid"][n]["grid"]) for n in pool["grids"]],
+        per_grid_cells = ["; ".join(f"{n} {fmt_rate(row['per_grid'][n]['grid'])}" for n in row["grids"])] \
+            if own_grids else [fmt_rate(row["per_grid"][n]["grid"]) for n in pool["grids"]]
+        lines.append("| " + " | ".join([row["name"], fmt_rate(p["grid"]), *per_grid_cells,
                                         fmt_rate(p["extrapolated"]),
                                         *[fmt_rate(p["letters"][L]) if L in p["letters"] else "-" for L in letters],
                                         *[fmt_rate(p["bands"][b]) for b, _, _ in BANDS], te, each]) + " |")
@@ -158,8 +176,8 @@ def main():
     a = ap.parse_args()
     try:
         pool = load_pool(a.pool)
-        models = sorted({m for r in pool["rows"] for m in r["models"]})
-        grid_dirs = {n: run_grid(pool, n, c, models, a.out, a.bin, a.jobs) for n, c in pool["grids"].items()}
+        grid_dirs = {n: run_grid(pool, n, c, grid_models(pool, n), a.out, a.bin, a.jobs)
+                     for n, c in pool["grids"].items() if grid_models(pool, n)}
         table(pool, a.out, grid_dirs)
     except PoolError as e:
         print(f"pool_grids: {e}", file=sys.stderr)

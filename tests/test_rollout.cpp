@@ -4,6 +4,8 @@
 // is the fully connected layer's bias: a constant command chosen by the test (constant_model.h).
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "constant_model.h"
 #include "core/version.h"
 #include "run/corrected.h"
@@ -65,6 +67,39 @@ TEST(Rollout, AnEnsembleCommandsTheMeanOfItsMembers) {
   const run::RolloutResult b = run::Rollout(twice, "twice.json", c, "A", 1.0, {});
   EXPECT_EQ(a.log.replica.q_rad, b.log.replica.q_rad);
   EXPECT_EQ(a.log.primary.q_rad, b.log.primary.q_rad);
+}
+
+// The replica's gains when it runs alone (run config replica_gains): the simulator's unless set, a key left
+// out keeps the simulator's, written back only when set. Set to the simulator's the rollout is the same bit
+// for bit; with the position gains doubled the replica ends nearer a command it has to be pulled to against
+// its static friction.
+TEST(Rollout, ReplicaGainsReplaceTheSimulatorsForTheReplicaAlone) {
+  const run::RunConfig plain = Config();
+  EXPECT_FALSE(plain.replica_gains_set);
+  EXPECT_EQ(run::ReplicaGains(plain).kp, plain.record.sim.gains.kp);
+  EXPECT_FALSE(run::RunConfigToJson(plain).contains("replica_gains"));
+  const nlohmann::json same{{"record", "configs/record.json"}, {"replica_gains", {{"kp", 121.0}}}};
+  const run::RunConfig as_sim = run::ReadRunConfig(JsonReader(same, "same.json"));
+  EXPECT_TRUE(as_sim.replica_gains_set);
+  EXPECT_EQ(run::ReplicaGains(as_sim).kd, plain.record.sim.gains.kd);  // kept
+  EXPECT_EQ(run::RunConfigToJson(as_sim)["replica_gains"]["kf"], plain.record.sim.gains.kf);
+  const nlohmann::json twice{{"record", "configs/record.json"}, {"replica_gains", {{"kp", 242.0}, {"kd", 44.0}}}};
+  const run::RunConfig stiff = run::ReadRunConfig(JsonReader(twice, "twice.json"));
+  EXPECT_EQ(run::ReplicaGains(stiff).kp, 242.0);
+  EXPECT_EQ(stiff.record.sim.gains.kp, plain.record.sim.gains.kp);  // the simulator's stay the pair's
+  const nlohmann::json bad{{"replica_gains", {{"kq", 1.0}}}};
+  EXPECT_THROW(run::ReadRunConfig(JsonReader(bad, "bad.json")), ConfigError);
+
+  Eigen::Vector3d q = StartOf(plain, "A");
+  q[0] += 0.15;  // 150 mrad from the start on the base joint, pen in the air
+  const model::ModelArtifact m = ConstantModel(Hold(q));
+  const run::RolloutResult a = run::Rollout(m, "m.h5", plain, "A", 1.0, {});
+  const run::RolloutResult b = run::Rollout(m, "m.h5", as_sim, "A", 1.0, {});
+  EXPECT_EQ(a.log.replica.q_rad, b.log.replica.q_rad);
+  const run::RolloutResult c = run::Rollout(m, "m.h5", stiff, "A", 1.0, {});
+  const double error_plain = std::abs(a.log.replica.q_rad.bottomRows(1)(0, 0) - q[0]);
+  const double error_stiff = std::abs(c.log.replica.q_rad.bottomRows(1)(0, 0) - q[0]);
+  EXPECT_LT(error_stiff, 0.75 * error_plain) << error_plain << " " << error_stiff;
 }
 
 TEST(Rollout, ANonFinitePredictionEndsInASafeHold) {

@@ -40,8 +40,19 @@ RunConfig ReadRunConfig(JsonReader r) {
   s.Finish();
   r.Read("duration_margin_s", c.duration_margin_s, Need::kOptional, Range::Closed(0.0, 60.0));
   r.Read("chunk_ensemble_m", c.chunk_ensemble_m, Need::kOptional, Range::Closed(-10.0, 10.0));
+  c.replica_gains_set = r.Has("replica_gains");
+  c.replica_gains = c.record.sim.gains;
+  JsonReader g = r.Object("replica_gains", Need::kOptional);
+  g.Read("kp", c.replica_gains.kp, Need::kOptional, Range::Closed(0.0, 1e4));
+  g.Read("kd", c.replica_gains.kd, Need::kOptional, Range::Closed(0.0, 1e3));
+  g.Read("kf", c.replica_gains.kf, Need::kOptional, Range::Closed(0.0, 10.0));
+  g.Finish();
   r.Finish();
   return c;
+}
+
+const control::BilateralGains& ReplicaGains(const RunConfig& c) {
+  return c.replica_gains_set ? c.replica_gains : c.record.sim.gains;
 }
 
 RunConfig LoadRunConfig(const std::string& file) {
@@ -56,15 +67,18 @@ std::vector<std::string> NamedFiles(const RunConfig& c, const std::vector<std::s
 }
 
 nlohmann::json RunConfigToJson(const RunConfig& c) {
-  return {{"record", c.record_source == "inline" ? record::RecordConfigToJson(c.record)
-                                                 : nlohmann::json(c.record_source)},
-          {"safety",
-           {{"output_margin", c.safety.output_margin},
-            {"below_paper_m", c.safety.below_paper_m},
-            {"saturation_hold_s", c.safety.saturation_hold_s},
-            {"deadline_overrun_periods", c.safety.deadline_overrun_periods}}},
-          {"duration_margin_s", c.duration_margin_s},
-          {"chunk_ensemble_m", c.chunk_ensemble_m}};
+  nlohmann::json j{{"record", c.record_source == "inline" ? record::RecordConfigToJson(c.record)
+                                                          : nlohmann::json(c.record_source)},
+                   {"safety",
+                    {{"output_margin", c.safety.output_margin},
+                     {"below_paper_m", c.safety.below_paper_m},
+                     {"saturation_hold_s", c.safety.saturation_hold_s},
+                     {"deadline_overrun_periods", c.safety.deadline_overrun_periods}}},
+                   {"duration_margin_s", c.duration_margin_s},
+                   {"chunk_ensemble_m", c.chunk_ensemble_m}};
+  if (c.replica_gains_set)
+    j["replica_gains"] = {{"kp", c.replica_gains.kp}, {"kd", c.replica_gains.kd}, {"kf", c.replica_gains.kf}};
+  return j;
 }
 
 namespace {
@@ -142,7 +156,7 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
       if (const char* refused = CheckCommand(source, prediction, truth, floor_m, command))
         hold(refused, t_s, now.q);
     }
-    const Vec3 tau_ref = control::ReplicaTorqueReference(inertia, sim.gains, command, now);
+    const Vec3 tau_ref = control::ReplicaTorqueReference(inertia, ReplicaGains(c), command, now);
     replica.Actuate(tau_ref);
     replica.Advance(t_s, nullptr);
     const sim::ArmSample& s = replica.sample();

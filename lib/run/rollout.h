@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "control/bilateral.h"
 #include "data/recording.h"
 #include "eval/judge.h"
 #include "model/artifact.h"
@@ -48,7 +49,16 @@ struct RunConfig {
   // A model with action chunks: the temporal ensemble's m (run/ensemble.h; ACT's w_i = exp(-m i),
   // i = 0 the oldest prediction of the step); 0 = the mean of every chunk's prediction.
   double chunk_ensemble_m = 0.0;
+  // The replica's four-channel gains when it runs alone (rollouts, and the baseline's playbacks); the record
+  // config's simulator gains (the demonstrations', the paper's) unless set. In teleoperation the primary is
+  // pulled toward the replica by the other half of the position term; in autonomy the command does not move,
+  // so the replica alone closes the error, with half the pair's stiffness and damping (docs/autonomy.md).
+  bool replica_gains_set = false;
+  control::BilateralGains replica_gains;
 };
+
+// The gains the replica runs under alone: the run config's replica_gains, or the simulator's.
+const control::BilateralGains& ReplicaGains(const RunConfig& c);
 
 RunConfig ReadRunConfig(JsonReader reader);
 RunConfig LoadRunConfig(const std::string& file);

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # scripts/pool_grids.py: two tiny models alone and as an ensemble on two grids; each row pools its models'
 # trials on every grid (the counts are those of the grids' own trials.json), a rerun runs nothing, and a
-# pool file naming a missing model is refused with the row named.
+# pool file naming a missing model is refused with the row named; a row may name the grids it is pooled on.
 #   usage: test_pool_grids.sh BIN_DIR PYTHON SOURCE_DIR
 set -u
 bin=$1
@@ -52,6 +52,31 @@ PY
 "$py" "$src/scripts/pool_grids.py" "$tmp/pool.json" --out "$tmp/out" --bin "$bin" --jobs 1 > /dev/null 2> "$tmp/err" ||
   fail "pool_grids rerun: $(cat "$tmp/err")"
 ! grep -q "pool_grids: grid" "$tmp/err" || fail "a rerun ran a finished grid again: $(cat "$tmp/err")"
+
+# A row pooled on grids of its own (e.g. grids under another run config): only those grids' trials, and a
+# grid no row pools is not run.
+cat > "$tmp/own.json" <<'JSON'
+{"grids": {"one": "evaluate-1.json", "five": "evaluate-5.json", "unused": "evaluate-5.json"},
+ "rows": [{"name": "alone on one", "models": ["run/model.h5"], "grids": ["one"]},
+          {"name": "ensemble on both", "models": ["pair.json"], "grids": ["one", "five"]}]}
+JSON
+"$py" "$src/scripts/pool_grids.py" "$tmp/own.json" --out "$tmp/own" --bin "$bin" --jobs 1 > /dev/null 2> "$tmp/err" ||
+  fail "pool_grids with rows' own grids: $(cat "$tmp/err")"
+[ ! -e "$tmp/own/grids/unused" ] || fail "a grid no row pools was run"
+"$py" - "$tmp/own" <<'PY' || fail "a row's own grids are not what it pools"
+import json, os, sys
+rows = {r["name"]: r for r in json.load(open(os.path.join(sys.argv[1], "table.json")))["rows"]}
+assert rows["alone on one"]["pooled"]["grid"]["trials"] == 4, rows["alone on one"]["pooled"]["grid"]
+assert list(rows["alone on one"]["per_grid"]) == ["one"], rows["alone on one"]["per_grid"]
+assert rows["ensemble on both"]["pooled"]["grid"]["trials"] == 8
+t = json.load(open(os.path.join(sys.argv[1], "grids", "five", "trials.json")))
+assert [os.path.basename(m["file"]) for m in t["models"]] == ["pair.json"], t["models"]  # only the rows on it
+PY
+grep -q "| row | grid | each grid |" "$tmp/own/table.md" || fail "no 'each grid' column: $(head -8 "$tmp/own/table.md")"
+sed 's|"grids": \["one"\]|"grids": ["two"]|' "$tmp/own.json" > "$tmp/bad_grid.json"
+"$py" "$src/scripts/pool_grids.py" "$tmp/bad_grid.json" --out "$tmp/bad_grid" --bin "$bin" > /dev/null 2> "$tmp/err"
+[ $? -eq 3 ] || fail "a row naming an unknown grid was not refused with exit 3"
+grep -q "bad_grid.json: /rows/0/grids/0: no grid named 'two' in /grids" "$tmp/err" || fail "unclear error: $(cat "$tmp/err")"
 
 sed 's|"run2/model.h5"\]|"run3/model.h5"]|' "$tmp/pool.json" > "$tmp/bad.json"
 "$py" "$src/scripts/pool_grids.py" "$tmp/bad.json" --out "$tmp/bad" --bin "$bin" > /dev/null 2> "$tmp/err"
