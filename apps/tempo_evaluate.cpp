@@ -162,7 +162,7 @@ int main(int argc, char** argv) {
         // An ensemble's members are inputs too (the rest were checked before anything was read).
         std::vector<std::pair<std::string, std::string>> members;
         for (const tempo::eval::ModelEntry& m : models)
-          for (const std::string& member : m.artifact.member_files) members.push_back({"--model", member});
+          for (auto& member : tempo::model::MemberInputs(m.artifact, "--model")) members.push_back(member);
         if (!members.empty()) tempo::CheckOutputsAreNoInputs("--out", out, tempo::eval::OutputNames(), members);
         PrintTables(tempo::eval::EvaluateGrid(config, models, models_json, shard, shards, out, quiet, jobs,
                                               save_every_s));

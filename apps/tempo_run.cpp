@@ -158,8 +158,7 @@ int main(int argc, char** argv) {
             config.record_source = record_file;
           }
           const tempo::model::ModelArtifact model = tempo::model::ReadModel(correct_model);
-          for (const std::string& member : model.member_files)  // an ensemble's members are inputs too
-            tempo::CheckOutputIsNoInput("--out", out, {{"--model", member}});
+          tempo::CheckOutputIsNoInput("--out", out, tempo::model::MemberInputs(model, "--model"));
           tempo::CheckCanCreate(out);
           const long total = tempo::run::CorrectionCount(config);
           tempo::Progress progress("tempo-run correct", total, quiet);
@@ -200,8 +199,7 @@ int main(int argc, char** argv) {
         tempo::CheckOutputIsNoInput("--out", out, {{"--model", model_file}, {"--config", config_file}});
         const tempo::run::RunConfig config = tempo::run::LoadRunConfig(config_file);
         const tempo::model::ModelArtifact model = tempo::model::ReadModel(model_file);
-        for (const std::string& member : model.member_files)  // an ensemble's members are inputs too
-          tempo::CheckOutputIsNoInput("--out", out, {{"--model", member}});
+        tempo::CheckOutputIsNoInput("--out", out, tempo::model::MemberInputs(model, "--model"));
         tempo::CheckCanCreate(out);
         tempo::run::RolloutResult r = tempo::run::Rollout(model, model_file, config, task, time_s, options);
         nlohmann::json summary = tempo::run::RolloutSummary(r);

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "core/atomic_file.h"
+#include "eval/grid_io.h"
 #include "core/error.h"
 #include "core/version.h"
 #include "data/recording.h"
@@ -181,7 +182,7 @@ nlohmann::json RunTrial(const EvaluateConfig& c, const std::vector<ModelEntry>& 
         {"friction_scale", o.perturbation.friction_scale},
         {"encoder_noise_rad", o.perturbation.encoder_noise_rad}}}};
   if (c.keep_rollouts && t.trial == 0) {
-    const std::string dir = out_dir + "/rollouts/" + m.label;
+    const std::string dir = RolloutsDir(out_dir, m.label);
     CreateDirectories(dir);
     data::Recording rec;
     rec.rate_hz = c.run.record.sim.rates.control_hz;

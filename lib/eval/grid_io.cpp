@@ -140,6 +140,10 @@ nlohmann::json ReadTrialsFile(const std::string& file) {
 
 }  // namespace
 
+std::string RolloutsDir(const std::string& out_dir, const std::string& model_label) {
+  return In(out_dir, kRollouts) + "/" + model_label;
+}
+
 std::vector<std::string> OutputNames() {
   return {kTrials, kSummary, kTableMd, kTableCsv, kCompletion, std::string(kRollouts) + "/"};
 }

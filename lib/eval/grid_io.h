@@ -19,6 +19,8 @@ namespace tempo::eval {
 
 // The names above, relative to the output folder (a trailing '/' a folder it fills): what no input may be.
 std::vector<std::string> OutputNames();
+// The folder of a model's kept rollouts: out_dir/rollouts/<model label>.
+std::string RolloutsDir(const std::string& out_dir, const std::string& model_label);
 
 // Reads the model artifacts (labels: the variant, "#2", "#3" for repeats) and, if `baseline_file` is not
 // empty, adds the baseline on that recording. `models_json` gets what the outputs record of each.

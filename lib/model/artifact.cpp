@@ -262,4 +262,11 @@ void CheckModelFitsDataset(const ModelArtifact& m, const std::string& model_file
                         std::to_string(d.rates.rate_reference_s) + " s (0 = fixed)" + where);
 }
 
+std::vector<std::pair<std::string, std::string>> MemberInputs(const ModelArtifact& model,
+                                                              const std::string& option) {
+  std::vector<std::pair<std::string, std::string>> inputs;
+  for (const std::string& member : model.member_files) inputs.push_back({option, member});
+  return inputs;
+}
+
 }  // namespace tempo::model

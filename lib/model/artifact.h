@@ -66,6 +66,10 @@ void WriteModel(const std::string& path, const ModelArtifact& model);
 // folder, at least two, each a model file of the same variant, features, tasks, rates, action chunk and
 // normalisation (models of one dataset; schemas/model.md, "Ensembles"). Returns the first member with `members` holding all of them.
 ModelArtifact ReadModel(const std::string& path);
+// An ensemble's member files as inputs named by `option` (e.g. {"--model", "s1/model.h5"}), for a tool's
+// check that its output is none of its inputs (core/atomic_file.h); empty for a single model.
+std::vector<std::pair<std::string, std::string>> MemberInputs(const ModelArtifact& model,
+                                                              const std::string& option);
 
 // Throws DataError (naming `model_file`) unless the model fits the dataset: the same feature names and order,
 // tasks and model rate and look-ahead.
