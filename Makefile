@@ -72,21 +72,23 @@ demo: build
 # The experiment: the 90 demonstrations, the four variants trained with the recommended recipe
 # (data/configs/train.json on the dataset of data/configs/prepare.json: docs/autonomy.md) for each seed of
 # SEEDS (independent trainings, run in parallel under make -j), each variant's seeds run as one ensemble
-# (models/<variant>/ensemble.json, the mean of their predictions), the full grid with extrapolation
+# ($(RESULTS)/models/<variant>/ensemble.json, the mean of their predictions), the full grid with extrapolation
 # (sharded over JOBS processes and merged), the table and the figures, all in $(RESULTS). With one seed
 # the model itself is judged. `make reproduce-paper` is the paper's exact configuration (8 x 50, whole
-# sequences, a fixed model rate, one seed) into results/paper/.
+# sequences, a fixed model rate, one seed) into results/paper/. Any other configuration runs the same
+# way (RECORD_CONFIG, PREPARE_CONFIG, TRAIN_CONFIG, EVALUATE_CONFIG, SEEDS, VARIANTS, RESULTS).
 RESULTS ?= results/reproduce
 VARIANTS = SI-TI SL-TL SI-TL SL-TI
 SEEDS ?= 1 2
-TRAIN_CONFIG ?= data/configs/train.json
+RECORD_CONFIG ?= data/configs/record.json
 PREPARE_CONFIG ?= data/configs/prepare.json
+TRAIN_CONFIG ?= data/configs/train.json
+EVALUATE_CONFIG ?= data/configs/evaluate.json
 TRAIN_THREADS ?= 1
 SHARDS = $(shell seq 0 $$(($(JOBS) - 1)))
 # One folder per shard of a JOBS-way split; its `complete` stamp is made when its grid finished (a killed
 # shard leaves a partial trials.json and no stamp, so the next make resumes it).
 SHARD_STAMPS = $(foreach k,$(SHARDS),$(RESULTS)/evaluate/shard_$(k)_of_$(JOBS)/complete)
-TRAINED = $(foreach v,$(VARIANTS),$(foreach s,$(SEEDS),$(RESULTS)/models/$(v)/s$(s)/model.h5))
 # What the grid judges per variant: the ensemble of its seeds, or with one seed its model.
 ifeq ($(words $(SEEDS)),1)
 MODELS = $(foreach v,$(VARIANTS),$(RESULTS)/models/$(v)/s$(SEEDS)/model.h5)
@@ -95,7 +97,8 @@ MODELS = $(foreach v,$(VARIANTS),$(RESULTS)/models/$(v)/ensemble.json)
 endif
 
 comma := ,
-space := $(subst ,, )
+empty :=
+space := $(empty) $(empty)
 
 # Keep every file of the chain (models, shards): none is an intermediate to delete.
 .SECONDARY:
@@ -108,9 +111,9 @@ reproduce: build
 reproduce-paper:
 	$(MAKE) reproduce RESULTS=results/paper TRAIN_CONFIG=data/configs/train-paper.json \
 	  PREPARE_CONFIG=data/configs/prepare-paper.json SEEDS=1
-$(RESULTS)/demos.h5: data/configs/record.json
+$(RESULTS)/demos.h5: $(RECORD_CONFIG)
 	@mkdir -p $(RESULTS)
-	$(BIN)/tempo-record --config data/configs/record.json --out $@ > $(RESULTS)/record.json
+	$(BIN)/tempo-record --config $(RECORD_CONFIG) --out $@ > $(RESULTS)/record.json
 $(RESULTS)/dataset.h5: $(RESULTS)/demos.h5 $(PREPARE_CONFIG)
 	$(BIN)/tempo-prepare --config $(PREPARE_CONFIG) --in $< --out $@ > $(RESULTS)/prepare.json
 # A stopped training (SIGTERM, a killed job) continues where it stopped when make runs again, from a
@@ -126,9 +129,9 @@ $(RESULTS)/models/%/ensemble.json: $(foreach s,$(SEEDS),$(RESULTS)/models/%/s$(s
 	@echo '{"tempo_kind": "ensemble", "members": [$(subst $(space),$(comma),$(foreach s,$(SEEDS),"s$(s)/model.h5"))]}' > $@.tmp
 	@mv $@.tmp $@
 # A shard whose stamp is older than the models holds another grid's trials: it starts afresh.
-$(RESULTS)/evaluate/shard_%/complete: $(MODELS) data/configs/evaluate.json data/configs/run.json
+$(RESULTS)/evaluate/shard_%/complete: $(MODELS) $(EVALUATE_CONFIG) data/configs/run.json
 	@if [ -f $@ ]; then rm -rf $(@D); fi
-	$(BIN)/tempo-evaluate --config data/configs/evaluate.json --model $(MODELS) --baseline $(RESULTS)/demos.h5 \
+	$(BIN)/tempo-evaluate --config $(EVALUATE_CONFIG) --model $(MODELS) --baseline $(RESULTS)/demos.h5 \
 	  --shard $(firstword $(subst _of_, ,$*))/$(JOBS) --jobs 1 --out $(@D) --quiet
 	@touch $@
 $(RESULTS)/evaluate/summary.json: $(SHARD_STAMPS)
