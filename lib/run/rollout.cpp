@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/random.h"
 #include "core/version.h"
+#include "data/dataset.h"
 #include "model/engine.h"
 #include "record/recorder.h"
 #include "run/sources.h"
@@ -124,7 +125,7 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
   d.Resize(ticks);
   control::JointResponse command;
   command.q = q0;
-  double response[9], prediction[9];
+  double response[data::kResponseFeatures], prediction[data::kResponseFeatures];
   int64_t saturated_run = 0;
   auto hold = [&](const std::string& reason, double t_s, const Vec3& q) {
     if (r.held) return;
@@ -202,7 +203,8 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
 }  // namespace
 
 void CheckModelFitsLoop(const model::ModelArtifact& m, const std::string& model_file, const RunConfig& c) {
-  if (m.spec.response_features != 9 || m.spec.output_features != 9)
+  if (m.spec.response_features != data::kResponseFeatures ||
+      m.spec.output_features != data::kResponseFeatures)
     throw DataError(model_file, "/response_features",
                     "expected 9 response features (angle, velocity, torque of 3 joints)");
   // The loop feeds the replica's q, dq, tau_res and reads the primary's, in data::ResponseFeatureNames'
