@@ -24,3 +24,4 @@ args=("demonstration, slow (minimum-jerk operator)=$W/record-every-command.h5::$
 for f in "$W/grid-ema/rollouts/SI-TI#2"/*.h5; do args+=("model (3 x 64, moving average, ensemble of two)=$f"); done
 for f in "$W/grid-ema/rollouts/SI-TI"/*.h5; do args+=("model (3 x 64, moving average)=$f"); done
 $PY scripts/judge_labels.py collect tests/judge_labels/traces.h5 "${args[@]}" --append --seed 21
+tests/judge_labels/make_traces_3.sh "$W"
