@@ -4,12 +4,7 @@
 # rollouts on one-trial grids of three seeds (the third under rough perturbations), and broken copies of
 # the demonstrations (scripts/judge_labels.py collect). About 10 minutes on 2 cores.
 # usage: tests/judge_labels/make_traces.sh [WORKDIR] (default out/judge_labels), from the repository root.
-set -euo pipefail
-W=${1:-out/judge_labels}
-B=${BUILD:-build}/apps
-PY=${PYTHON:-/usr/bin/python3}
-C=tests/judge_labels/configs
-mkdir -p "$W"
+source tests/judge_labels/paths.sh "$@"
 [ -f "$W/demos.h5" ] || $B/tempo-record --config $C/record.json --out "$W/demos.h5" > "$W/record.json"
 [ -f "$W/dataset.h5" ] || $B/tempo-prepare --config data/configs/prepare-paper.json --in "$W/demos.h5" --out "$W/dataset.h5" > /dev/null
 [ -f "$W/weak/model.h5" ] || $B/tempo-train --config data/configs/train-demo.json --data "$W/dataset.h5" --out "$W/weak" > /dev/null

@@ -6,12 +6,7 @@
 # ensemble of two (models/quick-rate6-phase-ema/: SI-TI-s1/model_last.h5, ensemble-last.json). About a minute.
 # usage: tests/judge_labels/make_traces_2.sh [WORKDIR] (default out/judge_labels), from the repository root,
 # after make_traces.sh (which calls it) has made the first collection.
-set -euo pipefail
-W=${1:-out/judge_labels}
-B=${BUILD:-build}/apps
-PY=${PYTHON:-/usr/bin/python3}
-C=tests/judge_labels/configs
-mkdir -p "$W"
+source tests/judge_labels/paths.sh "$@"
 for r in record-every-command record-steady-every-command; do
   [ -f "$W/$r.h5" ] || $B/tempo-record --config data/studies/$r.json --out "$W/$r.h5" --quiet > /dev/null
 done

@@ -6,12 +6,7 @@
 # lower bowl curls inward. About 20 s.
 # usage: tests/judge_labels/make_traces_3.sh [WORKDIR] (default out/judge_labels), from the repository root,
 # after make_traces_2.sh (which calls it).
-set -euo pipefail
-W=${1:-out/judge_labels}
-B=${BUILD:-build}/apps
-PY=${PYTHON:-/usr/bin/python3}
-C=tests/judge_labels/configs
-mkdir -p "$W"
+source tests/judge_labels/paths.sh "$@"
 args=()
 for g in 2x 8x; do
   [ -f "$W/grid-gains-$g/summary.json" ] ||
