@@ -7,8 +7,8 @@ trainings. For remedies that need no training (an ensemble of models already tra
   pool_grids.py POOL.json --out DIR --bin BUILD/apps [--jobs N]
 
 Runs one `tempo-evaluate` per grid over every model of the rows pooled on it (a row's `grids`, every grid
-unless it names some; a rerun resumes an unfinished grid and
-skips a finished one whose models and config are unchanged), then writes DIR/table.md and DIR/table.json.
+unless it names some; a rerun resumes an unfinished grid and skips a finished one whose models and config
+are unchanged), then writes DIR/table.md and DIR/table.json.
 Run with Debian's /usr/bin/python3."""
 import argparse
 import hashlib
@@ -176,8 +176,11 @@ def main():
     a = ap.parse_args()
     try:
         pool = load_pool(a.pool)
-        grid_dirs = {n: run_grid(pool, n, c, grid_models(pool, n), a.out, a.bin, a.jobs)
-                     for n, c in pool["grids"].items() if grid_models(pool, n)}
+        grid_dirs = {}
+        for n, c in pool["grids"].items():
+            models = grid_models(pool, n)
+            if models:  # a grid no row is pooled on is not run
+                grid_dirs[n] = run_grid(pool, n, c, models, a.out, a.bin, a.jobs)
         table(pool, a.out, grid_dirs)
     except PoolError as e:
         print(f"pool_grids: {e}", file=sys.stderr)

@@ -112,7 +112,7 @@ TEST(ShippedTrainConfig, ThePapersEqualsTheBuiltInDefaultsAndTheDefaultIsTheReco
   EXPECT_EQ(train::TrainConfigToJson(paper), train::TrainConfigToJson(defaults));
   nlohmann::json recommended = train::TrainConfigToJson(train::LoadTrainConfig(DataDir() + "/configs/train.json"));
   nlohmann::json committed = train::TrainConfigToJson(
-      train::LoadTrainConfig(DataDir() + "/../models/ema-ensemble/train-s1.json"));
+      train::LoadTrainConfig(std::string(TEMPO_SOURCE_DIR) + "/models/ema-ensemble/train-s1.json"));
   recommended.erase("threads");  // how many torch threads, not what is trained
   committed.erase("threads");
   EXPECT_EQ(recommended, committed);

@@ -75,12 +75,12 @@ TEST(Rollout, AnEnsembleCommandsTheMeanOfItsMembers) {
 // its static friction.
 TEST(Rollout, ReplicaGainsReplaceTheSimulatorsForTheReplicaAlone) {
   const run::RunConfig plain = Config();
-  EXPECT_FALSE(plain.replica_gains_set);
+  EXPECT_FALSE(plain.replica_gains.has_value());
   EXPECT_EQ(run::ReplicaGains(plain).kp, plain.record.sim.gains.kp);
   EXPECT_FALSE(run::RunConfigToJson(plain).contains("replica_gains"));
   const nlohmann::json same{{"record", "configs/record.json"}, {"replica_gains", {{"kp", 121.0}}}};
   const run::RunConfig as_sim = run::ReadRunConfig(JsonReader(same, "same.json"));
-  EXPECT_TRUE(as_sim.replica_gains_set);
+  EXPECT_TRUE(as_sim.replica_gains.has_value());
   EXPECT_EQ(run::ReplicaGains(as_sim).kd, plain.record.sim.gains.kd);  // kept
   EXPECT_EQ(run::RunConfigToJson(as_sim)["replica_gains"]["kf"], plain.record.sim.gains.kf);
   const nlohmann::json twice{{"record", "configs/record.json"}, {"replica_gains", {{"kp", 242.0}, {"kd", 44.0}}}};

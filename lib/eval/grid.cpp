@@ -10,10 +10,10 @@
 #include <thread>
 
 #include "core/atomic_file.h"
-#include "eval/grid_io.h"
 #include "core/error.h"
 #include "core/version.h"
 #include "data/recording.h"
+#include "eval/grid_io.h"
 #include "record/recorder.h"
 
 namespace tempo::eval {

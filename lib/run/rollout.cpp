@@ -41,19 +41,21 @@ RunConfig ReadRunConfig(JsonReader r) {
   s.Finish();
   r.Read("duration_margin_s", c.duration_margin_s, Need::kOptional, Range::Closed(0.0, 60.0));
   r.Read("chunk_ensemble_m", c.chunk_ensemble_m, Need::kOptional, Range::Closed(-10.0, 10.0));
-  c.replica_gains_set = r.Has("replica_gains");
-  c.replica_gains = c.record.sim.gains;
-  JsonReader g = r.Object("replica_gains", Need::kOptional);
-  g.Read("kp", c.replica_gains.kp, Need::kOptional, Range::Closed(0.0, 1e4));
-  g.Read("kd", c.replica_gains.kd, Need::kOptional, Range::Closed(0.0, 1e3));
-  g.Read("kf", c.replica_gains.kf, Need::kOptional, Range::Closed(0.0, 10.0));
-  g.Finish();
+  if (r.Has("replica_gains")) {  // a key left out keeps the simulator's
+    control::BilateralGains gains = c.record.sim.gains;
+    JsonReader g = r.Object("replica_gains", Need::kRequired);
+    g.Read("kp", gains.kp, Need::kOptional, Range::Closed(0.0, 1e4));
+    g.Read("kd", gains.kd, Need::kOptional, Range::Closed(0.0, 1e3));
+    g.Read("kf", gains.kf, Need::kOptional, Range::Closed(0.0, 10.0));
+    g.Finish();
+    c.replica_gains = gains;
+  }
   r.Finish();
   return c;
 }
 
 const control::BilateralGains& ReplicaGains(const RunConfig& c) {
-  return c.replica_gains_set ? c.replica_gains : c.record.sim.gains;
+  return c.replica_gains ? *c.replica_gains : c.record.sim.gains;
 }
 
 RunConfig LoadRunConfig(const std::string& file) {
@@ -77,8 +79,7 @@ nlohmann::json RunConfigToJson(const RunConfig& c) {
                      {"deadline_overrun_periods", c.safety.deadline_overrun_periods}}},
                    {"duration_margin_s", c.duration_margin_s},
                    {"chunk_ensemble_m", c.chunk_ensemble_m}};
-  if (c.replica_gains_set)
-    j["replica_gains"] = {{"kp", c.replica_gains.kp}, {"kd", c.replica_gains.kd}, {"kf", c.replica_gains.kf}};
+  if (const auto& g = c.replica_gains) j["replica_gains"] = {{"kp", g->kp}, {"kd", g->kd}, {"kf", g->kf}};
   return j;
 }
 

@@ -23,6 +23,7 @@
 #include <array>
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -53,8 +54,7 @@ struct RunConfig {
   // config's simulator gains (the demonstrations', the paper's) unless set. In teleoperation the primary is
   // pulled toward the replica by the other half of the position term; in autonomy the command does not move,
   // so the replica alone closes the error, with half the pair's stiffness and damping (docs/autonomy.md).
-  bool replica_gains_set = false;
-  control::BilateralGains replica_gains;
+  std::optional<control::BilateralGains> replica_gains;
 };
 
 // The gains the replica runs under alone: the run config's replica_gains, or the simulator's.
