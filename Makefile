@@ -69,13 +69,15 @@ demo: build
 	$(PYTHON) scripts/plot_evaluation.py $(OUT)/demo/evaluate
 	@echo "demo: results in $(OUT)/demo/ (record.json, demos.h5, letters.png, responses_*.png, bilateral.*, dataset.h5, si-tl/, training.png, offline.*, rollout_A_3s.*, evaluate/)"
 
-# The experiment: the 90 demonstrations, the four variants trained with the recommended recipe
-# (data/configs/train.json on the dataset of data/configs/prepare.json: docs/autonomy.md) for each seed of
+# The experiment: the 90 demonstrations of the steady operator (data/configs/record.json), the four variants
+# trained with the recommended recipe (data/configs/train.json on the dataset of data/configs/prepare.json:
+# docs/autonomy.md) for each seed of
 # SEEDS (independent trainings, run in parallel under make -j), each variant's seeds run as one ensemble
 # ($(RESULTS)/models/<variant>/ensemble.json, the mean of their predictions), the full grid with extrapolation
-# (sharded over JOBS processes and merged), the table and the figures, all in $(RESULTS). With one seed
-# the model itself is judged. `make reproduce-paper` is the paper's exact configuration (8 x 50, whole
-# sequences, a fixed model rate, one seed) into results/paper/. Any other configuration runs the same
+# (sharded over JOBS processes and merged, the replica's gains doubled in autonomy: data/configs/run.json),
+# the table and the figures, all in $(RESULTS). With one seed the model itself is judged.
+# `make reproduce-paper` is the paper's exact configuration (8 x 50, whole sequences, a fixed model rate, one
+# seed; the operator's minimum-jerk strokes and the demonstrations' gains in autonomy) into results/paper/. Any other configuration runs the same
 # way (RECORD_CONFIG, PREPARE_CONFIG, TRAIN_CONFIG, EVALUATE_CONFIG, SEEDS, VARIANTS, RESULTS).
 RESULTS ?= results/reproduce
 VARIANTS = SI-TI SL-TL SI-TL SL-TI
@@ -109,8 +111,9 @@ reproduce: build
 	$(PYTHON) scripts/plot_training.py $(RESULTS)/training.png $(foreach v,$(VARIANTS),$(foreach s,$(SEEDS),$(RESULTS)/models/$(v)/s$(s)))
 	@cat $(RESULTS)/evaluate/table.md
 reproduce-paper:
-	$(MAKE) reproduce RESULTS=results/paper TRAIN_CONFIG=data/configs/train-paper.json \
-	  PREPARE_CONFIG=data/configs/prepare-paper.json SEEDS=1
+	$(MAKE) reproduce RESULTS=results/paper RECORD_CONFIG=data/configs/record-paper.json \
+	  PREPARE_CONFIG=data/configs/prepare-paper.json TRAIN_CONFIG=data/configs/train-paper.json \
+	  EVALUATE_CONFIG=data/configs/evaluate-paper.json SEEDS=1
 $(RESULTS)/demos.h5: $(RECORD_CONFIG)
 	@mkdir -p $(RESULTS)
 	$(BIN)/tempo-record --config $(RECORD_CONFIG) --out $@ > $(RESULTS)/record.json
@@ -129,7 +132,7 @@ $(RESULTS)/models/%/ensemble.json: $(foreach s,$(SEEDS),$(RESULTS)/models/%/s$(s
 	@echo '{"tempo_kind": "ensemble", "members": [$(subst $(space),$(comma),$(foreach s,$(SEEDS),"s$(s)/model.h5"))]}' > $@.tmp
 	@mv $@.tmp $@
 # A shard whose stamp is older than the models holds another grid's trials: it starts afresh.
-$(RESULTS)/evaluate/shard_%/complete: $(MODELS) $(EVALUATE_CONFIG) data/configs/run.json
+$(RESULTS)/evaluate/shard_%/complete: $(MODELS) $(EVALUATE_CONFIG) $(wildcard data/configs/run*.json)
 	@if [ -f $@ ]; then rm -rf $(@D); fi
 	$(BIN)/tempo-evaluate --config $(EVALUATE_CONFIG) --model $(MODELS) --baseline $(RESULTS)/demos.h5 \
 	  --shard $(firstword $(subst _of_, ,$*))/$(JOBS) --jobs 1 --out $(@D) --quiet

@@ -32,7 +32,7 @@ import sys
 STUDY_KEYS = {"description", "record", "prepare", "evaluate", "train", "recipes", "variants", "seeds",
               "baseline"}
 RECIPE_KEYS = {"description", "train", "prepare", "record", "playback", "correct", "select"}
-PLAYBACK_KEYS = {"times_s", "per_time", "seed"}
+PLAYBACK_KEYS = {"times_s", "per_time", "seed", "run"}
 CORRECT_KEYS = {"model", "share", "seed"}
 VARIANTS = ["SI-TI", "SL-TL", "SI-TL", "SL-TI"]
 # Command bands of the table: fast, middle, slow (extrapolated 1, 11, 12 s included where they fall).
@@ -130,7 +130,13 @@ def load_study(path):
                 v = playback.get(k, 5 if k == "per_time" else 1001)
                 if not isinstance(v, int) or isinstance(v, bool) or not lo <= v <= hi:
                     fail(path, where + "playback/" + k, f"expected an integer in [{lo}, {hi}], got {json.dumps(v)}")
+            run = file_of(playback, "run", where + "playback/", required=False)
             playback = {"times_s": times, "per_time": playback.get("per_time", 5), "seed": playback.get("seed", 1001)}
+            if run:
+                # The run config of the playbacks (e.g. the replica's gains in autonomy); named by its content,
+                # so the dataset's folder changes when the config does.
+                with open(run, "rb") as f:
+                    playback["run"] = {"file": run, "sha256": hashlib.sha256(f.read()).hexdigest()}
         correct = r.get("correct")
         if correct is not None:
             # The record grid again with a model in the loop and the operator on the primary (tempo-run correct);
@@ -236,8 +242,9 @@ def plan(study, out, bin_dir):
         inputs = f"{d}/demos.h5"
         if r["playback"]:
             p = r["playback"]
-            rules.append(f"{ds}/playbacks.h5: {d}/demos.h5\n\t@mkdir -p {ds}\n"
-                         f"\t$(BIN)/tempo-run playback --demos $< --out $@ --quiet "
+            run = p.get("run")
+            rules.append(f"{ds}/playbacks.h5: {d}/demos.h5{' ' + run['file'] if run else ''}\n\t@mkdir -p {ds}\n"
+                         f"\t$(BIN)/tempo-run{' --config ' + run['file'] if run else ''} playback --demos $< --out $@ --quiet "
                          f"--times {','.join(str(t) for t in p['times_s'])} --per-time {p['per_time']} "
                          f"--seed {p['seed']} > {ds}/playback.json\n")
             inputs += f" {ds}/playbacks.h5"

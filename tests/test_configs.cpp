@@ -3,6 +3,7 @@
 // the C++ loader with a message naming the file and the JSON path.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <functional>
 
@@ -71,10 +72,19 @@ TEST(BadRobotConfigs, AreEachRejectedWithTheFileAndField) {
       [](const nlohmann::json& doc, const std::string& file) { robot::RobotParametersFromJson(doc, file); });
 }
 
-TEST(ShippedRecordConfig, LoadsAndEqualsTheBuiltInDefaults) {
-  const record::RecordConfig loaded = record::LoadRecordConfig(DataDir() + "/configs/record.json");
+// The built-in defaults are the configuration of the paper-exact reproduction (record-paper.json: the
+// operator's minimum-jerk strokes); the shipped record.json is the same but for the steady operator
+// (docs/design.md, "The operator").
+TEST(ShippedRecordConfig, ThePapersEqualsTheBuiltInDefaultsAndTheDefaultIsTheSteadyOperator) {
+  const record::RecordConfig paper = record::LoadRecordConfig(DataDir() + "/configs/record-paper.json");
   const record::RecordConfig defaults;
-  EXPECT_EQ(record::RecordConfigToJson(loaded), record::RecordConfigToJson(defaults));
+  EXPECT_EQ(record::RecordConfigToJson(paper), record::RecordConfigToJson(defaults));
+  record::RecordConfig steady = record::LoadRecordConfig(DataDir() + "/configs/record.json");
+  EXPECT_EQ(steady.op.time_law, writing::TimeLaw::kSteady);
+  EXPECT_EQ(steady.op.start_stop_s, 0.25);
+  steady.op.time_law = defaults.op.time_law;
+  steady.op.start_stop_s = defaults.op.start_stop_s;
+  EXPECT_EQ(record::RecordConfigToJson(steady), record::RecordConfigToJson(defaults));
 }
 
 TEST(BadRecordConfigs, AreEachRejectedWithTheFileAndField) {
@@ -142,10 +152,23 @@ TEST(TrainConfig, ChecksTheLayersAgainstTheVariantOverride) {
   }
 }
 
-TEST(ShippedRunConfig, LoadsAndEqualsTheBuiltInDefaults) {
-  const run::RunConfig loaded = run::LoadRunConfig(DataDir() + "/configs/run.json");
-  const run::RunConfig defaults;
-  EXPECT_EQ(run::RunConfigToJson(loaded), run::RunConfigToJson(defaults));
+// run-paper.json is the built-in defaults (the demonstrations' gains in autonomy, the paper-exact
+// configuration's record config); the shipped run.json stiffens the replica alone, kp eight times the
+// simulator's with kd for a damping ratio of 1 (kd = 2 sqrt(2 kp): docs/results/study-steady-playback.md),
+// and is otherwise the same.
+TEST(ShippedRunConfig, ThePapersEqualsTheBuiltInDefaultsAndTheDefaultStiffensTheReplica) {
+  const run::RunConfig paper = run::LoadRunConfig(DataDir() + "/configs/run-paper.json");
+  run::RunConfig defaults;
+  defaults.record_source = "configs/record-paper.json";
+  EXPECT_EQ(run::RunConfigToJson(paper), run::RunConfigToJson(defaults));
+  run::RunConfig stiff = run::LoadRunConfig(DataDir() + "/configs/run.json");
+  ASSERT_TRUE(stiff.replica_gains.has_value());
+  EXPECT_EQ(stiff.replica_gains->kp, 8.0 * paper.record.sim.gains.kp);
+  EXPECT_EQ(stiff.replica_gains->kd, 2.0 * std::sqrt(2.0 * stiff.replica_gains->kp));
+  EXPECT_EQ(stiff.replica_gains->kf, paper.record.sim.gains.kf);
+  stiff.replica_gains.reset();
+  stiff.record_source = defaults.record_source;
+  EXPECT_EQ(run::RunConfigToJson(stiff), run::RunConfigToJson(defaults));
 }
 
 TEST(BadRunConfigs, AreEachRejectedWithTheFileAndField) {

@@ -17,7 +17,8 @@ namespace {
 class JudgeOnDemonstrations : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    config_ = new record::RecordConfig(record::LoadRecordConfig(DataDir() + "/configs/record.json"));
+    // The minimum-jerk operator's demonstrations (record-paper.json), the ones people labelled.
+    config_ = new record::RecordConfig(record::LoadRecordConfig(DataDir() + "/configs/record-paper.json"));
     recording_ = new data::Recording(record::RecordGrid(*config_, nullptr));
     judge_ = new eval::Judge(config_->judge);
   }
@@ -279,11 +280,12 @@ TEST(SteadyProgress, StartsAndStopsInItsTimeAndKeepsASteadySpeedBetween) {
 TEST(WritingPlan, TheSteadyLawKeepsASlowStrokeMovingAndEndsWhereMinimumJerkDoes) {
   const record::RecordConfig c = record::LoadRecordConfig(DataDir() + "/configs/record.json");
   const auto letter = writing::LoadLetter(c.letters_dir, "C");
-  writing::OperatorConfig steady_op = c.op;
+  writing::OperatorConfig steady_op = c.op, jerk_op = c.op;
   steady_op.time_law = writing::TimeLaw::kSteady;
+  jerk_op.time_law = writing::TimeLaw::kMinimumJerk;
   const writing::Vec3 start(0.2, 0.0, 0.05);
   std::mt19937_64 rng_a(7), rng_b(7);
-  const writing::WritingPlan jerk = writing::PlanLetter(letter, 8.0, c.op, 0.0, start, rng_a);
+  const writing::WritingPlan jerk = writing::PlanLetter(letter, 8.0, jerk_op, 0.0, start, rng_a);
   const writing::WritingPlan steady = writing::PlanLetter(letter, 8.0, steady_op, 0.0, start, rng_b);
   ASSERT_EQ(jerk.segments().size(), steady.segments().size());
   // Just inside each segment's two ends both laws are within a micrometre of its first and last points.

@@ -230,7 +230,8 @@ TEST(ModelArtifact, AnEnsembleManifestReadsItsMembersAndRefusesMembersThatDiffer
   EXPECT_EQ(e.member_files, (std::vector<std::string>{dir + "/one.h5", dir + "/s2/two.h5"}));
   EXPECT_EQ(e.spec.hidden, 4);  // the first member's fields
   EXPECT_EQ(e.members[1].spec.hidden, 6);
-  EXPECT_EQ(e.weights.at("fc.bias").data, one.weights.at("fc.bias").data);
+  EXPECT_TRUE(e.weights.empty());  // held once, by the members
+  EXPECT_EQ(e.members[0].weights.at("fc.bias").data, one.weights.at("fc.bias").data);
   auto refused = [&](const std::string& text, const std::string& expected) {
     try {
       model::ReadModel(manifest(text));

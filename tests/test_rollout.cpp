@@ -69,12 +69,12 @@ TEST(Rollout, AnEnsembleCommandsTheMeanOfItsMembers) {
   EXPECT_EQ(a.log.primary.q_rad, b.log.primary.q_rad);
 }
 
-// The replica's gains when it runs alone (run config replica_gains): the simulator's unless set, a key left
-// out keeps the simulator's, written back only when set. Set to the simulator's the rollout is the same bit
+// The replica's gains when it runs alone (run config replica_gains; run.json stiffens the replica,
+// run-paper.json sets none): the simulator's unless set, a key left out keeps the simulator's, written back only when set. Set to the simulator's the rollout is the same bit
 // for bit; with the position gains doubled the replica ends nearer a command it has to be pulled to against
 // its static friction.
 TEST(Rollout, ReplicaGainsReplaceTheSimulatorsForTheReplicaAlone) {
-  const run::RunConfig plain = Config();
+  const run::RunConfig plain = run::LoadRunConfig(DataDir() + "/configs/run-paper.json");
   EXPECT_FALSE(plain.replica_gains.has_value());
   EXPECT_EQ(run::ReplicaGains(plain).kp, plain.record.sim.gains.kp);
   EXPECT_FALSE(run::RunConfigToJson(plain).contains("replica_gains"));
@@ -137,8 +137,11 @@ TEST(Rollout, ACommandOutsideTheJointLimitsEndsInASafeHold) {
   EXPECT_LT(std::abs(r.log.replica.q_rad(r.log.size() - 1, 0) - StartOf(c, "A")[0]), 5e-3);
 }
 
+// Under the demonstrations' gains (run-paper.json) the force command saturates the motor from the first
+// tick, so the hold comes exactly saturation_hold_s in (with run.json's stiffer gains the position term
+// holds against it for a while first).
 TEST(Rollout, ATorqueHeldAtItsLimitEndsInASafeHold) {
-  const run::RunConfig c = Config();
+  const run::RunConfig c = run::LoadRunConfig(DataDir() + "/configs/run-paper.json");
   std::array<double, 9> command = Hold(StartOf(c, "A"));
   command[6] =
       2.0;  // the primary "feels" 2 N m on joint 1: the force channel drives the replica to its limit

@@ -224,7 +224,9 @@ ModelArtifact ReadEnsemble(const std::string& path) {
       if (const std::string what = Mismatch(members.front(), members.back()); !what.empty())
         throw ConfigError(path, where, "'" + name + "' differs from the first member in its " + what);
   }
+  // The ensemble's own fields are the first member's but its weights, which only the members hold.
   ModelArtifact first = members.front();
+  first.weights.clear();
   first.members = std::move(members);
   first.member_files = std::move(files);
   return first;

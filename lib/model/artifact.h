@@ -47,8 +47,9 @@ struct ModelArtifact {
   std::string dataset, dataset_sha256;
   std::string config_json = "{}";
   std::string training_json = "{}";
-  // An ensemble (a manifest, ReadModel): every member, the first of which the fields above are. Its
-  // command is the mean of the members' predictions (run/sources.h). Empty for a single model.
+  // An ensemble (a manifest, ReadModel): every member, the first of which the fields above are, but for
+  // `weights`, empty in an ensemble (its members hold them). Its command is the mean of the members'
+  // predictions (run/sources.h). Empty for a single model.
   std::vector<ModelArtifact> members;
   std::vector<std::string> member_files;  // their files, as the manifest's folder and entries make them
 };

@@ -207,7 +207,10 @@ void CheckModelFitsLoop(const model::ModelArtifact& m, const std::string& model_
   if (m.spec.response_features != data::kResponseFeatures ||
       m.spec.output_features != data::kResponseFeatures)
     throw DataError(model_file, "/response_features",
-                    "expected 9 response features (angle, velocity, torque of 3 joints)");
+                    "expected " + std::to_string(data::kResponseFeatures) +
+                        " response features in and out (angle, velocity, torque of 3 joints), got " +
+                        std::to_string(m.spec.response_features) + " in and " +
+                        std::to_string(m.spec.output_features) + " out");
   // The loop feeds the replica's q, dq, tau_res and reads the primary's, in data::ResponseFeatureNames'
   // order: a model trained on features in another order would get them crossed.
   for (const auto& [names, robot, path] : {std::tuple{&m.input_names, "replica", "/input_names"},

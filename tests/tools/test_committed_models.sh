@@ -2,7 +2,8 @@
 # The models committed under models/ run as the docs say: every model.h5 and every ensemble manifest
 # (ensemble*.json, and the four recommended ones, models/<variant>.json) loads into tempo-run and writes a rollout; and where a folder records its models' grid
 # successes (grid.json: {"<variant>-s<seed>": N, "<manifest>.json": N}, from the study that trained them),
-# the default grid (evaluate.json) of its first run and of each manifest it names gives that number again,
+# the paper's default grid (evaluate-paper.json: the demonstrations' gains in autonomy, under which the studies
+# that trained them counted) of its first run and of each manifest it names gives that number again,
 # so a table in docs/results/ is what the committed files do.
 #   usage: test_committed_models.sh BIN_DIR PYTHON SOURCE_DIR
 set -u
@@ -42,7 +43,7 @@ print(' '.join([sorted(k for k in g if not k.endswith('.json'))[0]] + sorted(k f
   expected=$("$py" -c "import json, sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])" "$g" "$run")
   file="$dir/$run/model.h5"
   [ "${run%.json}" = "$run" ] || file="$dir/$run"
-  "$bin/tempo-evaluate" --config "$src/data/configs/evaluate.json" --model "$file" \
+  "$bin/tempo-evaluate" --config "$src/data/configs/evaluate-paper.json" --model "$file" \
     --out "$tmp/grid" --jobs 2 --quiet > /dev/null 2> "$tmp/err" || fail "the grid of $file: $(cat "$tmp/err")"
   got=$("$py" -c "
 import json, sys
