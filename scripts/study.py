@@ -11,7 +11,8 @@
 names the record, prepare and evaluate configs, a base train config, and recipes: each a set of keys laid
 over the base train config (and optionally a record config of its own, for a remedy that changes the
 demonstrations, and prepare keys over the study's prepare config), optionally playbacks of the
-demonstrations at other speeds added to its training set (`tempo-run playback`, those the judge passes), and
+demonstrations at other speeds added to its training set (`tempo-run playback`, those the judge passes, under
+the run config `playback.run` names, if any), and
 optionally the record grid recorded again with a model in the loop and the operator correcting it
 (`correct`: `tempo-run correct`, DAgger with the simulated operator). Paths are relative to the study file's
 folder.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# A tiny study end to end (scripts/study.py, `make study`): five recipes (one with playbacks added to its
+# A tiny study end to end (scripts/study.py, `make study`): five recipes (one with playbacks, under a run config of its own, added to its
 # data, one with prepare keys of its own: a model rate scaled with the command, one with the model chosen
 # among snapshots, one with two rounds of the grid recorded with a model in the loop) x one variant x two seeds, each
 # trained, judged offline and on a small grid, the baseline beside them; the table agrees with the trials;
@@ -24,12 +24,13 @@ echo '{"tasks": ["A", "C"], "completion_times_s": [2, 3], "extrapolation_times_s
 echo '{"tasks": ["A", "C"], "completion_times_s": [2, 3], "extrapolation_times_s": [], "trials": 2, "seed": 7, "keep_rollouts": false}' \
   > "$tmp/evaluate-select.json"
 tiny_model "$bin"  # $tmp/run/model.h5: the model in the loop of the corrected recipe
+echo '{"replica_gains": {"kp": 242, "kd": 44}}' > "$tmp/run-stiff.json"  # the played recipe's playbacks run under it
 write_study() {  # write_study NOISE
   cat > "$tmp/study.json" <<JSON
 {"description": "tiny", "record": "record.json", "prepare": "prepare.json", "evaluate": "evaluate.json",
  "train": "train.json", "variants": ["SI-TL"], "seeds": [1, 2],
  "recipes": {"plain": {}, "noisy": {"train": {"input_noise": $1}, "prepare": {"rate_reference_s": 3}},
-             "played": {"playback": {"times_s": [2, 3], "per_time": 2}},
+             "played": {"playback": {"times_s": [2, 3], "per_time": 2, "run": "run-stiff.json"}},
              "chosen": {"train": {"snapshot_every": 5}, "select": {"evaluate": "evaluate-select.json"}},
              "corrected": {"correct": [{"model": "run/model.h5"}, {"model": "run/model.h5", "share": 0.5, "seed": 8}]}}}
 JSON
@@ -84,6 +85,9 @@ assert h5py.File(f"{out}/runs/noisy/SI-TL-s1/model.h5", "r").attrs["rate_referen
 n = lambda p: len(h5py.File(p, "r")["sequences"]["length"])
 played = json.load(open(played_dir.replace("dataset.h5", "playback.json")))
 assert played["passed"] > 0 and n(played_dir) > n(plain_dir), (played, n(played_dir), n(plain_dir))
+# playback.run: the playbacks ran under the recipe's run config, and their recording says so.
+made = json.loads(h5py.File(played_dir.replace("dataset.h5", "playbacks.h5"), "r").attrs["config"])
+assert made["config_file"].endswith("/run-stiff.json") and made["config"]["replica_gains"]["kp"] == 242, made
 # The corrected recipe trains on the demonstrations and both rounds of the grid recorded with the model in the
 # loop (every demonstration kept: three times the plain dataset's sequences).
 (corrected_dir,) = glob.glob(f"{out}/data/*/correct-*/dataset.h5")
@@ -172,5 +176,7 @@ bad "bad.json: recipes/a/correct/share: expected a number in" \
   "{$base, \"recipes\": {\"a\": {\"correct\": {\"model\": \"run/model.h5\", \"share\": 2}}}}"
 bad "bad.json: recipes/a/correct/1/model: no such file" \
   "{$base, \"recipes\": {\"a\": {\"correct\": [{\"model\": \"run/model.h5\"}, {\"model\": \"none.h5\"}]}}}"
+bad "bad.json: recipes/a/playback/run: no such file" \
+  "{$base, \"recipes\": {\"a\": {\"playback\": {\"times_s\": [2], \"run\": \"none.json\"}}}}"
 bad "bad.json: line 2: not JSON" "{"
 echo "study: ok"
