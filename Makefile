@@ -74,11 +74,12 @@ demo: build
 # docs/autonomy.md) for each seed of
 # SEEDS (independent trainings, run in parallel under make -j), each variant's seeds run as one ensemble
 # ($(RESULTS)/models/<variant>/ensemble.json, the mean of their predictions), the full grid with extrapolation
-# (sharded over JOBS processes and merged, the replica's gains doubled in autonomy: data/configs/run.json),
-# the table and the figures, all in $(RESULTS). With one seed the model itself is judged.
+# (sharded over JOBS processes and merged, the replica stiffened in autonomy: data/configs/run.json), the
+# table and the figures, all in $(RESULTS). With one seed the model itself is judged.
 # `make reproduce-paper` is the paper's exact configuration (8 x 50, whole sequences, a fixed model rate, one
-# seed; the operator's minimum-jerk strokes and the demonstrations' gains in autonomy) into results/paper/. Any other configuration runs the same
-# way (RECORD_CONFIG, PREPARE_CONFIG, TRAIN_CONFIG, EVALUATE_CONFIG, SEEDS, VARIANTS, RESULTS).
+# seed; the operator's minimum-jerk strokes and the demonstrations' gains in autonomy) into results/paper/.
+# Any other configuration runs the same way (RECORD_CONFIG, PREPARE_CONFIG, TRAIN_CONFIG, EVALUATE_CONFIG,
+# SEEDS, VARIANTS, RESULTS).
 RESULTS ?= results/reproduce
 VARIANTS = SI-TI SL-TL SI-TL SL-TI
 SEEDS ?= 1 2
