@@ -71,8 +71,8 @@ demo: build
 
 # The experiment: the 90 demonstrations of the steady operator (data/configs/record.json), the four variants
 # trained with the recommended recipe (data/configs/train.json on the dataset of data/configs/prepare.json:
-# docs/autonomy.md) for each seed of
-# SEEDS (independent trainings, run in parallel under make -j), each variant's seeds run as one ensemble
+# docs/autonomy.md) for each seed of SEEDS (independent trainings, run in parallel under make -j), each
+# variant's seeds run as one ensemble
 # ($(RESULTS)/models/<variant>/ensemble.json, the mean of their predictions), the full grid with extrapolation
 # (sharded over JOBS processes and merged, the replica stiffened in autonomy: data/configs/run.json), the
 # table and the figures, all in $(RESULTS). With one seed the model itself is judged.

@@ -107,6 +107,7 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
   sim::SimulatedArm replica(truth, sim.arm, sim.rates, sim.paper, p.seed * 2 + 1, &fitted);
   replica.Reset(q0);
   const Vec3& inertia = replica.controller().nominal().inertia_kgm2;
+  const control::BilateralGains& gains = ReplicaGains(c);
   const eval::JudgeConfig& judge_config = c.record.judge;
   const double duration =
       judge_config.time_limit_factor * T + judge_config.time_limit_margin_s + c.duration_margin_s;
@@ -158,7 +159,7 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
       if (const char* refused = CheckCommand(source, prediction, truth, floor_m, command))
         hold(refused, t_s, now.q);
     }
-    const Vec3 tau_ref = control::ReplicaTorqueReference(inertia, ReplicaGains(c), command, now);
+    const Vec3 tau_ref = control::ReplicaTorqueReference(inertia, gains, command, now);
     replica.Actuate(tau_ref);
     replica.Advance(t_s, nullptr);
     const sim::ArmSample& s = replica.sample();
