@@ -73,7 +73,8 @@ demo: build
 # trained with the recommended recipe (data/configs/train.json on the dataset of data/configs/prepare.json:
 # docs/autonomy.md) for each seed of SEEDS (independent trainings, run in parallel under make -j), each
 # variant's seeds run as one ensemble
-# ($(RESULTS)/models/<variant>/ensemble.json, the mean of their predictions), the full grid with extrapolation
+# ($(RESULTS)/models/<variant>/ensemble.json, the mean of their predictions), told the completion time by a
+# time map fitted on a calibration grid (SI-TI, SL-TL, SL-TI: timed.json), the full grid with extrapolation
 # (sharded over JOBS processes and merged, the replica stiffened in autonomy: data/configs/run.json), the
 # table and the figures, all in $(RESULTS). With one seed the model itself is judged.
 # `make reproduce-paper` is the paper's exact configuration (8 x 50, whole sequences, a fixed model rate, one
@@ -92,12 +93,19 @@ SHARDS = $(shell seq 0 $$(($(JOBS) - 1)))
 # One folder per shard of a JOBS-way split; its `complete` stamp is made when its grid finished (a killed
 # shard leaves a partial trials.json and no stamp, so the next make resumes it).
 SHARD_STAMPS = $(foreach k,$(SHARDS),$(RESULTS)/evaluate/shard_$(k)_of_$(JOBS)/complete)
-# What the grid judges per variant: the ensemble of its seeds, or with one seed its model.
+# The variant's seeds as one model: the ensemble of its seeds, or with one seed its model.
 ifeq ($(words $(SEEDS)),1)
-MODELS = $(foreach v,$(VARIANTS),$(RESULTS)/models/$(v)/s$(SEEDS)/model.h5)
+trained = $(RESULTS)/models/$(1)/s$(SEEDS)/model.h5
 else
-MODELS = $(foreach v,$(VARIANTS),$(RESULTS)/models/$(v)/ensemble.json)
+trained = $(RESULTS)/models/$(1)/ensemble.json
 endif
+# The variants told another completion time than the one asked for, by a time map fitted on the calibration
+# grid (CALIBRATE_CONFIG, under the same run config as EVALUATE_CONFIG's; scripts/fit_time_map.py,
+# docs/autonomy.md, "The completion time"): $(RESULTS)/models/<variant>/timed.json. Empty: none.
+TIME_MAP_VARIANTS ?= SI-TI SL-TL SL-TI
+CALIBRATE_CONFIG ?= data/configs/calibrate.json
+# What the grid judges per variant.
+MODELS = $(foreach v,$(VARIANTS),$(if $(filter $(v),$(TIME_MAP_VARIANTS)),$(RESULTS)/models/$(v)/timed.json,$(call trained,$(v))))
 
 comma := ,
 empty :=
@@ -114,7 +122,7 @@ reproduce: build
 reproduce-paper:
 	$(MAKE) reproduce RESULTS=results/paper RECORD_CONFIG=data/configs/record-paper.json \
 	  PREPARE_CONFIG=data/configs/prepare-paper.json TRAIN_CONFIG=data/configs/train-paper.json \
-	  EVALUATE_CONFIG=data/configs/evaluate-paper.json SEEDS=1
+	  EVALUATE_CONFIG=data/configs/evaluate-paper.json SEEDS=1 TIME_MAP_VARIANTS=
 $(RESULTS)/demos.h5: $(RECORD_CONFIG)
 	@mkdir -p $(RESULTS)
 	$(BIN)/tempo-record --config $(RECORD_CONFIG) --out $@ > $(RESULTS)/record.json
@@ -132,6 +140,15 @@ $(RESULTS)/models/%/model.h5: $(RESULTS)/dataset.h5 $(TRAIN_CONFIG)
 $(RESULTS)/models/%/ensemble.json: $(foreach s,$(SEEDS),$(RESULTS)/models/%/s$(s)/model.h5)
 	@echo '{"tempo_kind": "ensemble", "members": [$(subst $(space),$(comma),$(foreach s,$(SEEDS),"s$(s)/model.h5"))]}' > $@.tmp
 	@mv $@.tmp $@
+# The calibration grid of a variant's model, then its time map (members relative to the map).
+define time_map_rules
+$(RESULTS)/models/$(1)/calibrate/trials.json: $(call trained,$(1)) $(CALIBRATE_CONFIG) $(wildcard data/configs/run*.json)
+	rm -rf $$(@D)
+	$(BIN)/tempo-evaluate --config $(CALIBRATE_CONFIG) --model $(call trained,$(1)) --out $$(@D) --jobs $(JOBS) --quiet
+$(RESULTS)/models/$(1)/timed.json: $(RESULTS)/models/$(1)/calibrate/trials.json scripts/fit_time_map.py
+	$(PYTHON) scripts/fit_time_map.py $$< --label $(1) --model $(call trained,$(1)) --out $$@
+endef
+$(foreach v,$(TIME_MAP_VARIANTS),$(eval $(call time_map_rules,$(v))))
 # A shard whose stamp is older than the models holds another grid's trials: it starts afresh.
 $(RESULTS)/evaluate/shard_%/complete: $(MODELS) $(EVALUATE_CONFIG) $(wildcard data/configs/run*.json)
 	@if [ -f $@ ]; then rm -rf $(@D); fi

@@ -63,6 +63,9 @@ add_test(NAME AStudyRunsItsRecipesAsResumableJobsAndTabulatesThem
 add_test(NAME MakeReproduceTrainsEverySeedJudgesThemAsOneEnsembleAndResumes
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_reproduce.sh $<TARGET_FILE_DIR:tempo-train> ${TEMPO_PYTHON} ${CMAKE_SOURCE_DIR}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+add_test(NAME ATimeMapIsFittedFromACalibrationGridAndTellsTheModelItsCommand
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_fit_time_map.sh $<TARGET_FILE_DIR:tempo-train> ${TEMPO_PYTHON} ${CMAKE_SOURCE_DIR}
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 add_test(NAME PooledGridsCountEveryRowsModelsOnEveryGrid
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_pool_grids.sh $<TARGET_FILE_DIR:tempo-train> ${TEMPO_PYTHON} ${CMAKE_SOURCE_DIR}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

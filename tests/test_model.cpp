@@ -240,7 +240,7 @@ TEST(ModelArtifact, AnEnsembleManifestReadsItsMembersAndRefusesMembersThatDiffer
       EXPECT_NE(std::string(err.what()).find(expected), std::string::npos) << err.what();
     }
   };
-  refused(R"({"tempo_kind": "ensemble", "members": ["one.h5"]})", "ensemble.json: /members: expected an array");
+  refused(R"({"tempo_kind": "ensemble", "members": []})", "ensemble.json: /members: expected an array");
   refused(R"({"tempo_kind": "ensemble", "members": ["one.h5", "other.h5"]})",
           "/members/1: 'other.h5' differs from the first member in its variant SL-TL");
   refused(R"({"tempo_kind": "ensemble", "members": ["one.h5", "ensemble.json"]})", "an ensemble of ensembles");
@@ -248,7 +248,44 @@ TEST(ModelArtifact, AnEnsembleManifestReadsItsMembersAndRefusesMembersThatDiffer
   refused(R"({"tempo_kind": "ensemble", "members": ["one.h5", 3]})", "/members/1: expected a model file's path");
   refused(R"({"tempo_kind": "model", "members": ["one.h5", "s2/two.h5"]})", "tempo_kind");
   refused(R"({"tempo_kind": "ensemble", "members": ["one.h5", "s2/two.h5"], "weights": [1]})", "weights");
+
+  // A time map (a command calibration, scripts/fit_time_map.py), on one member or many.
+  const model::ModelArtifact timed = model::ReadModel(manifest(R"({"tempo_kind": "ensemble", "members": ["one.h5"],
+      "time_map": {"source": "a test", "tasks": {"A": {"command_s": [2, 4], "model_s": [3, 6]}}}})"));
+  ASSERT_EQ(timed.members.size(), 1u);
+  EXPECT_EQ(timed.time_map_source, "a test");
+  EXPECT_EQ(timed.time_maps.at("A").model_s, (std::vector<double>{3, 6}));
+  EXPECT_EQ(model::ModelCommand(timed, "A", 3.0), 4.5);
+  const std::string map = R"({"tempo_kind": "ensemble", "members": ["one.h5"], "time_map": )";
+  refused(map + R"({"source": "x", "tasks": {"A": {"command_s": [2, 2], "model_s": [3, 6]}}}})",
+          "/time_map/tasks/A/command_s: knots must increase strictly, got 2.0 after 2.0");
+  refused(map + R"({"source": "x", "tasks": {"A": {"command_s": [2, 4], "model_s": [6, 3]}}}})",
+          "/time_map/tasks/A/model_s: knots must increase strictly");
+  refused(map + R"({"source": "x", "tasks": {"A": {"command_s": [2, 4, 5], "model_s": [3, 6]}}}})",
+          "/time_map/tasks/A/model_s: 2 knots where command_s has 3");
+  refused(map + R"({"source": "x", "tasks": {"A": {"command_s": [2], "model_s": [3]}}}})", "/time_map/tasks/A/command_s");
+  refused(map + R"({"source": "x", "tasks": {"A": {"command_s": [-1, 4], "model_s": [3, 6]}}}})", "command_s");
+  refused(map + R"({"source": "x", "tasks": {"D": {"command_s": [2, 4], "model_s": [3, 6]}}}})",
+          "/time_map/tasks/D: the members were not trained for task 'D'");
+  refused(map + R"({"source": "x", "tasks": {"A": [2, 4]}}})", "/time_map/tasks/A: expected {");
+  refused(map + R"({"source": "x", "tasks": {}}})", "/time_map/tasks: expected an object");
+  refused(map + R"({"tasks": {"A": {"command_s": [2, 4], "model_s": [3, 6]}}}})", "/time_map/source");
+  refused(map + R"({"source": "x", "tasks": {"A": {"command_s": [2, 4], "model_s": [3, 6], "x": 1}}}})", "/time_map/tasks/A/x");
   std::filesystem::remove_all(dir);
+}
+
+// The command a time map gives the model: linear between knots, the nearest knot's outside them, the
+// command itself for a task without a map.
+TEST(ModelArtifact, ATimeMapGivesTheModelTheCommandThatWritesTheTimeAskedFor) {
+  model::ModelArtifact m;
+  EXPECT_EQ(model::ModelCommand(m, "A", 7.0), 7.0);  // no map
+  m.time_maps["A"] = {{1.5, 3.0, 11.0}, {1.0, 3.2, 12.5}};
+  EXPECT_DOUBLE_EQ(model::ModelCommand(m, "A", 2.25), 2.1);
+  EXPECT_DOUBLE_EQ(model::ModelCommand(m, "A", 3.0), 3.2);
+  EXPECT_DOUBLE_EQ(model::ModelCommand(m, "A", 7.0), 3.2 + 0.5 * 9.3);
+  EXPECT_EQ(model::ModelCommand(m, "A", 1.0), 1.0);    // faster than the fastest knot: the fastest
+  EXPECT_EQ(model::ModelCommand(m, "A", 20.0), 12.5);  // slower than the slowest: the slowest
+  EXPECT_EQ(model::ModelCommand(m, "B", 2.0), 2.0);    // no map for B
 }
 
 TEST(ModelArtifact, RefusesAModelThatDoesNotFitTheDataset) {

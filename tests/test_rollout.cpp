@@ -45,6 +45,24 @@ TEST(Rollout, AModelAtAScaledRateIsSteppedInProportionToTheCommand) {
   EXPECT_THROW(run::Rollout(m, "scaled.h5", c, "A", 0.05, {}), DataError);
 }
 
+// A time map changes the command the model is told, and with it the model's rate, never the trial: the
+// rollout lasts and is judged by the completion time asked for.
+TEST(Rollout, ATimeMapTellsTheModelAnotherCommandAndJudgesTheOneAskedFor) {
+  const run::RunConfig c = Config();
+  model::ModelArtifact m = ConstantModel(Hold(StartOf(c, "A")));
+  m.rates.rate_reference_s = 2.0;  // a step every 10 T ticks
+  m.time_maps["A"] = {{2.0, 4.0}, {3.0, 6.0}};
+  const run::RolloutResult r = run::Rollout(m, "timed.json", c, "A", 2.0, {});
+  EXPECT_EQ(r.model_command_s, 3.0);
+  EXPECT_EQ(r.log.size(), 6500);  // 2 x 2 s + 2 s + 0.5 s: the trial's command
+  EXPECT_EQ(r.log.commanded_time_s, 2.0);
+  EXPECT_EQ(r.model_steps, (6500 + 29) / 30);  // every 10 x 3 ticks: the model's
+  EXPECT_EQ(run::RolloutSummary(r)["model_command_s"], 3.0);
+  const run::RolloutResult b = run::Rollout(m, "timed.json", c, "B", 2.0, {});  // no map for B
+  EXPECT_EQ(b.model_command_s, 2.0);
+  EXPECT_EQ(b.model_steps, (6500 + 19) / 20);
+}
+
 // An ensemble's command is the mean of its members' predictions (here two constant models 0.5 apart on
 // every feature), and an ensemble of one model twice runs exactly as the model alone.
 TEST(Rollout, AnEnsembleCommandsTheMeanOfItsMembers) {

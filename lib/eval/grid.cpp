@@ -169,6 +169,7 @@ nlohmann::json RunTrial(const EvaluateConfig& c, const std::vector<ModelEntry>& 
       {"relative_error",
        timed ? nlohmann::json((r.verdict.completion_time_s - t.commanded_time_s) / t.commanded_time_s)
              : nlohmann::json()},
+      {"model_command_s", r.model_command_s > 0.0 ? nlohmann::json(r.model_command_s) : nlohmann::json()},
       {"simulated_s", r.duration_s},
       {"diagnostics",
        {{"rest_pen_down_s", r.verdict.rest_pen_down_s},

@@ -1,5 +1,6 @@
 #include "model/artifact.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <nlohmann/json.hpp>
@@ -197,15 +198,53 @@ std::string Mismatch(const ModelArtifact& a, const ModelArtifact& b) {
   return "";
 }
 
+// A manifest's "time_map": {"source": "...", "tasks": {"A": {"command_s": [...], "model_s": [...]}, ...}};
+// an absent one reads as no map.
+std::map<std::string, TimeMap> ReadTimeMaps(JsonReader r, std::string& source) {
+  std::map<std::string, TimeMap> maps;
+  if (!r.Has("tasks")) {
+    r.Read("source", source, Need::kOptional);
+    r.Finish();
+    return maps;
+  }
+  r.Read("source", source, Need::kRequired);
+  const nlohmann::json* tasks = r.Raw("tasks", Need::kRequired);
+  r.Finish();
+  const std::string where = r.path() + "/tasks";
+  if (!tasks->is_object() || tasks->empty())
+    throw ConfigError(r.file(), where, "expected an object of tasks' maps, got " + Excerpt(*tasks));
+  for (const auto& [task, value] : tasks->items()) {
+    if (!value.is_object())
+      throw ConfigError(r.file(), where + "/" + task,
+                        "expected {\"command_s\": [...], \"model_s\": [...]}, got " + Excerpt(value));
+    JsonReader t(value, r.file(), where + "/" + task);
+    TimeMap m;
+    t.Read("command_s", m.command_s, Need::kRequired, Range{0.0, 3600.0, true}, 2);
+    t.Read("model_s", m.model_s, Need::kRequired, Range{0.0, 3600.0, true}, 2);
+    t.Finish();
+    if (m.model_s.size() != m.command_s.size())
+      t.Fail("model_s", std::to_string(m.model_s.size()) + " knots where command_s has " +
+                            std::to_string(m.command_s.size()));
+    for (const auto& [key, v] : {std::pair{"command_s", &m.command_s}, std::pair{"model_s", &m.model_s}})
+      for (size_t i = 1; i < v->size(); ++i)
+        if (!((*v)[i] > (*v)[i - 1]))
+          t.Fail(key, "knots must increase strictly, got " + Excerpt((*v)[i]) + " after " + Excerpt((*v)[i - 1]));
+    maps[task] = std::move(m);
+  }
+  return maps;
+}
+
 ModelArtifact ReadEnsemble(const std::string& path) {
   const nlohmann::json root = JsonReader::ParseFile(path);
   JsonReader r(root, path);
   std::string kind;
   r.ReadChoice("tempo_kind", kind, Need::kRequired, {"ensemble"});
   const nlohmann::json* list = r.Raw("members", Need::kRequired);
+  std::string time_map_source;
+  const std::map<std::string, TimeMap> time_maps = ReadTimeMaps(r.Object("time_map", Need::kOptional), time_map_source);
   r.Finish();
-  if (!list->is_array() || list->size() < 2)
-    throw ConfigError(path, "/members", "expected an array of at least two model files, got " + Excerpt(*list));
+  if (!list->is_array() || list->empty())
+    throw ConfigError(path, "/members", "expected an array of at least one model file, got " + Excerpt(*list));
   const size_t slash = path.rfind('/');
   const std::string folder = slash == std::string::npos ? "" : path.substr(0, slash + 1);
   std::vector<ModelArtifact> members;
@@ -229,10 +268,27 @@ ModelArtifact ReadEnsemble(const std::string& path) {
   first.weights.clear();
   first.members = std::move(members);
   first.member_files = std::move(files);
+  for (const auto& [task, map] : time_maps)
+    if (std::find(first.tasks.begin(), first.tasks.end(), task) == first.tasks.end())
+      throw ConfigError(path, "/time_map/tasks/" + task,
+                        "the members were not trained for task '" + task + "' (tasks " + Join(first.tasks) + ")");
+  first.time_maps = time_maps;
+  first.time_map_source = time_map_source;
   return first;
 }
 
 }  // namespace
+
+double ModelCommand(const ModelArtifact& m, const std::string& task, double T) {
+  const auto found = m.time_maps.find(task);
+  if (found == m.time_maps.end()) return T;
+  const std::vector<double>&c = found->second.command_s, &s = found->second.model_s;
+  if (T <= c.front()) return s.front();
+  if (T >= c.back()) return s.back();
+  const size_t i = static_cast<size_t>(std::upper_bound(c.begin(), c.end(), T) - c.begin());
+  const double w = (T - c[i - 1]) / (c[i] - c[i - 1]);
+  return s[i - 1] + w * (s[i] - s[i - 1]);
+}
 
 ModelArtifact ReadModel(const std::string& path) {
   return EndsWith(path, ".json") ? ReadEnsemble(path) : ReadModelFile(path);

@@ -37,6 +37,14 @@ struct Tensor {
   int64_t cols() const { return shape.size() < 2 ? 1 : shape[1]; }
 };
 
+// A command calibration (a manifest's "time_map", schemas/model.md): for one task, the model's command
+// against the completion time it writes in the loop, as a calibration grid measured it
+// (scripts/fit_time_map.py). Knots, both strictly increasing.
+struct TimeMap {
+  std::vector<double> command_s;  // the completion time asked for
+  std::vector<double> model_s;    // the command the model is given for it
+};
+
 struct ModelArtifact {
   ModelSpec spec;
   ModelRates rates;
@@ -52,7 +60,16 @@ struct ModelArtifact {
   // predictions (run/sources.h). Empty for a single model.
   std::vector<ModelArtifact> members;
   std::vector<std::string> member_files;  // their files, as the manifest's folder and entries make them
+  // A manifest's command calibration, per task (ModelCommand); empty: every task commanded as asked.
+  std::map<std::string, TimeMap> time_maps;
+  std::string time_map_source;  // what measured it (the manifest's "time_map"/"source")
 };
+
+// The command the model is given for a completion time of T s of `task`: T itself when the model has no
+// time map for the task; else linear between the knots, and outside them the nearest knot's (the fastest
+// or slowest letter the calibration wrote reliably: the model is never asked for a command it was not seen
+// to write).
+double ModelCommand(const ModelArtifact& model, const std::string& task, double T);
 
 // The names and shapes of every weight a spec has, in PyTorch's state_dict order.
 std::vector<std::pair<std::string, std::vector<int64_t>>> ExpectedWeights(const ModelSpec& spec);
@@ -64,8 +81,9 @@ void WriteModel(const std::string& path, const ModelArtifact& model);
 //
 // A path ending in .json is an ensemble manifest: {"tempo_kind":
 // "ensemble", "members": ["s1/model.h5", "s2/model.h5", ...]}, member paths relative to the manifest's
-// folder, at least two, each a model file of the same variant, features, tasks, rates, action chunk and
-// normalisation (models of one dataset; schemas/model.md, "Ensembles"). Returns the first member with `members` holding all of them.
+// folder, at least one, each a model file of the same variant, features, tasks, rates, action chunk and
+// normalisation (models of one dataset; schemas/model.md, "Ensembles"), and optionally a "time_map".
+// Returns the first member with `members` holding all of them.
 ModelArtifact ReadModel(const std::string& path);
 // An ensemble's member files as inputs named by `option` (e.g. {"--model", "s1/model.h5"}), for a tool's
 // check that its output is none of its inputs (core/atomic_file.h); empty for a single model.

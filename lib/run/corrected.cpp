@@ -97,9 +97,9 @@ CorrectionResult RecordCorrected(const model::ModelArtifact& m, const std::strin
     if (!letters.count(s.task)) letters[s.task] = writing::LoadLetter(rc.letters_dir, s.task);
     const int task_index =
         static_cast<int>(std::find(m.tasks.begin(), m.tasks.end(), s.task) - m.tasks.begin());
-    ModelSource source(m, s.commanded_time_s, task_index, c.safety.output_margin, c.chunk_ensemble_m);
-    SharedCommand command(source, start_tick,
-                          ModelStepTicks(m, model_file, rc.sim.rates.control_hz, s.commanded_time_s),
+    const double model_T = model::ModelCommand(m, s.task, s.commanded_time_s);  // as in autonomy
+    ModelSource source(m, model_T, task_index, c.safety.output_margin, c.chunk_ensemble_m);
+    SharedCommand command(source, start_tick, ModelStepTicks(m, model_file, rc.sim.rates.control_hz, model_T),
                           o.model_share, truth, rc.sim.paper.height_m, c.safety, period_s);
     data::Demonstration d = record::RecordDemonstration(rc, truth, letters[s.task], s, &command);
     const eval::Verdict v = judge.Evaluate(record::PenTraceOf(d), s.task, s.commanded_time_s);

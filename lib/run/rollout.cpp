@@ -265,8 +265,12 @@ RolloutResult Rollout(const model::ModelArtifact& m, const std::string& model_fi
   CheckModelFitsLoop(m, model_file, c);
   const int task_index = static_cast<int>(std::find(m.tasks.begin(), m.tasks.end(), task) - m.tasks.begin());
   const int control_hz = c.record.sim.rates.control_hz;
-  ModelSource source(m, T, task_index, c.safety.output_margin, c.chunk_ensemble_m);
-  return RunLoop(source, ModelStepTicks(m, model_file, control_hz, T), c, task, T, o);
+  // A time map (model/artifact.h) changes what the model is told, never what the trial is judged against.
+  const double model_T = model::ModelCommand(m, task, T);
+  ModelSource source(m, model_T, task_index, c.safety.output_margin, c.chunk_ensemble_m);
+  RolloutResult r = RunLoop(source, ModelStepTicks(m, model_file, control_hz, model_T), c, task, T, o);
+  r.model_command_s = model_T;
+  return r;
 }
 
 const data::Demonstration& BaselineDemonstration(const data::Recording& rec, const std::string& file,
@@ -303,6 +307,7 @@ nlohmann::json RolloutSummary(const RolloutResult& r) {
                                              : nlohmann::json()},
                    {"duration_s", r.duration_s},
                    {"model_steps", r.model_steps},
+                   {"model_command_s", r.model_command_s > 0.0 ? nlohmann::json(r.model_command_s) : nlohmann::json()},
                    {"saturation_ticks", r.log.saturation_ticks},
                    {"safe_hold", r.held ? nlohmann::json{{"reason", r.hold_reason}, {"at_s", r.hold_at_s}}
                                         : nlohmann::json()}};

@@ -107,6 +107,7 @@ struct RolloutResult {
   std::string hold_reason;
   double hold_at_s = -1.0;
   int64_t model_steps = 0;
+  double model_command_s = -1.0;  // the completion time the model was told (its time map's); < 0: no model
   double duration_s = 0.0;
   RealtimeStats realtime;
 };

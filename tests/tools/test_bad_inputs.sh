@@ -198,12 +198,15 @@ bad 4 "model_rate30.h5: /model_hz: control_hz 1000 and model_hz 30 do not fit to
 bad 4 "model_rate_huge.h5: /model_hz: 4294967346 is out of range" run "$b/model_rate_huge.h5"
 bad 4 "model_rate400.h5: /model_hz: a 400 Hz model cannot run in a 1000 Hz control loop" run "$b/model_rate400.h5"
 bad 4 "model_rate40.h5: /model_hz: model at 40 Hz with look-ahead 1, dataset at 50 Hz" offline --data "$dataset" --model "$b/model_rate40.h5"
-# Ensemble manifests (schemas/model.md, "Ensembles"): one member is no ensemble, a member that is not a model is
-# bad data named by its file, and offline predictions are of single models; a good one runs.
-echo "{\"tempo_kind\": \"ensemble\", \"members\": [\"$model\"]}" > "$b/one.json"
+# Ensemble manifests (schemas/model.md, "Ensembles"): no member is no model, a time map that does not
+# increase is refused at its JSON path, a member that is not a model is bad data named by its file, and
+# offline predictions are of single models; a good one runs.
+echo "{\"tempo_kind\": \"ensemble\", \"members\": []}" > "$b/one.json"
+echo "{\"tempo_kind\": \"ensemble\", \"members\": [\"$model\"], \"time_map\": {\"source\": \"t\", \"tasks\": {\"A\": {\"command_s\": [3, 2], \"model_s\": [3, 4]}}}}" > "$b/map.json"
 echo "{\"tempo_kind\": \"ensemble\", \"members\": [\"$model\", \"$demos\"]}" > "$b/with_demos.json"
 echo "{\"tempo_kind\": \"ensemble\", \"members\": [\"$model\", \"$model\"]}" > "$b/pair.json"
-bad 3 "one.json: /members: expected an array of at least two model files" run "$b/one.json"
+bad 3 "one.json: /members: expected an array of at least one model file" run "$b/one.json"
+bad 3 "map.json: /time_map/tasks/A/command_s: knots must increase strictly" run "$b/map.json"
 bad 4 "demos.h5: /tempo_kind: expected a tempo model file, got 'recording'" grid --model "$b/with_demos.json"
 bad 3 "pair.json: /members: an ensemble runs in the loop only" offline --data "$dataset" --model "$b/pair.json"
 # An output that is an ensemble's member is an input (exit 2, the model kept).

@@ -4,7 +4,9 @@
 # successes (grid.json: {"<variant>-s<seed>": N, "<manifest>.json": N}, from the study that trained them),
 # the paper's default grid (evaluate-paper.json: the demonstrations' gains in autonomy, under which the studies
 # that trained them counted) of its first run and of each manifest it names gives that number again,
-# so a table in docs/results/ is what the committed files do.
+# so a table in docs/results/ is what the committed files do; and the defaults at the top on the default grid
+# (evaluate.json) give models/grid.json's counts, and their time maps are refitted from their calibration
+# grid as committed.
 #   usage: test_committed_models.sh BIN_DIR PYTHON SOURCE_DIR
 set -u
 bin=$1
@@ -23,8 +25,8 @@ done
 [ "$n" -ge 8 ] || fail "only $n committed models found under $src/models"
 e=0
 # Ensemble manifests (schemas/model.md, "Ensembles"), and the recommended models at the top (models/si-tl.json).
-for m in "$src"/models/*/ensemble*.json "$src"/models/*.json; do
-  [ -f "$m" ] || continue
+for m in "$src"/models/*/ensemble*.json "$src"/models/timed/*.json "$src"/models/*.json; do
+  [ "$(basename "$m")" != grid.json ] && [ -f "$m" ] || continue
   "$bin/tempo-run" --model "$m" --task C --time 2 --out "$tmp/rollout.h5" > /dev/null 2> "$tmp/err" ||
     fail "tempo-run on $m: $(cat "$tmp/err")"
   e=$((e + 1))
@@ -56,7 +58,35 @@ print(sum(1 for x in t if x['success'] and x['kind'] != 'extrapolated'))" "$tmp/
   checked=$((checked + 1))
   done
 done
-[ "$checked" -ge 1 ] || fail "no models/*/grid.json to check against"
+# The defaults at the top (models/<variant>.json, three of them with a time map) on the default grid
+# (evaluate.json: the stiffened replica), as docs/results/recommended.md counts them (models/grid.json).
+"$bin/tempo-evaluate" --config "$src/data/configs/evaluate.json" --model "$src"/models/{si-ti,sl-tl,si-tl,sl-ti}.json \
+  --out "$tmp/grid" --jobs 2 --quiet > /dev/null 2> "$tmp/err" || fail "the default grid of models/*.json: $(cat "$tmp/err")"
+"$py" - "$tmp/grid/trials.json" "$src/models/grid.json" "$sanitized" <<'PY' || fail "the defaults' grid is not models/grid.json's"
+import collections, json, os, sys
+t = json.load(open(sys.argv[1]))
+label = {m["label"]: os.path.basename(m["file"]) for m in t["models"]}
+got = collections.Counter(label[x["model"]] for x in t["trials"] if x["success"] and x["kind"] != "extrapolated")
+expected = json.load(open(sys.argv[2]))
+assert sorted(expected) == sorted(label.values()), (expected, label)
+assert sys.argv[3] or {f: got[f] for f in expected} == expected, (dict(got), expected)
+PY
+checked=$((checked + 1))
+[ "$checked" -ge 2 ] || fail "no models/*/grid.json to check against"
+# The defaults' time maps are what make reproduce's rule fits from their ensembles' calibration grid.
+"$bin/tempo-evaluate" --config "$src/data/configs/evaluate-calibrate.json" --out "$tmp/calibrate" --jobs 2 --quiet \
+  --model "$src"/models/steady-ema/ensemble-{SI-TI,SL-TL,SL-TI}.json > /dev/null 2> "$tmp/err" ||
+  fail "the calibration grid: $(cat "$tmp/err")"
+for v in si-ti sl-tl sl-ti; do
+  V=$(echo "$v" | tr a-z A-Z)
+  "$py" "$src/scripts/fit_time_map.py" "$tmp/calibrate/trials.json" --label "$V" \
+    --model "$src/models/steady-ema/ensemble-$V.json" --out "$tmp/$v.json" 2> "$tmp/err" || fail "fit $V: $(cat "$tmp/err")"
+  "$py" -c "
+import json, sys
+a, b = (json.load(open(f))['time_map']['tasks'] for f in sys.argv[1:3])
+assert sys.argv[3] or a == b, 'differs'" "$tmp/$v.json" "$src/models/$v.json" "$sanitized" ||
+    fail "models/$v.json's time map is not the one fitted from models/steady-ema/ensemble-$V.json's calibration grid"
+done
 [ "$e" -ge 5 ] || fail "only $e ensemble manifests under $src/models"
 if [ -n "$sanitized" ]; then
   echo "ok: $n models and $e ensembles run, $checked grid(s) run (a sanitizer build: counts not compared)"

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # make reproduce's chain (the Makefile's file targets, without the build): recorded, prepared, each variant
-# trained for every seed of SEEDS, the seeds run as one ensemble manifest, the grid sharded JOBS ways and
-# merged; a second make finds nothing to do; with one seed the model itself is judged. Tiny configs.
+# trained for every seed of SEEDS, the seeds run as one ensemble manifest, a variant of TIME_MAP_VARIANTS
+# told its command through a time map fitted on its calibration grid, the grid sharded JOBS ways and merged;
+# a second make finds nothing to do; with one seed the model itself is judged (or mapped). Tiny configs.
 #   usage: test_reproduce.sh BIN_DIR PYTHON SOURCE_DIR
 set -u
 bin=$1
@@ -17,10 +18,13 @@ echo '{"layers": 2, "hidden": 8, "iterations": 6, "batch_size": 4, "validation_e
   > "$tmp/train.json"
 echo '{"tasks": ["A", "C"], "completion_times_s": [2, 3], "extrapolation_times_s": [4], "trials": 1, "keep_rollouts": false}' \
   > "$tmp/evaluate.json"
+echo '{"tasks": ["A", "C"], "completion_times_s": [2, 3], "extrapolation_times_s": [], "trials": 1, "keep_rollouts": false}' \
+  > "$tmp/calibrate.json"
 chain() {  # RESULTS SEEDS
   make -C "$src" --no-print-directory "$1/evaluate/summary.json" RESULTS="$1" SEEDS="$2" VARIANTS="SI-TL SL-TI" \
     BIN="$bin" JOBS=2 RECORD_CONFIG="$tmp/record.json" PREPARE_CONFIG="$tmp/prepare.json" \
-    TRAIN_CONFIG="$tmp/train.json" EVALUATE_CONFIG="$tmp/evaluate.json" "${@:3}"
+    TRAIN_CONFIG="$tmp/train.json" EVALUATE_CONFIG="$tmp/evaluate.json" CALIBRATE_CONFIG="$tmp/calibrate.json" \
+    TIME_MAP_VARIANTS=SL-TI "${@:3}"
 }
 chain "$tmp/two" "1 2" > "$tmp/make.log" 2>&1 || fail "make reproduce's chain: $(tail -5 "$tmp/make.log")"
 for v in SI-TL SL-TI; do
@@ -37,7 +41,12 @@ for v in ("SI-TL", "SL-TI"):
 t = json.load(open(os.path.join(out, "evaluate", "trials.json")))
 assert t["shard"] == "complete", t["shard"]
 files = sorted(os.path.relpath(m["file"], out) for m in t["models"] if m["label"] != "baseline")
-assert files == ["models/SI-TL/ensemble.json", "models/SL-TI/ensemble.json"], files
+assert files == ["models/SI-TL/ensemble.json", "models/SL-TI/timed.json"], files
+timed = json.load(open(os.path.join(out, "models", "SL-TI", "timed.json")))
+assert timed["members"] == ["s1/model.h5", "s2/model.h5"], timed
+assert "models/SL-TI/calibrate/trials.json" in timed["time_map"]["source"], timed["time_map"]
+calibrated = json.load(open(os.path.join(out, "models", "SL-TI", "calibrate", "trials.json")))
+assert len(calibrated["trials"]) == 4, len(calibrated["trials"])  # (A, C) x (2, 3 s)
 assert all(len(m.get("members", [])) == 2 for m in t["models"] if m["label"] != "baseline"), t["models"]
 assert len(t["trials"]) == 3 * 6, len(t["trials"])  # two ensembles and the baseline x (A, C) x (2, 3, 4 s)
 PY
@@ -50,6 +59,7 @@ chain "$tmp/one" "1" > "$tmp/make1.log" 2>&1 || fail "make reproduce's chain wit
 import json, os, sys
 t = json.load(open(os.path.join(sys.argv[1], 'evaluate', 'trials.json')))
 files = sorted(os.path.relpath(m['file'], sys.argv[1]) for m in t['models'] if m['label'] != 'baseline')
-assert files == ['models/SI-TL/s1/model.h5', 'models/SL-TI/s1/model.h5'], files" "$tmp/one" ||
-  fail "with one seed the grid did not judge the models themselves"
+assert files == ['models/SI-TL/s1/model.h5', 'models/SL-TI/timed.json'], files
+assert json.load(open(os.path.join(sys.argv[1], 'models', 'SL-TI', 'timed.json')))['members'] == ['s1/model.h5']" \
+  "$tmp/one" || fail "with one seed the grid did not judge the models themselves (SL-TI: its map of the model)"
 echo ok
