@@ -51,7 +51,18 @@ RunConfig ReadRunConfig(JsonReader r) {
     c.replica_gains = gains;
   }
   r.Finish();
+  try {
+    c.files = ReadLoopFiles(c.record);
+  } catch (const InputError&) {  // a rollout reads them again and says why
+  }
   return c;
+}
+
+std::shared_ptr<const LoopFiles> ReadLoopFiles(const record::RecordConfig& c) {
+  std::map<std::string, writing::LetterTemplate> letters;
+  for (const char* task : {"A", "B", "C"}) letters[task] = writing::LoadLetter(c.letters_dir, task);
+  eval::Judge judge(c.judge, {letters["A"], letters["B"], letters["C"]});
+  return std::make_shared<const LoopFiles>(LoopFiles{std::move(letters), std::move(judge)});
 }
 
 const control::BilateralGains& ReplicaGains(const RunConfig& c) {
@@ -100,8 +111,11 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
   params.friction.coulomb_Nm *= p.friction_scale;
   params.friction.viscous_Nms_per_rad *= p.friction_scale;
   const robot::RobotModel truth(params);
-  const writing::LetterTemplate letter = writing::LoadLetter(c.record.letters_dir, task);
-  Vec3 q0 = record::StartPose(c.record, truth, letter);
+  const std::shared_ptr<const LoopFiles> files = c.files ? c.files : ReadLoopFiles(c.record);
+  const auto letter = files->letters.find(task);
+  if (letter == files->letters.end())
+    throw ConfigError(c.record.letters_dir, "/" + task, "no letter '" + task + "' to write (A, B or C)");
+  Vec3 q0 = record::StartPose(c.record, truth, letter->second);
   for (int j = 0; j < 3; ++j) q0[j] += p.start_offset_rad[static_cast<size_t>(j)];
 
   sim::SimulatedArm replica(truth, sim.arm, sim.rates, sim.paper, p.seed * 2 + 1, &fitted);
@@ -195,9 +209,8 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
     r.realtime.p99_latency_us =
         latencies_us[static_cast<size_t>(0.99 * static_cast<double>(latencies_us.size() - 1))];
   }
-  const eval::Judge judge(judge_config);
   const eval::PenTrace trace = record::PenTraceOf(d);
-  r.verdict = judge.Evaluate(trace, task, T);
+  r.verdict = files->judge.Evaluate(trace, task, T);
   d.measured_time_s = std::isfinite(r.verdict.completion_time_s) ? r.verdict.completion_time_s : -1.0;
   return r;
 }

@@ -22,6 +22,8 @@
 
 #include <array>
 #include <cstdint>
+#include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -42,6 +44,15 @@ struct SafetyConfig {
   double deadline_overrun_periods = 1.0;
 };
 
+// The files a rollout reads beside its configs, read once: the letters' templates (A, B, C of the record
+// config's letters_dir) and the judge over them. (The robot file is the sim config's: sim::SimConfig::robot.)
+struct LoopFiles {
+  std::map<std::string, writing::LetterTemplate> letters;
+  eval::Judge judge;
+};
+// Throws InputError naming a letter file that is missing or bad.
+std::shared_ptr<const LoopFiles> ReadLoopFiles(const record::RecordConfig& c);
+
 struct RunConfig {
   record::RecordConfig record;  // the simulator, the start pose (operator), the judge and the letters
   std::string record_source = "configs/record.json";
@@ -55,6 +66,9 @@ struct RunConfig {
   // pulled toward the replica by the other half of the position term; in autonomy the command does not move,
   // so the replica alone closes the error, with half the pair's stiffness and damping (docs/autonomy.md).
   std::optional<control::BilateralGains> replica_gains;
+  // Read with the config (ReadRunConfig) and shared by its copies, so that a grid of trials reads them once;
+  // null for a config built in code or when they could not be read (a rollout then reads them, and says why).
+  std::shared_ptr<const LoopFiles> files;
 };
 
 // The gains the replica runs under alone: the run config's replica_gains, or the simulator's.

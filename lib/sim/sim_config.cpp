@@ -7,22 +7,23 @@ namespace tempo::sim {
 namespace {
 std::array<double, 3> ToArray(const Vec3& v) { return {v[0], v[1], v[2]}; }
 
-// A bad value that the overrides set is this config's mistake: named here, at its JSON path under
-// robot_overrides, with the robot file it patches as context. A bad value of the robot file itself is left
-// to LoadRobotOf, which names the robot file.
-void CheckRobotOverrides(const JsonReader& r, const SimConfig& c) {
+// The robot file as the overrides patch it, read once. A bad value that the overrides set is this config's
+// mistake: named here, at its JSON path under robot_overrides, with the robot file it patches as context. A
+// bad robot file itself is left to LoadRobotOf, which names it (null here).
+std::shared_ptr<const robot::RobotParameters> ReadRobot(const JsonReader& r, const SimConfig& c) {
   const std::string robot_path = ResolveDataPath(c.robot_file);
   try {
-    robot::LoadRobotParameters(robot_path, &c.robot_overrides);
+    return std::make_shared<const robot::RobotParameters>(
+        robot::LoadRobotParameters(robot_path, &c.robot_overrides));
   } catch (const InputError& e) {
     const std::string& field = e.field();
-    if (field.empty() || field.front() != '/') return;
+    if (c.robot_overrides.empty() || field.empty() || field.front() != '/') return nullptr;
     bool overridden = false;
     try {
       overridden = c.robot_overrides.contains(nlohmann::json::json_pointer(field));
     } catch (const nlohmann::json::exception&) {
     }
-    if (!overridden) return;
+    if (!overridden) return nullptr;
     r.Fail("robot_overrides" + field, e.reason() + " (overriding " + robot_path + ")");
   }
 }
@@ -36,8 +37,8 @@ SimConfig ReadSimConfig(JsonReader r) {
     if (!o->is_object())
       r.Fail("robot_overrides", "expected an object (a JSON merge patch), got " + Excerpt(*o));
     c.robot_overrides = *o;
-    CheckRobotOverrides(r, c);
   }
+  c.robot = ReadRobot(r, c);
   r.Read("control_rate_hz", c.rates.control_hz, Need::kOptional, Range::Closed(100, 10000));
   r.Read("plant_substeps", c.rates.plant_substeps, Need::kOptional, Range::Closed(1, 100));
   {
@@ -117,6 +118,7 @@ nlohmann::json SimConfigToJson(const SimConfig& c) {
 }
 
 robot::RobotParameters LoadRobotOf(const SimConfig& c) {
+  if (c.robot) return *c.robot;
   try {
     return robot::LoadRobotParameters(ResolveDataPath(c.robot_file), &c.robot_overrides);
   } catch (const InputError& e) {

@@ -3,6 +3,7 @@
 // schemas/sim.schema.json.
 #pragma once
 
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -21,13 +22,17 @@ struct SimConfig {
   control::BilateralGains gains;
   ArmConfig arm;
   PaperParameters paper;
+  // The robot file as robot_overrides patch it, read once with the config (ReadSimConfig) and shared by its
+  // copies; null for a config built in code, or when the file could not be read (LoadRobotOf then says why).
+  std::shared_ptr<const robot::RobotParameters> robot;
 };
 
 // Strict read of a sim config object (every key optional, defaults as above).
 SimConfig ReadSimConfig(JsonReader reader);
 SimConfig LoadSimConfig(const std::string& file);
 nlohmann::json SimConfigToJson(const SimConfig& c);
-// The plant truth the config names.
+// The plant truth the config names: the parameters read with the config, else read now. Throws InputError
+// naming the robot file (and the overrides) when it is bad.
 robot::RobotParameters LoadRobotOf(const SimConfig& c);
 
 }  // namespace tempo::sim
