@@ -101,9 +101,9 @@ trained = $(RESULTS)/models/$(1)/ensemble.json
 endif
 # The variants told another completion time than the one asked for, by a time map fitted on the calibration
 # grid (CALIBRATE_CONFIG, under the same run config as EVALUATE_CONFIG's; scripts/fit_time_map.py,
-# docs/autonomy.md, "The completion time"): $(RESULTS)/models/<variant>/timed.json. Empty: none.
+# docs/results/study-time-map.md): $(RESULTS)/models/<variant>/timed.json. Empty: none.
 TIME_MAP_VARIANTS ?= SI-TI SL-TL SL-TI
-CALIBRATE_CONFIG ?= data/configs/calibrate.json
+CALIBRATE_CONFIG ?= data/configs/evaluate-calibrate.json
 # What the grid judges per variant.
 MODELS = $(foreach v,$(VARIANTS),$(if $(filter $(v),$(TIME_MAP_VARIANTS)),$(RESULTS)/models/$(v)/timed.json,$(call trained,$(v))))
 

@@ -2,7 +2,7 @@
 """Fits a model's command calibration (a manifest's "time_map", schemas/model.md) from a calibration grid.
 
 A trained model told "write A in T s" writes it in f(T) s, not T: in the loop its pace follows the
-replica's state as much as the command (docs/autonomy.md, "Time"). A calibration grid measures f: the
+replica's state as much as the command (docs/results/study-time-map.md). A calibration grid measures f: the
 model commanded at many T, each trial judged, its completion time kept. Per task, this script keeps the
 commands the model wrote reliably (a share of successes of at least --min-success), fits f there as a
 non-decreasing function of T (pooled adjacent violators, the mean completion time of the successes weighted
