@@ -56,12 +56,19 @@ nlohmann::json ModelsJson(const std::vector<eval::ModelEntry>& models) {
 }
 
 // The trials of the small grid for both models, run once for the whole suite (24 rollouts).
-const nlohmann::json& AllTrials() {
-  static const nlohmann::json trials = [] {
+const std::vector<eval::Trial>& AllTrials() {
+  static const std::vector<eval::Trial> trials = [] {
     const eval::EvaluateConfig c = SmallConfig();
-    return eval::RunTrials(c, Models(c), 0, 1, ::testing::TempDir(), nlohmann::json::array(), {});
+    return eval::RunTrials(c, Models(c), 0, 1, ::testing::TempDir(), {}, {});
   }();
   return trials;
+}
+
+// Trials as trials.json holds them, for comparing whole trials.
+nlohmann::json Json(const std::vector<eval::Trial>& trials) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const eval::Trial& t : trials) j.push_back(eval::TrialToJson(t));
+  return j;
 }
 
 TEST(ExpandTrials, EnumeratesModelsTasksCommandsAndTrialsWithConsecutiveIndices) {
@@ -92,15 +99,17 @@ TEST(TrialPerturbation, IsTheSameForEveryModelAndRun) {
   EXPECT_EQ(p.encoder_noise_rad, q.encoder_noise_rad);
   // Both models of a run met the same perturbation in every condition (the second model's trials follow the
   // first's by 12).
-  const nlohmann::json& trials = AllTrials();
+  const std::vector<eval::Trial>& trials = AllTrials();
   ASSERT_EQ(trials.size(), 24u);
   for (size_t i = 0; i < 12; ++i) {
-    EXPECT_EQ(trials[i]["model"], "hold-A");
-    EXPECT_EQ(trials[i + 12]["model"], "hold-C");
-    EXPECT_EQ(trials[i]["perturbation"], trials[i + 12]["perturbation"]) << i;
+    EXPECT_EQ(trials[i].model, "hold-A");
+    EXPECT_EQ(trials[i + 12].model, "hold-C");
+    EXPECT_EQ(trials[i].start_offset_rad, trials[i + 12].start_offset_rad) << i;
+    EXPECT_EQ(trials[i].friction_scale, trials[i + 12].friction_scale) << i;
+    EXPECT_EQ(trials[i].encoder_noise_rad, trials[i + 12].encoder_noise_rad) << i;
     const run::Perturbation expected =
-        eval::TrialPerturbation(c, trials[i]["task"], trials[i]["commanded_time_s"], trials[i]["trial"]);
-    EXPECT_EQ(trials[i]["perturbation"]["friction_scale"].get<double>(), expected.friction_scale);
+        eval::TrialPerturbation(c, trials[i].task, trials[i].commanded_time_s, trials[i].trial);
+    EXPECT_EQ(trials[i].friction_scale, expected.friction_scale);
   }
 }
 
@@ -155,33 +164,32 @@ TEST(CommandKind, IsTrainedExtrapolatedOrUntrained) {
   const eval::EvaluateConfig c = SmallConfig();
   model::ModelArtifact m = ConstantModel(Hold(StartOf(c.run, "A")));
   m.trained_times = {{"A", {1.0}}, {"C", {2.0}}};
-  EXPECT_EQ(eval::CommandKind(c, m, "A", 1.0), "trained");
-  EXPECT_EQ(eval::CommandKind(c, m, "C", 2.0), "trained");
-  EXPECT_EQ(eval::CommandKind(c, m, "A", 2.0), "untrained");
-  EXPECT_EQ(eval::CommandKind(c, m, "C", 1.0), "untrained");
-  EXPECT_EQ(eval::CommandKind(c, m, "B", 1.0), "untrained");  // a task without training data
-  EXPECT_EQ(eval::CommandKind(c, m, "A", 3.0), "extrapolated");
+  EXPECT_EQ(eval::KindOf(c, m, "A", 1.0), eval::CommandKind::kTrained);
+  EXPECT_EQ(eval::KindOf(c, m, "C", 2.0), eval::CommandKind::kTrained);
+  EXPECT_EQ(eval::KindOf(c, m, "A", 2.0), eval::CommandKind::kUntrained);
+  EXPECT_EQ(eval::KindOf(c, m, "C", 1.0), eval::CommandKind::kUntrained);
+  EXPECT_EQ(eval::KindOf(c, m, "B", 1.0), eval::CommandKind::kUntrained);  // a task without training data
+  EXPECT_EQ(eval::KindOf(c, m, "A", 3.0), eval::CommandKind::kExtrapolated);
   m.trained_times.clear();  // a model that records no training commands
-  EXPECT_EQ(eval::CommandKind(c, m, "A", 1.0), "untrained");
+  EXPECT_EQ(eval::KindOf(c, m, "A", 1.0), eval::CommandKind::kUntrained);
+  EXPECT_STREQ(eval::KindName(eval::CommandKind::kExtrapolated), "extrapolated");
 }
 
 TEST(RunTrials, InShardsMergedEqualsOneRun) {
   const eval::EvaluateConfig c = SmallConfig();
   const std::vector<eval::ModelEntry> models = Models(c);
-  nlohmann::json merged = nlohmann::json::array();
+  std::vector<eval::Trial> merged;
   for (int shard = 0; shard < 3; ++shard) {
-    const nlohmann::json part =
-        eval::RunTrials(c, models, shard, 3, ::testing::TempDir(), nlohmann::json::array(), {});
+    const std::vector<eval::Trial> part = eval::RunTrials(c, models, shard, 3, ::testing::TempDir(), {}, {});
     EXPECT_EQ(part.size(), 8u);
-    for (const auto& t : part) {
-      EXPECT_EQ(t["index"].get<size_t>() % 3, static_cast<size_t>(shard));
+    for (const eval::Trial& t : part) {
+      EXPECT_EQ(t.index % 3, static_cast<size_t>(shard));
       merged.push_back(t);
     }
   }
-  std::sort(merged.begin(), merged.end(),
-            [](const auto& a, const auto& b) { return a["index"] < b["index"]; });
-  const nlohmann::json& whole = AllTrials();
-  EXPECT_EQ(merged, whole);
+  std::sort(merged.begin(), merged.end(), [](const auto& a, const auto& b) { return a.index < b.index; });
+  const std::vector<eval::Trial>& whole = AllTrials();
+  EXPECT_EQ(Json(merged), Json(whole));
   EXPECT_EQ(eval::Aggregate(c, ModelsJson(models), merged, "shards"),
             eval::Aggregate(c, ModelsJson(models), whole, "whole"));
 }
@@ -192,9 +200,9 @@ TEST(RunTrials, ReportsProgressAfterEachTrial) {
   c.completion_times_s = {1.0};
   c.extrapolation_times_s = {};
   std::vector<std::pair<size_t, size_t>> calls;
-  const nlohmann::json trials = eval::RunTrials(
-      c, {Models(c)[0]}, 0, 1, ::testing::TempDir(), nlohmann::json::array(),
-      [&](size_t done, size_t total, const nlohmann::json&) { calls.emplace_back(done, total); });
+  const std::vector<eval::Trial> trials = eval::RunTrials(
+      c, {Models(c)[0]}, 0, 1, ::testing::TempDir(), {},
+      [&](size_t done, size_t total, const std::vector<eval::Trial>&) { calls.emplace_back(done, total); });
   EXPECT_EQ(trials.size(), 2u);
   EXPECT_EQ(calls, (std::vector<std::pair<size_t, size_t>>{{1, 2}, {2, 2}}));
 }
@@ -204,43 +212,42 @@ TEST(RunTrials, ReportsProgressAfterEachTrial) {
 TEST(RunTrials, OnSeveralThreadsGivesTheSameTrialsAndPassesErrorsOn) {
   const eval::EvaluateConfig c = SmallConfig();
   const auto models = Models(c);
-  const nlohmann::json one =
-      eval::RunTrials(c, models, 0, 1, ::testing::TempDir(), nlohmann::json::array(), {}, 1);
+  const std::vector<eval::Trial> one = eval::RunTrials(c, models, 0, 1, ::testing::TempDir(), {}, {}, 1);
   size_t calls = 0, last = 0;
-  const nlohmann::json three = eval::RunTrials(
-      c, models, 0, 1, ::testing::TempDir(), nlohmann::json::array(),
-      [&](size_t done, size_t, const nlohmann::json& so_far) {
+  const std::vector<eval::Trial> three = eval::RunTrials(
+      c, models, 0, 1, ::testing::TempDir(), {},
+      [&](size_t done, size_t, const std::vector<eval::Trial>& so_far) {
         ++calls;
         last = std::max(last, done);
         EXPECT_EQ(so_far.size(), done);
       },
       3);
-  EXPECT_EQ(three, one);
+  EXPECT_EQ(Json(three), Json(one));
   EXPECT_EQ(calls, one.size());
   EXPECT_EQ(last, one.size());
   EXPECT_THROW(eval::RunTrials(
-                   c, models, 0, 1, ::testing::TempDir(), nlohmann::json::array(),
-                   [](size_t, size_t, const nlohmann::json&) { throw IoError("disk full"); }, 2),
+                   c, models, 0, 1, ::testing::TempDir(), {},
+                   [](size_t, size_t, const std::vector<eval::Trial>&) { throw IoError("disk full"); }, 2),
                IoError);
 }
 
 TEST(Aggregate, RefusesAMissingOrRepeatedTrial) {
   const eval::EvaluateConfig c = SmallConfig();
   const nlohmann::json models = ModelsJson(Models(c));
-  const nlohmann::json& trials = AllTrials();
+  const std::vector<eval::Trial>& trials = AllTrials();
   EXPECT_NO_THROW(eval::Aggregate(c, models, trials, "all"));
-  nlohmann::json missing = trials;
+  std::vector<eval::Trial> missing = trials;
   missing.erase(missing.begin() + 5);
   EXPECT_THROW(eval::Aggregate(c, models, missing, "missing"), DataError);
-  nlohmann::json repeated = trials;
+  std::vector<eval::Trial> repeated = trials;
   repeated.push_back(trials[7]);
   EXPECT_THROW(eval::Aggregate(c, models, repeated, "repeated"), DataError);
-  nlohmann::json swapped = missing;  // as many trials as the grid, one of them twice
+  std::vector<eval::Trial> swapped = missing;  // as many trials as the grid, one of them twice
   swapped.push_back(trials[7]);
   ASSERT_EQ(swapped.size(), trials.size());
   EXPECT_THROW(eval::Aggregate(c, models, swapped, "swapped"), DataError);
-  nlohmann::json outside = trials;
-  outside.back()["index"] = 24;
+  std::vector<eval::Trial> outside = trials;
+  outside.back().index = 24;
   EXPECT_THROW(eval::Aggregate(c, models, outside, "outside"), DataError);
   try {
     eval::Aggregate(c, models, missing, "the parts d0 ...");
@@ -250,8 +257,8 @@ TEST(Aggregate, RefusesAMissingOrRepeatedTrial) {
     EXPECT_NE(std::string(e.what()).find("trial 5 of 24 is missing"), std::string::npos) << e.what();
   }
   // A trial whose fields are not those of its index would be counted in another cell (or in none).
-  nlohmann::json moved = trials;
-  moved[0]["commanded_time_s"] = 1e308;
+  std::vector<eval::Trial> moved = trials;
+  moved[0].commanded_time_s = 1e308;
   try {
     eval::Aggregate(c, models, moved, "moved");
     FAIL() << "no error";
@@ -284,9 +291,9 @@ TEST(Aggregate, CountsEveryCellAndTheKindsOfCommands) {
 
 TEST(TableMarkdown, MarksTrainedCellsInBoldAndCountsSuccesses) {
   const eval::EvaluateConfig c = SmallConfig();
-  for (const auto& t : AllTrials()) {
-    EXPECT_FALSE(t["success"].get<bool>()) << t.dump();
-    EXPECT_EQ(t["reason"], "unfinished") << t.dump();  // holding still, it never writes
+  for (const eval::Trial& t : AllTrials()) {
+    EXPECT_FALSE(t.success) << eval::TrialToJson(t).dump();
+    EXPECT_EQ(t.reason, "unfinished") << eval::TrialToJson(t).dump();  // holding still, it never writes
   }
   const nlohmann::json a = eval::Aggregate(c, ModelsJson(Models(c)), AllTrials(), "all");
   const std::string md = eval::TableMarkdown(a);
@@ -329,7 +336,7 @@ TEST(RunTrials, KeepsTheRolloutOfTheFirstTrialOfEveryCondition) {
   const std::string dir = ::testing::TempDir() + "tempo_grid_keep";
   fs::remove_all(dir);
   const std::vector<eval::ModelEntry> models = Models(c);
-  const nlohmann::json trials = eval::RunTrials(c, {models[1]}, 0, 1, dir, nlohmann::json::array(), {});
+  const std::vector<eval::Trial> trials = eval::RunTrials(c, {models[1]}, 0, 1, dir, {}, {});
   ASSERT_EQ(trials.size(), 12u);
   std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator(dir + "/rollouts/hold-C"))
@@ -346,23 +353,59 @@ TEST(RunTrials, KeepsTheRolloutOfTheFirstTrialOfEveryCondition) {
   const nlohmann::json made = nlohmann::json::parse(r.config_json);
   EXPECT_EQ(made["tool"], "tempo-evaluate");
   EXPECT_EQ(made["trial"]["trial"], 0);
-  EXPECT_EQ(made["trial"], trials[8]);  // C, 2 s, trial 0
+  EXPECT_EQ(made["trial"], eval::TrialToJson(trials[8]));  // C, 2 s, trial 0
   fs::remove_all(dir);
 }
 
 TEST(RunTrials, SkipsTheTrialsAnInterruptedRunFinished) {
   const eval::EvaluateConfig c = SmallConfig();
-  const nlohmann::json& all = AllTrials();
-  nlohmann::json finished = nlohmann::json::array();
+  const std::vector<eval::Trial>& all = AllTrials();
+  std::vector<eval::Trial> finished;
   for (size_t i = 0; i < all.size(); i += 2) finished.push_back(all[i]);
-  finished[0]["detail"] = "kept from the interrupted run";  // a kept trial is not run again
+  finished[0].detail = "kept from the interrupted run";  // a kept trial is not run again
   size_t ran = 0;
-  const nlohmann::json resumed = eval::RunTrials(c, Models(c), 0, 1, ::testing::TempDir(), finished,
-                                                 [&](size_t, size_t, const nlohmann::json&) { ++ran; });
+  const std::vector<eval::Trial> resumed =
+      eval::RunTrials(c, Models(c), 0, 1, ::testing::TempDir(), finished,
+                      [&](size_t, size_t, const std::vector<eval::Trial>&) { ++ran; });
   ASSERT_EQ(resumed.size(), all.size());
-  EXPECT_EQ(resumed[0]["detail"], "kept from the interrupted run");
-  for (size_t i = 1; i < all.size(); ++i) EXPECT_EQ(resumed[i], all[i]) << i;
+  EXPECT_EQ(resumed[0].detail, "kept from the interrupted run");
+  for (size_t i = 1; i < all.size(); ++i) EXPECT_EQ(eval::TrialToJson(resumed[i]), eval::TrialToJson(all[i])) << i;
   EXPECT_EQ(ran, all.size() - finished.size());
+}
+
+// A trial as trials.json holds it reads back to itself; a field the summary reads, missing or of the wrong
+// kind, is bad data named at its JSON path.
+TEST(Trial, ReadsBackWhatItWritesAndRefusesFieldsTheSummaryCannotRead) {
+  eval::Trial t = AllTrials()[5];
+  t.safe_hold = eval::Trial::Hold{"torque limit", 1.25};
+  t.model_command_s = 2.5;
+  const nlohmann::json j = eval::TrialToJson(t);
+  EXPECT_EQ(eval::TrialToJson(eval::ReadTrial(j, "t.json", "/trials/3")), j);
+  EXPECT_EQ(j["kind"], "extrapolated");  // A at 3 s, the small grid's extrapolation
+  auto refused = [&](nlohmann::json bad, const std::string& expected) {
+    try {
+      eval::ReadTrial(bad, "t.json", "/trials/3");
+      ADD_FAILURE() << "accepted " << bad.dump();
+    } catch (const DataError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
+  };
+  nlohmann::json no_success = j;
+  no_success.erase("success");
+  refused(no_success, "t.json: /trials/3/success: missing");
+  nlohmann::json kind = j;
+  kind["kind"] = "seen";
+  refused(kind, "/trials/3/kind: expected trained, untrained or extrapolated, got \"seen\"");
+  nlohmann::json error = j;
+  error["relative_error"] = "late";
+  refused(error, "/trials/3/relative_error: expected a number or null");
+  nlohmann::json hold = j;
+  hold["safe_hold"] = {{"reason", 3}, {"at_s", 1.0}};
+  refused(hold, "/trials/3/safe_hold/reason: expected a string, got 3");
+  refused(nlohmann::json::array(), "/trials/3: expected a trial with its index");
+  nlohmann::json old = j;  // a trials.json of an older tempo, without the time map's field
+  old.erase("model_command_s");
+  EXPECT_FALSE(eval::ReadTrial(old, "t.json", "/trials/3").model_command_s.has_value());
 }
 
 }  // namespace

@@ -117,15 +117,139 @@ run::Perturbation TrialPerturbation(const EvaluateConfig& c, const std::string& 
                                static_cast<uint64_t>(record::DemoSeed(c.seed, task, time_s, trial)));
 }
 
-std::string CommandKind(const EvaluateConfig& c, const model::ModelArtifact& m, const std::string& task,
-                        double t) {
+const char* KindName(CommandKind kind) {
+  switch (kind) {
+    case CommandKind::kTrained:
+      return "trained";
+    case CommandKind::kExtrapolated:
+      return "extrapolated";
+    case CommandKind::kUntrained:
+      break;
+  }
+  return "untrained";
+}
+
+CommandKind KindOf(const EvaluateConfig& c, const model::ModelArtifact& m, const std::string& task, double t) {
   if (std::find(c.extrapolation_times_s.begin(), c.extrapolation_times_s.end(), t) !=
       c.extrapolation_times_s.end())
-    return "extrapolated";
+    return CommandKind::kExtrapolated;
   const auto it = m.trained_times.find(task);
   if (it != m.trained_times.end() && std::find(it->second.begin(), it->second.end(), t) != it->second.end())
-    return "trained";
-  return "untrained";
+    return CommandKind::kTrained;
+  return CommandKind::kUntrained;
+}
+
+namespace {
+nlohmann::json Optional(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); }
+}  // namespace
+
+nlohmann::json TrialToJson(const Trial& t) {
+  return {{"index", t.index},
+          {"model", t.model},
+          {"variant", t.variant},
+          {"task", t.task},
+          {"commanded_time_s", t.commanded_time_s},
+          {"trial", t.trial},
+          {"kind", KindName(t.kind)},
+          {"success", t.success},
+          {"reason", t.reason},
+          {"detail", t.detail},
+          {"completion_time_s", Optional(t.completion_time_s)},
+          {"relative_error", Optional(t.relative_error)},
+          {"model_command_s", Optional(t.model_command_s)},
+          {"simulated_s", t.simulated_s},
+          {"diagnostics",
+           {{"rest_pen_down_s", t.rest_pen_down_s},
+            {"peak_force_N", t.peak_force_N},
+            {"progress_at_command", t.progress_at_command},
+            {"progress_end", t.progress_end}}},
+          {"safe_hold",
+           t.safe_hold ? nlohmann::json{{"reason", t.safe_hold->reason}, {"at_s", t.safe_hold->at_s}}
+                       : nlohmann::json()},
+          {"perturbation",
+           {{"start_offset_rad", t.start_offset_rad},
+            {"friction_scale", t.friction_scale},
+            {"encoder_noise_rad", t.encoder_noise_rad}}}};
+}
+
+Trial ReadTrial(const nlohmann::json& j, const std::string& file, const std::string& where) {
+  if (!j.is_object() || !j.contains("index") || !j["index"].is_number_unsigned())
+    throw DataError(file, where, "expected a trial with its index, got " + Excerpt(j));
+  auto bad = [&](const nlohmann::json& v, const std::string& path, const char* expected) {
+    throw DataError(file, where + path, std::string("expected ") + expected + ", got " + Excerpt(v));
+  };
+  // The value at `path` (keys below the trial, "/diagnostics/peak_force_N"): null when an optional one is
+  // absent; a required one absent is "missing".
+  auto at = [&](const std::string& path, bool required) -> const nlohmann::json* {
+    const nlohmann::json::json_pointer pointer(path);
+    if (!j.contains(pointer)) {
+      if (required) throw DataError(file, where + path, "missing");
+      return nullptr;
+    }
+    return &j.at(pointer);
+  };
+  auto text = [&](const std::string& path, bool required, std::string& out) {
+    if (const nlohmann::json* v = at(path, required)) {
+      if (!v->is_string()) bad(*v, path, "a string");
+      out = v->get<std::string>();
+    }
+  };
+  auto number = [&](const std::string& path, bool required, double& out) {
+    if (const nlohmann::json* v = at(path, required)) {
+      if (!v->is_number()) bad(*v, path, "a number");
+      out = v->get<double>();
+    }
+  };
+  auto number_or_null = [&](const std::string& path, bool required, std::optional<double>& out) {
+    if (const nlohmann::json* v = at(path, required)) {
+      if (!v->is_number() && !v->is_null()) bad(*v, path, "a number or null");
+      if (v->is_number()) out = v->get<double>();
+    }
+  };
+  Trial t;
+  t.index = j["index"].get<size_t>();
+  text("/model", true, t.model);
+  text("/task", true, t.task);
+  std::string kind;
+  text("/kind", true, kind);
+  if (kind == "trained") {
+    t.kind = CommandKind::kTrained;
+  } else if (kind == "extrapolated") {
+    t.kind = CommandKind::kExtrapolated;
+  } else if (kind != "untrained") {
+    bad(j["kind"], "/kind", "trained, untrained or extrapolated");
+  }
+  number("/commanded_time_s", true, t.commanded_time_s);
+  if (const nlohmann::json* v = at("/success", true)) {
+    if (!v->is_boolean()) bad(*v, "/success", "true or false");
+    t.success = v->get<bool>();
+  }
+  number_or_null("/relative_error", true, t.relative_error);
+  text("/variant", false, t.variant);
+  if (const nlohmann::json* v = at("/trial", false)) {
+    if (!v->is_number_integer()) bad(*v, "/trial", "an integer");
+    t.trial = v->get<int>();
+  }
+  text("/reason", false, t.reason);
+  text("/detail", false, t.detail);
+  number_or_null("/completion_time_s", false, t.completion_time_s);
+  number_or_null("/model_command_s", false, t.model_command_s);
+  number("/simulated_s", false, t.simulated_s);
+  number("/diagnostics/rest_pen_down_s", false, t.rest_pen_down_s);
+  number("/diagnostics/peak_force_N", false, t.peak_force_N);
+  number("/diagnostics/progress_at_command", false, t.progress_at_command);
+  number("/diagnostics/progress_end", false, t.progress_end);
+  if (const nlohmann::json* v = at("/safe_hold", false); v && !v->is_null()) {
+    Trial::Hold hold;
+    text("/safe_hold/reason", true, hold.reason);
+    number("/safe_hold/at_s", true, hold.at_s);
+    t.safe_hold = hold;
+  }
+  for (size_t k = 0; k < 3; ++k)
+    number("/perturbation/start_offset_rad/" + std::to_string(k), false, t.start_offset_rad[k]);
+  number("/perturbation/friction_scale", false, t.friction_scale);
+  number("/perturbation/encoder_noise_rad", false, t.encoder_noise_rad);
+  return t;
 }
 
 ModelEntry BaselineEntry(const std::string& file) {
@@ -144,51 +268,47 @@ ModelEntry BaselineEntry(const std::string& file) {
 
 namespace {
 
-// One trial: its rollout, its JSON object and, if kept, its rollout file.
-nlohmann::json RunTrial(const EvaluateConfig& c, const std::vector<ModelEntry>& models, const TrialSpec& t,
-                        const std::string& out_dir) {
+// One trial: its rollout, its result and, if kept, its rollout file.
+Trial RunTrial(const EvaluateConfig& c, const std::vector<ModelEntry>& models, const TrialSpec& t,
+               const std::string& out_dir) {
   const ModelEntry& m = models[t.model];
   run::RolloutOptions o;
   o.perturbation = TrialPerturbation(c, t.task, t.commanded_time_s, t.trial);
   run::RolloutResult r =
       m.baseline ? run::RolloutBaseline(*m.baseline, m.file, c.run, t.task, t.commanded_time_s, t.trial, o)
                  : run::Rollout(m.artifact, m.file, c.run, t.task, t.commanded_time_s, o);
-  const bool timed = std::isfinite(r.verdict.completion_time_s);
-  nlohmann::json trial = {
-      {"index", t.index},
-      {"model", m.label},
-      {"variant", m.baseline ? std::string("baseline") : model::VariantName(m.artifact.spec.variant)},
-      {"task", t.task},
-      {"commanded_time_s", t.commanded_time_s},
-      {"trial", t.trial},
-      {"kind", CommandKind(c, m.artifact, t.task, t.commanded_time_s)},
-      {"success", r.verdict.success},
-      {"reason", r.verdict.reason},
-      {"detail", r.verdict.detail},
-      {"completion_time_s", timed ? nlohmann::json(r.verdict.completion_time_s) : nlohmann::json()},
-      {"relative_error",
-       timed ? nlohmann::json((r.verdict.completion_time_s - t.commanded_time_s) / t.commanded_time_s)
-             : nlohmann::json()},
-      {"model_command_s", r.model_command_s > 0.0 ? nlohmann::json(r.model_command_s) : nlohmann::json()},
-      {"simulated_s", r.duration_s},
-      {"diagnostics",
-       {{"rest_pen_down_s", r.verdict.rest_pen_down_s},
-        {"peak_force_N", r.verdict.peak_force_N},
-        {"progress_at_command", r.verdict.progress_at_command},
-        {"progress_end", r.verdict.progress_end}}},
-      {"safe_hold",
-       r.held ? nlohmann::json{{"reason", r.hold_reason}, {"at_s", r.hold_at_s}} : nlohmann::json()},
-      {"perturbation",
-       {{"start_offset_rad", o.perturbation.start_offset_rad},
-        {"friction_scale", o.perturbation.friction_scale},
-        {"encoder_noise_rad", o.perturbation.encoder_noise_rad}}}};
+  Trial trial;
+  trial.index = t.index;
+  trial.model = m.label;
+  trial.variant = m.baseline ? std::string("baseline") : model::VariantName(m.artifact.spec.variant);
+  trial.task = t.task;
+  trial.commanded_time_s = t.commanded_time_s;
+  trial.trial = t.trial;
+  trial.kind = KindOf(c, m.artifact, t.task, t.commanded_time_s);
+  trial.success = r.verdict.success;
+  trial.reason = r.verdict.reason;
+  trial.detail = r.verdict.detail;
+  if (std::isfinite(r.verdict.completion_time_s)) {
+    trial.completion_time_s = r.verdict.completion_time_s;
+    trial.relative_error = (r.verdict.completion_time_s - t.commanded_time_s) / t.commanded_time_s;
+  }
+  if (r.model_command_s > 0.0) trial.model_command_s = r.model_command_s;
+  trial.simulated_s = r.duration_s;
+  trial.rest_pen_down_s = r.verdict.rest_pen_down_s;
+  trial.peak_force_N = r.verdict.peak_force_N;
+  trial.progress_at_command = r.verdict.progress_at_command;
+  trial.progress_end = r.verdict.progress_end;
+  if (r.held) trial.safe_hold = Trial::Hold{r.hold_reason, r.hold_at_s};
+  trial.start_offset_rad = o.perturbation.start_offset_rad;
+  trial.friction_scale = o.perturbation.friction_scale;
+  trial.encoder_noise_rad = o.perturbation.encoder_noise_rad;
   if (c.keep_rollouts && t.trial == 0) {
     const std::string dir = RolloutsDir(out_dir, m.label);
     CreateDirectories(dir);
     data::Recording rec;
     rec.rate_hz = c.run.record.sim.rates.control_hz;
     rec.source = "rollout";
-    rec.config_json = nlohmann::json{{"tool", "tempo-evaluate"}, {"trial", trial}}.dump();
+    rec.config_json = nlohmann::json{{"tool", "tempo-evaluate"}, {"trial", TrialToJson(trial)}}.dump();
     rec.inputs = {m.file + " " + m.sha256};
     rec.demos.push_back(std::move(r.log));
     data::WriteRecording(dir + "/" + t.task + "_" + TimeLabel(t.commanded_time_s) + "s.h5", rec);
@@ -198,30 +318,30 @@ nlohmann::json RunTrial(const EvaluateConfig& c, const std::vector<ModelEntry>& 
 
 }  // namespace
 
-nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>& models, int shard,
-                         int shards, const std::string& out_dir, const nlohmann::json& finished,
-                         const std::function<void(size_t, size_t, const nlohmann::json&)>& on_done,
-                         int jobs) {
+std::vector<Trial> RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>& models, int shard,
+                             int shards, const std::string& out_dir, const std::vector<Trial>& finished,
+                             const std::function<void(size_t, size_t, const std::vector<Trial>&)>& on_done,
+                             int jobs) {
   std::vector<TrialSpec> mine;
   for (const TrialSpec& t : ExpandTrials(c, models.size()))
     if (static_cast<int>(t.index % static_cast<size_t>(shards)) == shard) mine.push_back(t);
-  std::map<size_t, nlohmann::json> done;
-  for (const auto& t : finished) done[t.at("index").get<size_t>()] = t;
+  std::map<size_t, const Trial*> done;
+  for (const Trial& t : finished) done[t.index] = &t;
 
   // Slot i holds trial mine[i] once it is known (finished before, or run now).
-  std::vector<nlohmann::json> slots(mine.size());
+  std::vector<std::optional<Trial>> slots(mine.size());
   std::vector<size_t> todo;
   for (size_t i = 0; i < mine.size(); ++i) {
     if (const auto it = done.find(mine[i].index); it != done.end())
-      slots[i] = it->second;
+      slots[i] = *it->second;
     else
       todo.push_back(i);
   }
   size_t known = mine.size() - todo.size();
   auto so_far = [&] {
-    nlohmann::json trials = nlohmann::json::array();
+    std::vector<Trial> trials;
     for (const auto& t : slots)
-      if (!t.is_null()) trials.push_back(t);
+      if (t) trials.push_back(*t);
     return trials;
   };
 
@@ -236,7 +356,7 @@ nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>&
   };
   auto worker = [&] {
     for (size_t k = next++; k < todo.size(); k = next++) {
-      nlohmann::json trial;
+      Trial trial;
       try {
         trial = RunTrial(c, models, mine[todo[k]], out_dir);
       } catch (...) {
@@ -295,13 +415,13 @@ std::string RateWithInterval(int successes, int trials) {
 
 }  // namespace
 
-nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, const nlohmann::json& trials,
+nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, const std::vector<Trial>& trials,
                          const std::string& where) {
   const std::vector<TrialSpec> grid = ExpandTrials(c, models.size());
   const size_t expected = grid.size();
-  std::vector<const nlohmann::json*> by_index(expected, nullptr);
-  for (const auto& t : trials) {
-    const size_t i = t.at("index").get<size_t>();
+  std::vector<const Trial*> by_index(expected, nullptr);
+  for (const Trial& t : trials) {
+    const size_t i = t.index;
     if (i >= expected)
       throw DataError(
           where, "/trials",
@@ -310,12 +430,12 @@ nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, 
     // A trial is counted in the cell its fields name: they must be those of its index.
     const TrialSpec& s = grid[i];
     const nlohmann::json& label = models[s.model].at("label");
-    if (t.at("model") != label || t.at("task") != s.task ||
-        t.at("commanded_time_s").get<double>() != s.commanded_time_s) {
+    if (t.model != label || t.task != s.task || t.commanded_time_s != s.commanded_time_s) {
       std::ostringstream what;
-      what << "trial " << i << " is " << t.at("model").dump() << ", task " << t.at("task").dump() << " at "
-           << t.at("commanded_time_s").dump() << " s, where the grid has " << label.dump() << ", task \""
-           << s.task << "\" at " << s.commanded_time_s << " s";
+      what << "trial " << i << " is " << nlohmann::json(t.model).dump() << ", task "
+           << nlohmann::json(t.task).dump() << " at " << nlohmann::json(t.commanded_time_s).dump()
+           << " s, where the grid has " << label.dump() << ", task \"" << s.task << "\" at "
+           << s.commanded_time_s << " s";
       throw DataError(where, "/trials", what.str());
     }
     by_index[i] = &t;
@@ -338,24 +458,23 @@ nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, 
       for (double t : times) {
         int ok = 0, n = 0;
         std::string kind;
-        for (const auto* trial : by_index) {
-          if (trial->at("model") != label || trial->at("task") != task ||
-              trial->at("commanded_time_s").get<double>() != t)
-            continue;
+        bool extrapolated = false;
+        for (const Trial* trial : by_index) {
+          if (trial->model != label || trial->task != task || trial->commanded_time_s != t) continue;
           ++n;
-          ok += trial->at("success").get<bool>();
-          kind = trial->at("kind");
-          if (!trial->at("relative_error").is_null()) {
-            errors[{task, kind}].push_back(trial->at("relative_error").get<double>());
-            if (trial->at("success").get<bool>())
-              ok_errors[{task, kind}].push_back(trial->at("relative_error").get<double>());
+          ok += trial->success;
+          kind = KindName(trial->kind);
+          extrapolated = trial->kind == CommandKind::kExtrapolated;
+          if (trial->relative_error) {
+            errors[{task, kind}].push_back(*trial->relative_error);
+            if (trial->success) ok_errors[{task, kind}].push_back(*trial->relative_error);
           }
         }
         cells.push_back(
             {{"task", task}, {"commanded_time_s", t}, {"kind", kind}, {"successes", ok}, {"trials", n}});
         by_kind[kind].first += ok;
         by_kind[kind].second += n;
-        if (kind == "extrapolated") {
+        if (extrapolated) {
           extra_ok += ok;
           extra_n += n;
         } else {

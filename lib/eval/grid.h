@@ -10,10 +10,12 @@
 // one of the config's extrapolation commands, "untrained" otherwise.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,8 +56,41 @@ struct TrialSpec {
 std::vector<TrialSpec> ExpandTrials(const EvaluateConfig& c, size_t models);
 run::Perturbation TrialPerturbation(const EvaluateConfig& c, const std::string& task, double time_s,
                                     int trial);
-std::string CommandKind(const EvaluateConfig& c, const model::ModelArtifact& m, const std::string& task,
-                        double time_s);
+enum class CommandKind { kTrained, kUntrained, kExtrapolated };
+const char* KindName(CommandKind kind);  // "trained", "untrained", "extrapolated"
+CommandKind KindOf(const EvaluateConfig& c, const model::ModelArtifact& m, const std::string& task,
+                   double time_s);
+
+// One trial, as trials.json holds it (TrialToJson, ReadTrial).
+struct Trial {
+  size_t index = 0;   // in the full grid (TrialSpec)
+  std::string model;  // the model's label
+  std::string variant, task;
+  double commanded_time_s = 0.0;
+  int trial = 0;
+  CommandKind kind = CommandKind::kUntrained;
+  bool success = false;
+  std::string reason, detail;
+  std::optional<double> completion_time_s;  // none without a stroke
+  std::optional<double> relative_error;     // of the completion time against the command
+  std::optional<double> model_command_s;    // what the model was told (its time map's); none: the baseline
+  double simulated_s = 0.0;
+  // The judge's diagnostics (eval/judge.h, Verdict).
+  double rest_pen_down_s = 0.0, peak_force_N = 0.0, progress_at_command = 0.0, progress_end = 0.0;
+  struct Hold {
+    std::string reason;
+    double at_s = 0.0;
+  };
+  std::optional<Hold> safe_hold;
+  std::array<double, 3> start_offset_rad{0, 0, 0};  // the trial's perturbation
+  double friction_scale = 1.0, encoder_noise_rad = 0.0;
+};
+
+nlohmann::json TrialToJson(const Trial& t);
+// A trial object of a trials.json (`where` its JSON path): the index and the fields the summary reads
+// (model, task, kind, commanded_time_s, success, relative_error) required, the others as written or their
+// defaults. Throws DataError naming the file and the field.
+Trial ReadTrial(const nlohmann::json& j, const std::string& file, const std::string& where);
 
 struct ModelEntry {
   std::string label;  // the variant, made unique; "baseline" for the baseline
@@ -69,15 +104,15 @@ struct ModelEntry {
 ModelEntry BaselineEntry(const std::string& recording_file);
 
 // Runs the trials of shard `shard` of `shards` (index % shards == shard), writing kept rollouts under
-// out_dir/rollouts/, and skipping those already in `finished` (trial objects of an interrupted run, which
-// are kept). Returns one JSON object per trial, in index order. `on_done(done, total, trials)` after each
+// out_dir/rollouts/, and skipping those already in `finished` (the trials of an interrupted run, which are
+// kept). Returns one trial per index of the shard, in index order. `on_done(done, total, trials)` after each
 // trial, with the trials so far in index order (to save them), one call at a time.
 // `jobs` threads run the trials (0: one per hardware thread); every trial has its own seeds, so the result
 // does not depend on it.
-nlohmann::json RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>& models, int shard,
-                         int shards, const std::string& out_dir, const nlohmann::json& finished,
-                         const std::function<void(size_t, size_t, const nlohmann::json&)>& on_done,
-                         int jobs = 1);
+std::vector<Trial> RunTrials(const EvaluateConfig& c, const std::vector<ModelEntry>& models, int shard,
+                             int shards, const std::string& out_dir, const std::vector<Trial>& finished,
+                             const std::function<void(size_t, size_t, const std::vector<Trial>&)>& on_done,
+                             int jobs = 1);
 
 // The Wilson score interval of a success rate, 95 % (z = 1.96): {low, high} in [0, 1]; {0, 1} for no trials.
 // Two success rates differ only where their intervals do not overlap.
@@ -86,7 +121,7 @@ std::pair<double, double> Wilson95(int successes, int trials);
 // Aggregates of complete trial lists: success per model x task x command, success rates over the grid
 // (extrapolation apart) with their Wilson 95 % intervals ("*_wilson95": [low, high]), completion-time error
 // per model x task x kind. Throws DataError when trials are missing or repeated (`where` names the inputs).
-nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, const nlohmann::json& trials,
+nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, const std::vector<Trial>& trials,
                          const std::string& where);
 // The paper's Table II layout: one row per model and task, one column per command, "k/n" per cell, trained
 // commands marked (bold in Markdown, "*" in CSV), and the model's success over the grid; every rate with its

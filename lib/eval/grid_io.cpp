@@ -48,18 +48,20 @@ nlohmann::json GridInputs(const EvaluateConfig& c) {
 // Aggregates first (a grid with missing trials is refused before anything is written), then writes.
 nlohmann::json WriteResults(const std::string& dir, const EvaluateConfig& config,
                             const nlohmann::json& inputs, const nlohmann::json& models,
-                            const nlohmann::json& trials, const std::string& shard, const std::string& where,
+                            const std::vector<Trial>& trials, const std::string& shard, const std::string& where,
                             const std::function<void()>& before_writing = nullptr) {
   const bool complete = shard == "complete";
   const nlohmann::json aggregate = complete ? Aggregate(config, models, trials, where) : nlohmann::json();
   CreateDirectories(dir);
   if (before_writing) before_writing();
+  nlohmann::json trials_json = nlohmann::json::array();
+  for (const Trial& t : trials) trials_json.push_back(TrialToJson(t));
   WriteTextFileAtomically(In(dir, kTrials), nlohmann::json{{"tool", ToolVersion()},
                                                            {"config", EvaluateConfigToJson(config)},
                                                            {"inputs", inputs},
                                                            {"models", models},
                                                            {"shard", shard},
-                                                           {"trials", trials}}
+                                                           {"trials", trials_json}}
                                                     .dump(1) +
                                                 "\n");
   if (!complete) return aggregate;
@@ -82,26 +84,10 @@ nlohmann::json Identity(const nlohmann::json& models) {
   return id;
 }
 
-// The fields of a trial that the summary reads (grid.cpp), with what each must be.
-struct TrialField {
-  const char* name;
-  const char* expected;
-  bool (*ok)(const nlohmann::json&);
-};
-const TrialField kTrialFields[] = {
-    {"model", "a string", [](const nlohmann::json& v) { return v.is_string(); }},
-    {"task", "a string", [](const nlohmann::json& v) { return v.is_string(); }},
-    {"kind", "a string", [](const nlohmann::json& v) { return v.is_string(); }},
-    {"commanded_time_s", "a number", [](const nlohmann::json& v) { return v.is_number(); }},
-    {"success", "true or false", [](const nlohmann::json& v) { return v.is_boolean(); }},
-    {"relative_error", "a number or null",
-     [](const nlohmann::json& v) { return v.is_number() || v.is_null(); }},
-};
-
 // The trials.json of a run to resume or of a shard to merge. It is tempo-evaluate's data, not a config: its
 // faults are bad data (exit code 4). A trial without its index or without a field the summary reads is
-// refused here, before it is looked up.
-nlohmann::json ReadTrialsFile(const std::string& file) {
+// refused here (ReadTrial), before it is looked up; `trials` gets them.
+nlohmann::json ReadTrialsFile(const std::string& file, std::vector<Trial>& trials_out) {
   nlohmann::json j;
   try {
     j = JsonReader::ParseFile(file);
@@ -123,18 +109,8 @@ nlohmann::json ReadTrialsFile(const std::string& file) {
   const nlohmann::json& trials = j["trials"];
   if (!trials.is_array())
     throw DataError(file, "/trials", "expected an array of trials, got " + Excerpt(trials));
-  for (size_t i = 0; i < trials.size(); ++i) {
-    const nlohmann::json& t = trials[i];
-    const std::string where = "/trials/" + std::to_string(i);
-    if (!t.is_object() || !t.contains("index") || !t["index"].is_number_unsigned())
-      throw DataError(file, where, "expected a trial with its index, got " + Excerpt(t));
-    for (const TrialField& f : kTrialFields) {
-      if (!t.contains(f.name)) throw DataError(file, where + "/" + f.name, "missing");
-      if (!f.ok(t[f.name]))
-        throw DataError(file, where + "/" + f.name,
-                        std::string("expected ") + f.expected + ", got " + Excerpt(t[f.name]));
-    }
-  }
+  for (size_t i = 0; i < trials.size(); ++i)
+    trials_out.push_back(ReadTrial(trials[i], file, "/trials/" + std::to_string(i)));
   return j;
 }
 
@@ -188,11 +164,11 @@ nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<Mode
                             bool quiet, int jobs, double save_every_s) {
   const std::string shard_label =
       shards == 1 ? "complete" : std::to_string(shard) + "/" + std::to_string(shards);
-  nlohmann::json finished = nlohmann::json::array();
+  std::vector<Trial> finished;
   const std::string previous = In(out, kTrials);
   const nlohmann::json inputs = GridInputs(config);
   if (fs::exists(previous)) {
-    const nlohmann::json j = ReadTrialsFile(previous);
+    const nlohmann::json j = ReadTrialsFile(previous, finished);
     const std::string shard_of = StringAt(j, "shard");
     if (j.value("config", nlohmann::json()) != EvaluateConfigToJson(config) ||
         j.value("models", nlohmann::json()) != models_json ||
@@ -204,7 +180,6 @@ nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<Mode
       throw DataError(previous, "/inputs",
                       "--out holds trials made with other run, record, sim, robot or letter files than the "
                       "config names now; choose another --out or remove it");
-    finished = j.value("trials", nlohmann::json::array());
   }
   // Before the first trial: a model that cannot run in the loop or lacks one of the config's tasks (a
   // baseline without a demonstration of one), or an --out that cannot be made, fails now, not after hours of
@@ -226,9 +201,9 @@ nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<Mode
       static_cast<long>((total + static_cast<size_t>(shards - 1 - shard)) / static_cast<size_t>(shards));
   Progress progress("tempo-evaluate", mine, quiet, static_cast<long>(finished.size()));
   auto last_save = std::chrono::steady_clock::now();
-  const nlohmann::json trials = RunTrials(
+  const std::vector<Trial> trials = RunTrials(
       config, models, shard, shards, out, finished,
-      [&](size_t done, size_t, const nlohmann::json& so_far) {
+      [&](size_t done, size_t, const std::vector<Trial>& so_far) {
         progress.Update(static_cast<long>(done));
         if (std::chrono::steady_clock::now() - last_save > std::chrono::duration<double>(save_every_s)) {
           WriteResults(out, config, inputs, models_json, so_far, shard_label + " (partial)", out);
@@ -241,12 +216,14 @@ nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<Mode
 }
 
 nlohmann::json MergeShards(const std::vector<std::string>& parts, const std::string& out) {
-  nlohmann::json first, trials = nlohmann::json::array();
+  nlohmann::json first;
+  std::vector<Trial> trials;
   std::map<int, std::string> shard_parts;  // K of "K/N" -> the part that holds it
   int split = 0;                           // N
   for (const std::string& part : parts) {
     const std::string file = In(part, kTrials);
-    const nlohmann::json j = ReadTrialsFile(file);
+    std::vector<Trial> part_trials;
+    const nlohmann::json j = ReadTrialsFile(file, part_trials);
     // The parts of one split, each once and finished.
     const std::string label = StringAt(j, "shard");
     int k = -1, n = 0;
@@ -282,7 +259,7 @@ nlohmann::json MergeShards(const std::vector<std::string>& parts, const std::str
       throw DataError(file, "/inputs",
                       "made with other run, record, sim, robot or letter files than " + parts.front() + "'s");
     }
-    for (const auto& t : j["trials"]) trials.push_back(t);
+    trials.insert(trials.end(), part_trials.begin(), part_trials.end());
   }
   // The config in a trials.json is data the tool wrote (exit 4 when it is broken), not the user's config.
   EvaluateConfig config;
@@ -291,8 +268,7 @@ nlohmann::json MergeShards(const std::vector<std::string>& parts, const std::str
   } catch (const InputError& e) {
     throw Error(ExitCode::kBadData, e.what());
   }
-  std::sort(trials.begin(), trials.end(),
-            [](const auto& a, const auto& b) { return a["index"] < b["index"]; });
+  std::sort(trials.begin(), trials.end(), [](const Trial& a, const Trial& b) { return a.index < b.index; });
   auto copy_rollouts = [&] {
     for (const std::string& part : parts)
       if (fs::exists(In(part, kRollouts))) CopyTreeAtomically(In(part, kRollouts), In(out, kRollouts));

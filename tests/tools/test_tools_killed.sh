@@ -121,7 +121,7 @@ import json, sys
 j = json.load(open(sys.argv[1]))
 assert j["shard"] == "complete (partial)" and 0 < len(j["trials"]) < 80, (j["shard"], len(j["trials"]))
 for t in j["trials"]:
-    t["kept_from_the_killed_run"] = True
+    t["detail"] += " [kept from the killed run]"
 json.dump(j, open(sys.argv[1], "w"))
 print(f"evaluate: killed after saving {len(j['trials'])} of 80 trials")
 PY
@@ -131,7 +131,10 @@ import json, os, sys
 whole, killed = sys.argv[1:3]
 a, b = (json.load(open(f"{d}/trials.json")) for d in (whole, killed))
 assert b["shard"] == "complete" and len(b["trials"]) == len(a["trials"]) == 80
-kept = [t.pop("kept_from_the_killed_run", False) for t in b["trials"]]
+mark = " [kept from the killed run]"
+kept = [t["detail"].endswith(mark) for t in b["trials"]]
+for t in b["trials"]:
+    t["detail"] = t["detail"].removesuffix(mark)
 assert any(kept) and not all(kept), "the rerun did not resume: no trial kept, or all"
 assert a["trials"] == b["trials"], "the trials differ"
 for f in ("summary.json", "table.md", "table.csv", "completion.md"):
