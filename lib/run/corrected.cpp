@@ -34,7 +34,7 @@ class SharedCommand : public sim::ReplicaCommand {
                                  const control::JointResponse& r) override {
     if (!handed_back_ && tick == next_step_) {
       next_step_ = start_tick_ + std::llround(static_cast<double>(++steps_) * step_ticks_);
-      double response[9], prediction[9];
+      double response[data::kResponseFeatures], prediction[data::kResponseFeatures];
       ResponseValues(r, response);
       const double t_s = static_cast<double>(tick) * period_s_;
       model_.Step(response, t_s, prediction);

@@ -30,11 +30,11 @@ void ModelSource::Step(const double* response, double, double* out) {
     const double members = static_cast<double>(engines_.size());
     for (size_t i = 0; i < n; ++i) chunk[i] /= members;
   }
-  std::copy_n(ensemble_.Command(), 9, out);
+  std::copy_n(ensemble_.Command(), data::kResponseFeatures, out);
 }
 
 bool ModelSource::InRange(const double* out) const {
-  for (int f = 0; f < 9; ++f) {
+  for (int f = 0; f < data::kResponseFeatures; ++f) {
     const double n = norm_.Target(f, out[f]);
     if (!(n >= lo_ && n <= hi_)) return false;
   }
@@ -66,7 +66,7 @@ void ResponseValues(const control::JointResponse& r, double* out) {
 
 const char* CheckCommand(const CommandSource& source, const double* prediction,
                          const robot::RobotModel& truth, double floor_m, control::JointResponse& command) {
-  for (int f = 0; f < 9; ++f)
+  for (int f = 0; f < data::kResponseFeatures; ++f)
     if (!std::isfinite(prediction[f])) return "non-finite prediction";
   if (!source.InRange(prediction)) return "prediction out of range";
   const Eigen::Vector3d q(prediction[0], prediction[1], prediction[2]);
