@@ -21,19 +21,8 @@ import json
 import os
 import sys
 
-
-class FitError(Exception):
-    pass
-
-
-def load_json(path, what):
-    try:
-        with open(path) as f:
-            return json.load(f)
-    except OSError as e:
-        raise FitError(f"{path}: cannot read the {what}: {e.strerror}")
-    except json.JSONDecodeError as e:
-        raise FitError(f"{path}: not JSON ({e.msg} at line {e.lineno})")
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from study import StudyError as FitError, load_json  # noqa: E402
 
 
 def sha256(path):
