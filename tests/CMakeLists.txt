@@ -19,7 +19,7 @@ add_test(NAME SchemasValidateShippedConfigsAndRejectBadOnes COMMAND ${TEMPO_PYTH
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 tempo_test(test_hdf5 SOURCES test_hdf5.cpp test_recording.cpp DEPS tempo_data)
 tempo_test(test_robot SOURCES test_robot_model.cpp test_plant.cpp DEPS tempo_sim)
-tempo_test(test_control SOURCES test_observers.cpp test_bilateral.cpp DEPS tempo_sim)
+tempo_test(test_control SOURCES test_observers.cpp test_bilateral.cpp test_device.cpp DEPS tempo_sim)
 
 # MuJoCo (Debian's libmujoco-dev) is a test-only dependency: an independent check of the arm's dynamics.
 find_package(mujoco REQUIRED)

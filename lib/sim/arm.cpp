@@ -9,49 +9,31 @@ Vec3 Quantise(const Vec3& q, double resolution) {
   return (q / resolution).array().round().matrix() * resolution;
 }
 
-SimulatedArm::SimulatedArm(const robot::RobotModel& truth, const ArmConfig& config, const Rates& rates,
-                           std::optional<PaperParameters> paper, uint64_t noise_seed,
-                           const robot::RobotModel* fitted_to)
+SimulatedDevice::SimulatedDevice(const robot::RobotModel& truth, const ArmConfig& config, const Rates& rates,
+                                 std::optional<PaperParameters> paper, uint64_t noise_seed)
     : truth_(truth),
-      config_(config),
+      encoder_noise_rad_(config.encoder_noise_rad),
       rates_(rates),
       paper_(paper),
-      controller_(control::Observers(control::MakeNominalModel(fitted_to ? *fitted_to : truth,
-                                                               config.mismatch, config.nominal_pose_rad),
-                                     config.cutoffs, rates.control_period_s()),
-                  truth.params().torque_limit_Nm),
       rng_(noise_seed) {
   Reset(config.nominal_pose_rad);
 }
 
-Vec3 SimulatedArm::MeasureAngle() {
+void SimulatedDevice::Reset(const Vec3& q0) {
+  plant_ = MakePlantState(truth_, q0);
+  contact_ = PaperContactState{};
+  tau_motor_.setZero();
+  contact_force_N_.setZero();
+}
+
+Vec3 SimulatedDevice::ReadAngles() {
   Vec3 q = plant_.q;
-  if (config_.encoder_noise_rad > 0.0)
-    for (int i = 0; i < robot::kDof; ++i) q[i] += config_.encoder_noise_rad * noise_(rng_);
+  if (encoder_noise_rad_ > 0.0)
+    for (int i = 0; i < robot::kDof; ++i) q[i] += encoder_noise_rad_ * noise_(rng_);
   return Quantise(q, truth_.params().encoder_resolution_rad);
 }
 
-void SimulatedArm::Reset(const Vec3& q0) {
-  plant_ = MakePlantState(truth_, q0);
-  contact_ = PaperContactState{};
-  control_state_ = controller_.AtRest(Quantise(q0, truth_.params().encoder_resolution_rad));
-  sample_ = ArmSample{};
-  sample_.q_true = q0;
-  sample_.tip_m = truth_.TipPosition(q0);
-  sample_.response.q = Quantise(q0, truth_.params().encoder_resolution_rad);
-}
-
-const control::JointResponse& SimulatedArm::Sense() {
-  sample_.response = controller_.Sense(control_state_, MeasureAngle());
-  return sample_.response;
-}
-
-void SimulatedArm::Actuate(const Vec3& tau_ref) {
-  sample_.tau_ref = tau_ref;
-  sample_.tau_motor = controller_.Actuate(control_state_, tau_ref, &sample_.saturated_joints);
-}
-
-void SimulatedArm::Advance(double t_s, StylusForce* external) {
+void SimulatedDevice::Advance(double t_s, StylusForce* external) {
   const double h = rates_.substep_s();
   Vec3 contact = Vec3::Zero();
   Vec3 q_before = plant_.q;
@@ -75,16 +57,57 @@ void SimulatedArm::Advance(double t_s, StylusForce* external) {
         force += contact;
       }
       if (external) force += external->Force(t_s + k * h, tip, v);
-      PlantSubstep(truth_, trig, plant_, sample_.tau_motor, J.transpose() * force, h);
+      PlantSubstep(truth_, trig, plant_, tau_motor_, J.transpose() * force, h);
     } else {
-      PlantSubstep(truth_, trig, plant_, sample_.tau_motor, Vec3::Zero(), h);
+      PlantSubstep(truth_, trig, plant_, tau_motor_, Vec3::Zero(), h);
     }
   }
-  sample_.q_true = plant_.q;
-  sample_.dq_true = plant_.dq;
-  sample_.tip_m = truth_.TipPosition(plant_.q);
-  sample_.contact_force_N = contact;
-  sample_.in_contact = contact_.in_contact;
+  contact_force_N_ = contact;
+}
+
+SimulatedArm::SimulatedArm(const robot::RobotModel& truth, const ArmConfig& config, const Rates& rates,
+                           std::optional<PaperParameters> paper, uint64_t noise_seed,
+                           const robot::RobotModel* fitted_to)
+    : truth_(truth),
+      rates_(rates),
+      device_(truth, config, rates, paper, noise_seed),
+      arm_(device_,
+           control::RobotController(control::Observers(control::MakeNominalModel(fitted_to ? *fitted_to : truth,
+                                                                                 config.mismatch,
+                                                                                 config.nominal_pose_rad),
+                                                       config.cutoffs, rates.control_period_s()),
+                                    truth.params().torque_limit_Nm)) {
+  Reset(config.nominal_pose_rad);
+}
+
+void SimulatedArm::Reset(const Vec3& q0) {
+  device_.Reset(q0);
+  const Vec3 q_measured = Quantise(q0, truth_.params().encoder_resolution_rad);
+  arm_.Reset(q_measured);
+  sample_ = ArmSample{};
+  sample_.q_true = q0;
+  sample_.tip_m = truth_.TipPosition(q0);
+  sample_.response.q = q_measured;
+}
+
+const control::JointResponse& SimulatedArm::Sense() {
+  sample_.response = arm_.Sense();
+  return sample_.response;
+}
+
+void SimulatedArm::Actuate(const Vec3& tau_ref) {
+  sample_.tau_ref = tau_ref;
+  sample_.tau_motor = arm_.Actuate(tau_ref, &sample_.saturated_joints);
+}
+
+void SimulatedArm::Advance(double t_s, StylusForce* external) {
+  device_.Advance(t_s, external);
+  const PlantState& plant = device_.plant();
+  sample_.q_true = plant.q;
+  sample_.dq_true = plant.dq;
+  sample_.tip_m = truth_.TipPosition(plant.q);
+  sample_.contact_force_N = device_.contact_force_N();
+  sample_.in_contact = device_.in_contact();
 }
 
 }  // namespace tempo::sim

@@ -1,6 +1,8 @@
-// One simulated Touch with its sensors and its own control stack: the plant truth, an encoder, the
-// observers and the DOB-compensated motor. The tick loop (pair.h, or the autonomous loop) calls, each
-// control period: Sense() -> (bilateral law) -> Actuate(tau_ref) -> Advance(external force).
+// One simulated Touch under tempo's control stack. The device (SimulatedDevice, control/device.h's
+// boundary): the plant truth, the paper under its pen, an encoder (noise, quantisation) and the motors.
+// Above it, the same stack that runs over any device (control::ControlledArm): the observers and the
+// DOB-compensated torque. The tick loop (pair.h, or the autonomous loop) calls, each control period:
+// Sense() -> (bilateral law) -> Actuate(tau_ref) -> Advance(external force).
 #pragma once
 
 #include <cstdint>
@@ -9,6 +11,7 @@
 #include <random>
 
 #include "control/bilateral.h"
+#include "control/device.h"
 #include "core/rates.h"
 #include "sim/paper_contact.h"
 #include "sim/plant.h"
@@ -43,6 +46,40 @@ struct ArmSample {
   int saturated_joints = 0;
 };
 
+// The simulated device: what a real Touch would be beside tempo's stack. It reads its encoder (the plant's
+// angle, noise, quantisation to the resolution), holds the torque written for the period and integrates the
+// plant over it (Advance), with the paper (if any) and an external force on the stylus. Its plant state,
+// tip and contact force are the simulator's truth, for logs and the judge.
+class SimulatedDevice : public control::Device {
+ public:
+  SimulatedDevice(const robot::RobotModel& truth, const ArmConfig& config, const Rates& rates,
+                  std::optional<PaperParameters> paper, uint64_t noise_seed);
+
+  // At rest at q0, off the paper, no torque.
+  void Reset(const Vec3& q0);
+  Vec3 ReadAngles() override;
+  void WriteTorques(const Vec3& tau_Nm) override { tau_motor_ = tau_Nm; }
+  // Integrates one control period under the torque written, the paper (if any) and `external` (if any).
+  void Advance(double t_s, StylusForce* external);
+
+  const PlantState& plant() const { return plant_; }
+  const Vec3& contact_force_N() const { return contact_force_N_; }
+  bool in_contact() const { return contact_.in_contact; }
+
+ private:
+  const robot::RobotModel& truth_;
+  double encoder_noise_rad_;
+  Rates rates_;
+  std::optional<PaperParameters> paper_;
+  PlantState plant_;
+  PaperContactState contact_;
+  Vec3 tau_motor_ = Vec3::Zero();
+  Vec3 contact_force_N_ = Vec3::Zero();
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> noise_{0.0, 1.0};
+};
+
+// The simulated device under tempo's control stack (control::ControlledArm), with what it did each period.
 class SimulatedArm {
  public:
   // The controller's nominal model is fitted to `fitted_to` (by default the truth), off by config.mismatch:
@@ -50,6 +87,8 @@ class SimulatedArm {
   SimulatedArm(const robot::RobotModel& truth, const ArmConfig& config, const Rates& rates,
                std::optional<PaperParameters> paper, uint64_t noise_seed = 0,
                const robot::RobotModel* fitted_to = nullptr);
+  SimulatedArm(const SimulatedArm&) = delete;  // the stack holds the device by reference
+  SimulatedArm& operator=(const SimulatedArm&) = delete;
 
   void Reset(const Vec3& q0);
   // Reads the encoder and steps the observers with the torque applied over the last period.
@@ -60,24 +99,17 @@ class SimulatedArm {
   void Advance(double t_s, StylusForce* external);
 
   const ArmSample& sample() const { return sample_; }
-  const PlantState& plant() const { return plant_; }
+  const PlantState& plant() const { return device_.plant(); }
   const robot::RobotModel& truth() const { return truth_; }
-  const control::RobotController& controller() const { return controller_; }
+  const control::RobotController& controller() const { return arm_.controller(); }
   const Rates& rates() const { return rates_; }
-  Vec3 MeasureAngle();
 
  private:
   const robot::RobotModel& truth_;
-  ArmConfig config_;
   Rates rates_;
-  std::optional<PaperParameters> paper_;
-  control::RobotController controller_;
-  PlantState plant_;
-  control::RobotControlState control_state_;
-  PaperContactState contact_;
+  SimulatedDevice device_;
+  control::ControlledArm arm_;  // over device_
   ArmSample sample_;
-  std::mt19937_64 rng_;
-  std::normal_distribution<double> noise_{0.0, 1.0};
 };
 
 // Encoder reading: the angle plus noise, quantised to the resolution (round to nearest count).
