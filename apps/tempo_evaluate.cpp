@@ -121,7 +121,7 @@ int main(int argc, char** argv) {
           if (!judge_task.empty()) options.task = judge_task;
           if (judge->count("--time") > 0) options.commanded_time_s = judge_time_s;
           const std::vector<tempo::eval::JudgedGroup> judged =
-              tempo::eval::JudgeFiles(judge_files, tempo::eval::Judge(record.judge), options);
+              tempo::eval::JudgeFiles(judge_files, tempo::judge::Judge(record.judge), options);
           size_t passed = 0;
           for (const auto& g : judged) {
             std::cout << tempo::eval::JudgedGroupToJson(g).dump() << "\n";

@@ -91,11 +91,11 @@ int main(int argc, char** argv) {
     // One log given twice would be two demonstrations, later in both splits of a dataset.
     const std::vector<std::string> sha256 = tempo::DistinctFiles(csv_files);
     for (size_t i = 0; i < csv_files.size(); ++i) rec.inputs.push_back(csv_files[i] + " " + sha256[i]);
-    const tempo::eval::JudgeConfig judge_config;
+    const tempo::judge::JudgeConfig judge_config;
     for (auto& d : rec.demos) {
-      const tempo::eval::PenTrace trace = tempo::record::PenTraceOf(d);
-      d.measured_time_s = tempo::eval::MeasureCompletionTime(
-          trace, tempo::eval::SegmentStrokes(trace, judge_config), judge_config);
+      const tempo::judge::PenTrace trace = tempo::record::PenTraceOf(d);
+      d.measured_time_s = tempo::judge::MeasureCompletionTime(
+          trace, tempo::judge::SegmentStrokes(trace, judge_config), judge_config);
       if (!std::isfinite(d.measured_time_s)) d.measured_time_s = -1.0;
     }
     tempo::data::WriteRecording(out, rec);
@@ -123,7 +123,7 @@ int main(int argc, char** argv) {
   tempo::data::WriteRecording(out, rec);
   // Summary: per condition, the measured completion time against the command, the QA counters and how
   // many demonstrations the letter judge passes.
-  const tempo::eval::Judge judge(config.judge);
+  const tempo::judge::Judge judge(config.judge);
   std::map<std::pair<std::string, double>, std::vector<const tempo::data::Demonstration*>> by;
   for (const auto& d : rec.demos) by[{d.task, d.commanded_time_s}].push_back(&d);
   nlohmann::json conditions = nlohmann::json::array();
@@ -134,7 +134,7 @@ int main(int argc, char** argv) {
     int64_t sat = 0, lost = 0, judged_ok = 0, timed = 0;
     nlohmann::json failed = nlohmann::json::object();  // the judge's reasons, counted
     for (const auto* d : demos) {
-      const tempo::eval::Verdict v =
+      const tempo::judge::Verdict v =
           judge.Evaluate(tempo::record::PenTraceOf(*d), d->task, d->commanded_time_s);
       judged_ok += v.success;
       if (!v.success) failed[v.reason] = failed.value(v.reason, 0) + 1;

@@ -10,7 +10,7 @@
 
 #include "core/error.h"
 #include "core/version.h"
-#include "eval/judge.h"
+#include "judge/judge.h"
 #include "record/import_csv.h"
 #include "record/recorder.h"
 
@@ -24,9 +24,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::fclose(f);
   try {
     data::Demonstration d = record::ImportCsvDemonstration(file, "A", 3.0, 0, 1000, robot);
-    const eval::JudgeConfig judge;
-    const eval::PenTrace trace = record::PenTraceOf(d);
-    eval::MeasureCompletionTime(trace, eval::SegmentStrokes(trace, judge), judge);
+    const judge::JudgeConfig judge;
+    const judge::PenTrace trace = record::PenTraceOf(d);
+    judge::MeasureCompletionTime(trace, judge::SegmentStrokes(trace, judge), judge);
   } catch (const InputError&) {
   }
   std::remove(file.c_str());

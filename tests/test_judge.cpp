@@ -7,11 +7,11 @@
 #include <tuple>
 
 #include "core/version.h"
-#include "eval/judge.h"
+#include "judge/judge.h"
 #include "operator/plan.h"
 #include "record/recorder.h"
 
-namespace tempo::eval {
+namespace tempo::judge {
 namespace {
 
 class JudgeOnDemonstrations : public ::testing::Test {
@@ -20,7 +20,7 @@ class JudgeOnDemonstrations : public ::testing::Test {
     // The minimum-jerk operator's demonstrations (record-paper.json), the ones people labelled.
     config_ = new record::RecordConfig(record::LoadRecordConfig(DataDir() + "/configs/record-paper.json"));
     recording_ = new data::Recording(record::RecordGrid(*config_, nullptr));
-    judge_ = new eval::Judge(config_->judge);
+    judge_ = new Judge(config_->judge);
   }
   static void TearDownTestSuite() {
     delete judge_;
@@ -37,11 +37,11 @@ class JudgeOnDemonstrations : public ::testing::Test {
   }
   static record::RecordConfig* config_;
   static data::Recording* recording_;
-  static eval::Judge* judge_;
+  static Judge* judge_;
 };
 record::RecordConfig* JudgeOnDemonstrations::config_ = nullptr;
 data::Recording* JudgeOnDemonstrations::recording_ = nullptr;
-eval::Judge* JudgeOnDemonstrations::judge_ = nullptr;
+Judge* JudgeOnDemonstrations::judge_ = nullptr;
 
 // The calibrated judge, like the people it was fitted to (docs/judge.md), sees the default demonstrations
 // at slow commands stop inside strokes (stick-slip): people failed 11 of the 54 labelled demonstrations, all
@@ -351,4 +351,4 @@ TEST(Recorder, DisturbedDemonstrationsPushTheReplicaAfterOnsetOnly) {
 }
 
 }  // namespace
-}  // namespace tempo::eval
+}  // namespace tempo::judge

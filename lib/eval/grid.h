@@ -75,7 +75,7 @@ struct Trial {
   std::optional<double> relative_error;     // of the completion time against the command
   std::optional<double> model_command_s;    // what the model was told (its time map's); none: the baseline
   double simulated_s = 0.0;
-  // The judge's diagnostics (eval/judge.h, Verdict).
+  // The judge's diagnostics (judge/judge.h, Verdict).
   double rest_pen_down_s = 0.0, peak_force_N = 0.0, progress_at_command = 0.0, progress_end = 0.0;
   struct Hold {
     std::string reason;

@@ -6,7 +6,7 @@
 
 namespace tempo::eval {
 
-std::vector<JudgedGroup> JudgeFiles(const std::vector<std::string>& files, const Judge& judge,
+std::vector<JudgedGroup> JudgeFiles(const std::vector<std::string>& files, const judge::Judge& judge,
                                     const JudgeFilesOptions& options) {
   std::vector<data::Recording> recordings;
   for (const std::string& file : files) {
@@ -40,7 +40,7 @@ nlohmann::json JudgedGroupToJson(const JudgedGroup& g) {
                       {"source", g.source},
                       {"task", g.task},
                       {"commanded_time_s", g.commanded_time_s}};
-  j.update(VerdictToJson(g.verdict));
+  j.update(judge::VerdictToJson(g.verdict));
   return j;
 }
 

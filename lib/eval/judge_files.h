@@ -1,4 +1,4 @@
-// `tempo-evaluate judge`: the letter judge (eval/judge.h) over every group of recordings, whatever made
+// `tempo-evaluate judge`: the letter judge (judge/judge.h) over every group of recordings, whatever made
 // them: tempo-record's demonstrations, `tempo-record import`'s device logs, tempo-run's and a grid's
 // rollouts, or traces converted from elsewhere (scripts/judge_labels.py to-recording).
 #pragma once
@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "eval/judge.h"
+#include "judge/judge.h"
 
 namespace tempo::eval {
 
@@ -21,13 +21,13 @@ struct JudgedGroup {
   std::string file, group, source;  // source: the recording's ("simulation", "import", "rollout")
   std::string task;
   double commanded_time_s = 0.0;
-  Verdict verdict;
+  judge::Verdict verdict;
 };
 
 // Reads every file (data::ReadRecording's checks) before judging any, so that a bad file ends the command
 // before output. Throws DataError naming the file and the group: a task the judge has no template for, an
 // unreadable or inconsistent recording.
-std::vector<JudgedGroup> JudgeFiles(const std::vector<std::string>& files, const Judge& judge,
+std::vector<JudgedGroup> JudgeFiles(const std::vector<std::string>& files, const judge::Judge& judge,
                                     const JudgeFilesOptions& options);
 
 // One line of the command's output: file, group, task, commanded_time_s, then the verdict's fields.

@@ -81,7 +81,7 @@ RecordConfig ReadRecordConfig(JsonReader r) {
       [&](JsonReader inline_config) { c.sim = sim::ReadSimConfig(inline_config); });
   if (!sim_source.empty()) c.sim_source = sim_source;
   c.op = ReadOperatorConfig(r.Object("operator", Need::kOptional));
-  c.judge = eval::ReadJudgeConfig(r.Object("judge", Need::kOptional));
+  c.judge = judge::ReadJudgeConfig(r.Object("judge", Need::kOptional));
   r.Read("letters_dir", c.letters_dir, Need::kOptional);
   c.judge.letters_dir = c.letters_dir;
   if (const nlohmann::json* g = r.Raw("grid", Need::kOptional)) {
@@ -118,7 +118,7 @@ nlohmann::json RecordConfigToJson(const RecordConfig& c) {
     grid.push_back({{"task", g.task}, {"completion_times_s", g.completion_times_s}});
   return {{"sim", sim::SimConfigToJson(c.sim)},
           {"operator", OperatorConfigToJson(c.op)},
-          {"judge", eval::JudgeConfigToJson(c.judge)},
+          {"judge", judge::JudgeConfigToJson(c.judge)},
           {"letters_dir", c.letters_dir},
           {"grid", grid},
           {"repetitions", c.repetitions},

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "eval/judge.h"
+#include "judge/judge.h"
 #include "operator/plan.h"
 #include "sim/sim_config.h"
 
@@ -22,7 +22,7 @@ struct RecordConfig {
   sim::SimConfig sim;
   std::string sim_source = "default";  // the file "sim" named, or "inline"
   writing::OperatorConfig op;
-  eval::JudgeConfig judge;
+  judge::JudgeConfig judge;
   std::string letters_dir = "letters";
   std::vector<GridEntry> grid{{"A", {3.0, 6.0, 9.0}}, {"B", {4.0, 7.0, 10.0}}, {"C", {2.0, 5.0, 8.0}}};
   int repetitions = 10;

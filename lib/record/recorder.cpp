@@ -28,8 +28,8 @@ std::vector<DemoSpec> ExpandGrid(const RecordConfig& c) {
   return out;
 }
 
-eval::PenTrace PenTraceOf(const data::Demonstration& d) {
-  eval::PenTrace p;
+judge::PenTrace PenTraceOf(const data::Demonstration& d) {
+  judge::PenTrace p;
   p.t_s = d.t_s;
   p.tip_m.reserve(d.t_s.size());
   p.normal_force_N.reserve(d.t_s.size());
@@ -119,8 +119,8 @@ data::Demonstration RecordDemonstration(const RecordConfig& c, const robot::Robo
     // Contact lost while the plan holds the pen down, past the first 100 ms of a stroke (touch-down).
     if (plan.PenDownAt(t_mid) && plan.PenDownAt(t_mid - 0.1) && !s.replica.in_contact) ++d.contact_lost_ticks;
   }
-  const eval::PenTrace trace = PenTraceOf(d);
-  d.measured_time_s = eval::MeasureCompletionTime(trace, eval::SegmentStrokes(trace, c.judge), c.judge);
+  const judge::PenTrace trace = PenTraceOf(d);
+  d.measured_time_s = judge::MeasureCompletionTime(trace, judge::SegmentStrokes(trace, c.judge), c.judge);
   if (!std::isfinite(d.measured_time_s)) d.measured_time_s = -1.0;  // no stroke reached the paper
   return d;
 }

@@ -42,6 +42,6 @@ data::Recording RecordGrid(const RecordConfig& c,
                            const std::function<void(size_t, const data::Demonstration&)>& on_done);
 
 // The pen trace of a demonstration, for the judge.
-eval::PenTrace PenTraceOf(const data::Demonstration& d);
+judge::PenTrace PenTraceOf(const data::Demonstration& d);
 
 }  // namespace tempo::record

@@ -5,7 +5,7 @@
 #include <map>
 
 #include "core/error.h"
-#include "eval/judge.h"
+#include "judge/judge.h"
 #include "record/recorder.h"
 #include "run/sources.h"
 #include "sim/sim_config.h"
@@ -85,7 +85,7 @@ CorrectionResult RecordCorrected(const model::ModelArtifact& m, const std::strin
   for (const record::DemoSpec& s : specs) CheckModelTask(m, model_file, s.task);
 
   const robot::RobotModel truth(sim::LoadRobotOf(rc.sim));
-  const eval::Judge judge(rc.judge);
+  const judge::Judge judge(rc.judge);
   std::map<std::string, writing::LetterTemplate> letters;
   CorrectionResult r;
   r.recording.rate_hz = rc.sim.rates.control_hz;
@@ -102,7 +102,7 @@ CorrectionResult RecordCorrected(const model::ModelArtifact& m, const std::strin
     SharedCommand command(source, start_tick, ModelStepTicks(m, model_file, rc.sim.rates.control_hz, model_T),
                           o.model_share, truth, rc.sim.paper.height_m, c.safety, period_s);
     data::Demonstration d = record::RecordDemonstration(rc, truth, letters[s.task], s, &command);
-    const eval::Verdict v = judge.Evaluate(record::PenTraceOf(d), s.task, s.commanded_time_s);
+    const judge::Verdict v = judge.Evaluate(record::PenTraceOf(d), s.task, s.commanded_time_s);
     ++r.recorded;
     r.passed += v.success ? 1 : 0;
     if (command.handed_back())

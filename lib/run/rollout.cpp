@@ -61,7 +61,7 @@ RunConfig ReadRunConfig(JsonReader r) {
 std::shared_ptr<const LoopFiles> ReadLoopFiles(const record::RecordConfig& c) {
   std::map<std::string, writing::LetterTemplate> letters;
   for (const char* task : {"A", "B", "C"}) letters[task] = writing::LoadLetter(c.letters_dir, task);
-  eval::Judge judge(c.judge, {letters["A"], letters["B"], letters["C"]});
+  judge::Judge judge(c.judge, {letters["A"], letters["B"], letters["C"]});
   return std::make_shared<const LoopFiles>(LoopFiles{std::move(letters), std::move(judge)});
 }
 
@@ -122,7 +122,7 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
   replica.Reset(q0);
   const Vec3& inertia = replica.controller().nominal().inertia_kgm2;
   const control::BilateralGains& gains = ReplicaGains(c);
-  const eval::JudgeConfig& judge_config = c.record.judge;
+  const judge::JudgeConfig& judge_config = c.record.judge;
   const double duration =
       judge_config.time_limit_factor * T + judge_config.time_limit_margin_s + c.duration_margin_s;
   const int64_t ticks = sim.rates.SecondsToTicks(duration);
@@ -209,7 +209,7 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
     r.realtime.p99_latency_us =
         latencies_us[static_cast<size_t>(0.99 * static_cast<double>(latencies_us.size() - 1))];
   }
-  const eval::PenTrace trace = record::PenTraceOf(d);
+  const judge::PenTrace trace = record::PenTraceOf(d);
   r.verdict = files->judge.Evaluate(trace, task, T);
   d.measured_time_s = std::isfinite(r.verdict.completion_time_s) ? r.verdict.completion_time_s : -1.0;
   return r;
@@ -312,7 +312,7 @@ RolloutResult RolloutBaseline(const data::Recording& rec, const std::string& fil
 nlohmann::json RolloutSummary(const RolloutResult& r) {
   nlohmann::json j{{"task", r.log.task},
                    {"commanded_time_s", r.log.commanded_time_s},
-                   {"verdict", eval::VerdictToJson(r.verdict)},
+                   {"verdict", judge::VerdictToJson(r.verdict)},
                    {"success", r.verdict.success},
                    {"reason", r.verdict.reason},
                    {"completion_time_s", std::isfinite(r.verdict.completion_time_s)

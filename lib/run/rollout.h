@@ -31,7 +31,7 @@
 
 #include "control/bilateral.h"
 #include "data/recording.h"
-#include "eval/judge.h"
+#include "judge/judge.h"
 #include "model/artifact.h"
 #include "record/record_config.h"
 
@@ -48,7 +48,7 @@ struct SafetyConfig {
 // config's letters_dir) and the judge over them. (The robot file is the sim config's: sim::SimConfig::robot.)
 struct LoopFiles {
   std::map<std::string, writing::LetterTemplate> letters;
-  eval::Judge judge;
+  judge::Judge judge;
 };
 // Throws InputError naming a letter file that is missing or bad.
 std::shared_ptr<const LoopFiles> ReadLoopFiles(const record::RecordConfig& c);
@@ -116,7 +116,7 @@ struct RealtimeStats {
 
 struct RolloutResult {
   data::Demonstration log;  // primary = the model's command
-  eval::Verdict verdict;
+  judge::Verdict verdict;
   bool held = false;
   std::string hold_reason;
   double hold_at_s = -1.0;

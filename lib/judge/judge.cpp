@@ -1,4 +1,4 @@
-#include "eval/judge.h"
+#include "judge/judge.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 
 #include "operator/plan.h"
 
-namespace tempo::eval {
+namespace tempo::judge {
 
 using writing::Point2;
 using writing::Polyline;
@@ -460,4 +460,4 @@ Verdict Judge::Evaluate(const PenTrace& tr, const std::string& task, double T) c
   return v;
 }
 
-}  // namespace tempo::eval
+}  // namespace tempo::judge

@@ -33,7 +33,7 @@
 #include "core/json_reader.h"
 #include "operator/letters.h"
 
-namespace tempo::eval {
+namespace tempo::judge {
 
 struct JudgeConfig {
   double contact_force_N = 0.05;
@@ -144,4 +144,4 @@ class Judge {
   std::map<std::string, Normalised> letters_;
 };
 
-}  // namespace tempo::eval
+}  // namespace tempo::judge
