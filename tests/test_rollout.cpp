@@ -63,6 +63,53 @@ TEST(Rollout, ATimeMapTellsTheModelAnotherCommandAndJudgesTheOneAskedFor) {
   EXPECT_EQ(b.model_steps, (6500 + 19) / 20);
 }
 
+// The replica behind the device boundary: through the simulated Touch's device library (control/tempo_device.h)
+// a rollout is the in-process one bit for bit; a library that is missing, none, of another ABI, or that fails
+// to open is refused naming the file.
+TEST(Rollout, ThroughTheSimulatedDeviceLibraryIsTheInProcessRolloutBitForBit) {
+  const run::RunConfig in_process = Config();
+  nlohmann::json j = run::RunConfigToJson(in_process);
+  j["device"] = {{"plugin", TEMPO_SIM_DEVICE}};
+  const run::RunConfig plugin = run::ReadRunConfig(JsonReader(j, "plugin.json"));
+  ASSERT_TRUE(plugin.device.has_value());
+  EXPECT_EQ(run::RunConfigToJson(plugin)["device"]["plugin"], TEMPO_SIM_DEVICE);
+  const model::ModelArtifact m = model::ReadModel(DataDir() + "/../models/sl-ti.json");
+  run::RolloutOptions o;
+  o.perturbation = run::DrawPerturbation({}, 17);
+  const run::RolloutResult a = run::Rollout(m, "sl-ti.json", in_process, "A", 3.0, o);
+  const run::RolloutResult b = run::Rollout(m, "sl-ti.json", plugin, "A", 3.0, o);
+  EXPECT_TRUE(a.verdict.success) << a.verdict.reason;  // it writes: the pen is on the paper
+  EXPECT_GT(a.log.contact_force_N.cwiseAbs().maxCoeff(), 0.1);
+  EXPECT_EQ(a.log.replica.q_rad, b.log.replica.q_rad);
+  EXPECT_EQ(a.log.replica.tau_res_Nm, b.log.replica.tau_res_Nm);
+  EXPECT_EQ(a.log.pen_tip_m, b.log.pen_tip_m);
+  EXPECT_EQ(a.log.contact_force_N, b.log.contact_force_N);
+  EXPECT_EQ(a.verdict.completion_time_s, b.verdict.completion_time_s);
+
+  auto refused = [&](const nlohmann::json& device, const std::string& expected, ExitCode code) {
+    nlohmann::json bad = run::RunConfigToJson(in_process);
+    bad["device"] = device;
+    try {
+      const run::RunConfig c = run::ReadRunConfig(JsonReader(bad, "bad.json"));
+      run::Rollout(m, "sl-ti.json", c, "A", 3.0, o);
+      ADD_FAILURE() << "accepted " << device.dump();
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+      EXPECT_EQ(e.code(), code) << e.what();
+    }
+  };
+  refused({{"plugin", "/nonexistent/device.so"}}, "/nonexistent/device.so: /: cannot load the device library",
+          ExitCode::kBadConfig);
+  refused({{"plugin", TEMPO_NOT_A_DEVICE}}, "not a tempo device library (no tempo_device_entry)",
+          ExitCode::kBadConfig);
+  refused({{"plugin", TEMPO_WRONG_ABI_DEVICE}}, "a device of ABI 2; this tempo speaks 1", ExitCode::kBadConfig);
+  refused({{"plugin", TEMPO_SIM_DEVICE}, {"config", {{"port", 3}}}}, "the device did not open:", ExitCode::kBadData);
+  refused({{"plugin", TEMPO_SIM_DEVICE}, {"config", 3}}, "bad.json: /device/config: expected an object",
+          ExitCode::kBadConfig);
+  refused({{"plug", TEMPO_SIM_DEVICE}}, "bad.json: /device", ExitCode::kBadConfig);
+  refused("usb", "bad.json: /device: expected \"sim\"", ExitCode::kBadConfig);
+}
+
 // An ensemble's command is the mean of its members' predictions (here two constant models 0.5 apart on
 // every feature), and an ensemble of one model twice runs exactly as the model alone.
 TEST(Rollout, AnEnsembleCommandsTheMeanOfItsMembers) {

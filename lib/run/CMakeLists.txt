@@ -1,1 +1,2 @@
-tempo_library(tempo_run SOURCES rollout.cpp playback.cpp ensemble.cpp sources.cpp corrected.cpp DEPS tempo_record tempo_model)
+tempo_library(tempo_run SOURCES rollout.cpp playback.cpp ensemble.cpp sources.cpp corrected.cpp replica_device.cpp
+              DEPS tempo_record tempo_model ${CMAKE_DL_LIBS})

@@ -50,6 +50,20 @@ RunConfig ReadRunConfig(JsonReader r) {
     g.Finish();
     c.replica_gains = gains;
   }
+  if (const nlohmann::json* d = r.Raw("device", Need::kOptional); d && *d != "sim") {
+    if (!d->is_object())
+      r.Fail("device", "expected \"sim\" or {\"plugin\": FILE, \"config\": {...}}, got " + Excerpt(*d));
+    JsonReader dr(*d, r.file(), r.PathOf("device"));
+    DevicePlugin plugin;
+    dr.Read("plugin", plugin.file, Need::kRequired);
+    if (const nlohmann::json* own = dr.Raw("config", Need::kOptional)) {
+      if (!own->is_object()) dr.Fail("config", "expected an object, got " + Excerpt(*own));
+      plugin.config = *own;
+    }
+    dr.Finish();
+    CheckDevicePlugin(plugin);  // a missing or foreign library is this config's mistake, found now
+    c.device = plugin;
+  }
   r.Finish();
   try {
     c.files = ReadLoopFiles(c.record);
@@ -91,6 +105,7 @@ nlohmann::json RunConfigToJson(const RunConfig& c) {
                    {"duration_margin_s", c.duration_margin_s},
                    {"chunk_ensemble_m", c.chunk_ensemble_m}};
   if (const auto& g = c.replica_gains) j["replica_gains"] = {{"kp", g->kp}, {"kd", g->kd}, {"kf", g->kf}};
+  if (const auto& d = c.device) j["device"] = {{"plugin", d->file}, {"config", d->config}};
   return j;
 }
 
@@ -118,8 +133,16 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
   Vec3 q0 = record::StartPose(c.record, truth, letter->second);
   for (int j = 0; j < 3; ++j) q0[j] += p.start_offset_rad[static_cast<size_t>(j)];
 
-  sim::SimulatedArm replica(truth, sim.arm, sim.rates, sim.paper, p.seed * 2 + 1, &fitted);
-  replica.Reset(q0);
+  // The replica: its device (the simulator's Touch, or a device library's) under tempo's control stack, whose
+  // nominal model is fitted to the unperturbed robot.
+  const ReplicaTrial trial{&truth, &sim, p.seed * 2 + 1, q0};
+  const std::unique_ptr<ReplicaDevice> device = c.device ? PluginReplica(*c.device, trial) : SimulatedReplica(trial);
+  control::ControlledArm replica(
+      *device, control::RobotController(control::Observers(control::MakeNominalModel(fitted, sim.arm.mismatch,
+                                                                                       sim.arm.nominal_pose_rad),
+                                                             sim.arm.cutoffs, sim.rates.control_period_s()),
+                                        truth.params().torque_limit_Nm));
+  replica.Reset(sim::Quantise(q0, truth.params().encoder_resolution_rad));
   const Vec3& inertia = replica.controller().nominal().inertia_kgm2;
   const control::BilateralGains& gains = ReplicaGains(c);
   const judge::JudgeConfig& judge_config = c.record.judge;
@@ -161,7 +184,7 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
     const auto deadline = wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                       std::chrono::duration<double>(t_s));
     if (o.realtime) std::this_thread::sleep_until(deadline);
-    const control::JointResponse& now = replica.Sense();
+    const control::JointResponse now = replica.Sense();
     const bool step_now = k == next_step;
     if (step_now) next_step = std::llround(static_cast<double>(++step) * step_ticks);
     if (step_now && !r.held) {
@@ -174,32 +197,34 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
         hold(refused, t_s, now.q);
     }
     const Vec3 tau_ref = control::ReplicaTorqueReference(inertia, gains, command, now);
-    replica.Actuate(tau_ref);
-    replica.Advance(t_s, nullptr);
-    const sim::ArmSample& s = replica.sample();
-    saturated_run = s.saturated_joints > 0 ? saturated_run + 1 : 0;
-    if (saturated_run >= saturation_limit) hold("torque limit", t_s, s.response.q);
+    int saturated_joints = 0;
+    replica.Actuate(tau_ref, &saturated_joints);
+    device->Advance(t_s);
+    Vec3 tip_m, contact_force_N;
+    device->ReadPen(tip_m, contact_force_N);
+    saturated_run = saturated_joints > 0 ? saturated_run + 1 : 0;
+    if (saturated_run >= saturation_limit) hold("torque limit", t_s, now.q);
     // Log: the replica as measured, the model's command in the primary's place.
     d.t_s[static_cast<size_t>(k)] = t_s + period_s;
-    d.replica.q_rad.row(k) = s.response.q.transpose();
-    d.replica.dq_radps.row(k) = s.response.dq.transpose();
-    d.replica.tau_res_Nm.row(k) = s.response.tau.transpose();
-    d.replica.tau_ref_Nm.row(k) = s.tau_ref.transpose();
+    d.replica.q_rad.row(k) = now.q.transpose();
+    d.replica.dq_radps.row(k) = now.dq.transpose();
+    d.replica.tau_res_Nm.row(k) = now.tau.transpose();
+    d.replica.tau_ref_Nm.row(k) = tau_ref.transpose();
     d.primary.q_rad.row(k) = command.q.transpose();
     d.primary.dq_radps.row(k) = command.dq.transpose();
     d.primary.tau_res_Nm.row(k) = command.tau.transpose();
     d.primary.tau_ref_Nm.row(k)
         .setZero();  // no primary: no bilateral torque reference (schemas/recording.md)
-    d.pen_tip_m.row(k) = s.tip_m.transpose();
-    d.contact_force_N.row(k) = s.contact_force_N.transpose();
-    d.saturation_ticks += s.saturated_joints > 0;
+    d.pen_tip_m.row(k) = tip_m.transpose();
+    d.contact_force_N.row(k) = contact_force_N.transpose();
+    d.saturation_ticks += saturated_joints > 0;
     if (o.realtime) {
       const double late_us =
           std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - deadline).count();
       latencies_us.push_back(late_us);
       if (late_us > period_s * 1e6) ++r.realtime.missed_deadlines;
       if (late_us > c.safety.deadline_overrun_periods * period_s * 1e6)
-        hold("deadline overrun", t_s, s.response.q);
+        hold("deadline overrun", t_s, now.q);
     }
   }
   if (o.realtime && !latencies_us.empty()) {

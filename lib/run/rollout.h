@@ -34,6 +34,7 @@
 #include "judge/judge.h"
 #include "model/artifact.h"
 #include "record/record_config.h"
+#include "run/replica_device.h"
 
 namespace tempo::run {
 
@@ -66,6 +67,8 @@ struct RunConfig {
   // pulled toward the replica by the other half of the position term; in autonomy the command does not move,
   // so the replica alone closes the error, with half the pair's stiffness and damping (docs/autonomy.md).
   std::optional<control::BilateralGains> replica_gains;
+  // The replica's device: the simulator's Touch in process unless set (run/replica_device.h).
+  std::optional<DevicePlugin> device;
   // Read with the config (ReadRunConfig) and shared by its copies, so that a grid of trials reads them once;
   // null for a config built in code or when they could not be read (a rollout then reads them, and says why).
   std::shared_ptr<const LoopFiles> files;
