@@ -25,11 +25,9 @@ class ScriptedDevice : public control::Device {
   std::vector<Vec3> angles_;
 };
 
-control::RobotController Controller(const robot::RobotModel& truth, const ArmConfig& arm, const Rates& rates) {
-  return control::RobotController(
-      control::Observers(control::MakeNominalModel(truth, arm.mismatch, arm.nominal_pose_rad), arm.cutoffs,
-                         rates.control_period_s()),
-      truth.params().torque_limit_Nm);
+control::RobotController Controller(const robot::RobotModel& truth, const ArmConfig& arm,
+                                    const Rates& rates) {
+  return ArmController(truth, truth, arm, rates);
 }
 
 TEST(ControlledArm, ReadsTheDevicesAnglesAndWritesItTheSaturatedMotorTorque) {

@@ -369,7 +369,8 @@ TEST(RunTrials, SkipsTheTrialsAnInterruptedRunFinished) {
                       [&](size_t, size_t, const std::vector<eval::Trial>&) { ++ran; });
   ASSERT_EQ(resumed.size(), all.size());
   EXPECT_EQ(resumed[0].detail, "kept from the interrupted run");
-  for (size_t i = 1; i < all.size(); ++i) EXPECT_EQ(eval::TrialToJson(resumed[i]), eval::TrialToJson(all[i])) << i;
+  for (size_t i = 1; i < all.size(); ++i)
+    EXPECT_EQ(eval::TrialToJson(resumed[i]), eval::TrialToJson(all[i])) << i;
   EXPECT_EQ(ran, all.size() - finished.size());
 }
 

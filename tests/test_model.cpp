@@ -243,14 +243,17 @@ TEST(ModelArtifact, AnEnsembleManifestReadsItsMembersAndRefusesMembersThatDiffer
   refused(R"({"tempo_kind": "ensemble", "members": []})", "ensemble.json: /members: expected an array");
   refused(R"({"tempo_kind": "ensemble", "members": ["one.h5", "other.h5"]})",
           "/members/1: 'other.h5' differs from the first member in its variant SL-TL");
-  refused(R"({"tempo_kind": "ensemble", "members": ["one.h5", "ensemble.json"]})", "an ensemble of ensembles");
+  refused(R"({"tempo_kind": "ensemble", "members": ["one.h5", "ensemble.json"]})",
+          "an ensemble of ensembles");
   refused(R"({"tempo_kind": "ensemble", "members": ["one.h5", "missing.h5"]})", "missing.h5");
-  refused(R"({"tempo_kind": "ensemble", "members": ["one.h5", 3]})", "/members/1: expected a model file's path");
+  refused(R"({"tempo_kind": "ensemble", "members": ["one.h5", 3]})",
+          "/members/1: expected a model file's path");
   refused(R"({"tempo_kind": "model", "members": ["one.h5", "s2/two.h5"]})", "tempo_kind");
   refused(R"({"tempo_kind": "ensemble", "members": ["one.h5", "s2/two.h5"], "weights": [1]})", "weights");
 
   // A time map (a command calibration, scripts/fit_time_map.py), on one member or many.
-  const model::ModelArtifact timed = model::ReadModel(manifest(R"({"tempo_kind": "ensemble", "members": ["one.h5"],
+  const model::ModelArtifact timed =
+      model::ReadModel(manifest(R"({"tempo_kind": "ensemble", "members": ["one.h5"],
       "time_map": {"source": "a test", "tasks": {"A": {"command_s": [2, 4], "model_s": [3, 6]}}}})"));
   ASSERT_EQ(timed.members.size(), 1u);
   EXPECT_EQ(timed.time_map_source, "a test");
@@ -263,14 +266,17 @@ TEST(ModelArtifact, AnEnsembleManifestReadsItsMembersAndRefusesMembersThatDiffer
           "/time_map/tasks/A/model_s: knots must increase strictly");
   refused(map + R"({"source": "x", "tasks": {"A": {"command_s": [2, 4, 5], "model_s": [3, 6]}}}})",
           "/time_map/tasks/A/model_s: 2 knots where command_s has 3");
-  refused(map + R"({"source": "x", "tasks": {"A": {"command_s": [2], "model_s": [3]}}}})", "/time_map/tasks/A/command_s");
-  refused(map + R"({"source": "x", "tasks": {"A": {"command_s": [-1, 4], "model_s": [3, 6]}}}})", "command_s");
+  refused(map + R"({"source": "x", "tasks": {"A": {"command_s": [2], "model_s": [3]}}}})",
+          "/time_map/tasks/A/command_s");
+  refused(map + R"({"source": "x", "tasks": {"A": {"command_s": [-1, 4], "model_s": [3, 6]}}}})",
+          "command_s");
   refused(map + R"({"source": "x", "tasks": {"D": {"command_s": [2, 4], "model_s": [3, 6]}}}})",
           "/time_map/tasks/D: the members were not trained for task 'D'");
   refused(map + R"({"source": "x", "tasks": {"A": [2, 4]}}})", "/time_map/tasks/A: expected {");
   refused(map + R"({"source": "x", "tasks": {}}})", "/time_map/tasks: expected an object");
   refused(map + R"({"tasks": {"A": {"command_s": [2, 4], "model_s": [3, 6]}}}})", "/time_map/source");
-  refused(map + R"({"source": "x", "tasks": {"A": {"command_s": [2, 4], "model_s": [3, 6], "x": 1}}}})", "/time_map/tasks/A/x");
+  refused(map + R"({"source": "x", "tasks": {"A": {"command_s": [2, 4], "model_s": [3, 6], "x": 1}}}})",
+          "/time_map/tasks/A/x");
   std::filesystem::remove_all(dir);
 }
 

@@ -63,9 +63,9 @@ TEST(Rollout, ATimeMapTellsTheModelAnotherCommandAndJudgesTheOneAskedFor) {
   EXPECT_EQ(b.model_steps, (6500 + 19) / 20);
 }
 
-// The replica behind the device boundary: through the simulated Touch's device library (control/tempo_device.h)
-// a rollout is the in-process one bit for bit; a library that is missing, none, of another ABI, or that fails
-// to open is refused naming the file.
+// The replica behind the device boundary: through the simulated Touch's device library
+// (control/tempo_device.h) a rollout is the in-process one bit for bit; a library that is missing, none, of
+// another ABI, or that fails to open is refused naming the file.
 TEST(Rollout, ThroughTheSimulatedDeviceLibraryIsTheInProcessRolloutBitForBit) {
   const run::RunConfig in_process = Config();
   nlohmann::json j = run::RunConfigToJson(in_process);
@@ -102,8 +102,10 @@ TEST(Rollout, ThroughTheSimulatedDeviceLibraryIsTheInProcessRolloutBitForBit) {
           ExitCode::kBadConfig);
   refused({{"plugin", TEMPO_NOT_A_DEVICE}}, "not a tempo device library (no tempo_device_entry)",
           ExitCode::kBadConfig);
-  refused({{"plugin", TEMPO_WRONG_ABI_DEVICE}}, "a device of ABI 2; this tempo speaks 1", ExitCode::kBadConfig);
-  refused({{"plugin", TEMPO_SIM_DEVICE}, {"config", {{"port", 3}}}}, "the device did not open:", ExitCode::kBadData);
+  refused({{"plugin", TEMPO_WRONG_ABI_DEVICE}}, "a device of ABI 2; this tempo speaks 1",
+          ExitCode::kBadConfig);
+  refused({{"plugin", TEMPO_SIM_DEVICE}, {"config", {{"port", 3}}}},
+          "the device did not open:", ExitCode::kBadData);
   refused({{"plugin", TEMPO_SIM_DEVICE}, {"config", 3}}, "bad.json: /device/config: expected an object",
           ExitCode::kBadConfig);
   refused({{"plug", TEMPO_SIM_DEVICE}}, "bad.json: /device", ExitCode::kBadConfig);
@@ -135,9 +137,9 @@ TEST(Rollout, AnEnsembleCommandsTheMeanOfItsMembers) {
 }
 
 // The replica's gains when it runs alone (run config replica_gains; run.json stiffens the replica,
-// run-paper.json sets none): the simulator's unless set, a key left out keeps the simulator's, written back only when set. Set to the simulator's the rollout is the same bit
-// for bit; with the position gains doubled the replica ends nearer a command it has to be pulled to against
-// its static friction.
+// run-paper.json sets none): the simulator's unless set, a key left out keeps the simulator's, written back
+// only when set. Set to the simulator's the rollout is the same bit for bit; with the position gains doubled
+// the replica ends nearer a command it has to be pulled to against its static friction.
 TEST(Rollout, ReplicaGainsReplaceTheSimulatorsForTheReplicaAlone) {
   const run::RunConfig plain = run::LoadRunConfig(DataDir() + "/configs/run-paper.json");
   EXPECT_FALSE(plain.replica_gains.has_value());
@@ -148,7 +150,8 @@ TEST(Rollout, ReplicaGainsReplaceTheSimulatorsForTheReplicaAlone) {
   EXPECT_TRUE(as_sim.replica_gains.has_value());
   EXPECT_EQ(run::ReplicaGains(as_sim).kd, plain.record.sim.gains.kd);  // kept
   EXPECT_EQ(run::RunConfigToJson(as_sim)["replica_gains"]["kf"], plain.record.sim.gains.kf);
-  const nlohmann::json twice{{"record", "configs/record.json"}, {"replica_gains", {{"kp", 242.0}, {"kd", 44.0}}}};
+  const nlohmann::json twice{{"record", "configs/record.json"},
+                             {"replica_gains", {{"kp", 242.0}, {"kd", 44.0}}}};
   const run::RunConfig stiff = run::ReadRunConfig(JsonReader(twice, "twice.json"));
   EXPECT_EQ(run::ReplicaGains(stiff).kp, 242.0);
   EXPECT_EQ(stiff.record.sim.gains.kp, plain.record.sim.gains.kp);  // the simulator's stay the pair's

@@ -129,7 +129,8 @@ const char* KindName(CommandKind kind) {
   return "untrained";
 }
 
-CommandKind KindOf(const EvaluateConfig& c, const model::ModelArtifact& m, const std::string& task, double t) {
+CommandKind KindOf(const EvaluateConfig& c, const model::ModelArtifact& m, const std::string& task,
+                   double t) {
   if (std::find(c.extrapolation_times_s.begin(), c.extrapolation_times_s.end(), t) !=
       c.extrapolation_times_s.end())
     return CommandKind::kExtrapolated;
@@ -144,32 +145,32 @@ nlohmann::json Optional(const std::optional<double>& v) { return v ? nlohmann::j
 }  // namespace
 
 nlohmann::json TrialToJson(const Trial& t) {
-  return {{"index", t.index},
-          {"model", t.model},
-          {"variant", t.variant},
-          {"task", t.task},
-          {"commanded_time_s", t.commanded_time_s},
-          {"trial", t.trial},
-          {"kind", KindName(t.kind)},
-          {"success", t.success},
-          {"reason", t.reason},
-          {"detail", t.detail},
-          {"completion_time_s", Optional(t.completion_time_s)},
-          {"relative_error", Optional(t.relative_error)},
-          {"model_command_s", Optional(t.model_command_s)},
-          {"simulated_s", t.simulated_s},
-          {"diagnostics",
-           {{"rest_pen_down_s", t.rest_pen_down_s},
-            {"peak_force_N", t.peak_force_N},
-            {"progress_at_command", t.progress_at_command},
-            {"progress_end", t.progress_end}}},
-          {"safe_hold",
-           t.safe_hold ? nlohmann::json{{"reason", t.safe_hold->reason}, {"at_s", t.safe_hold->at_s}}
-                       : nlohmann::json()},
-          {"perturbation",
-           {{"start_offset_rad", t.start_offset_rad},
-            {"friction_scale", t.friction_scale},
-            {"encoder_noise_rad", t.encoder_noise_rad}}}};
+  return {
+      {"index", t.index},
+      {"model", t.model},
+      {"variant", t.variant},
+      {"task", t.task},
+      {"commanded_time_s", t.commanded_time_s},
+      {"trial", t.trial},
+      {"kind", KindName(t.kind)},
+      {"success", t.success},
+      {"reason", t.reason},
+      {"detail", t.detail},
+      {"completion_time_s", Optional(t.completion_time_s)},
+      {"relative_error", Optional(t.relative_error)},
+      {"model_command_s", Optional(t.model_command_s)},
+      {"simulated_s", t.simulated_s},
+      {"diagnostics",
+       {{"rest_pen_down_s", t.rest_pen_down_s},
+        {"peak_force_N", t.peak_force_N},
+        {"progress_at_command", t.progress_at_command},
+        {"progress_end", t.progress_end}}},
+      {"safe_hold", t.safe_hold ? nlohmann::json{{"reason", t.safe_hold->reason}, {"at_s", t.safe_hold->at_s}}
+                                : nlohmann::json()},
+      {"perturbation",
+       {{"start_offset_rad", t.start_offset_rad},
+        {"friction_scale", t.friction_scale},
+        {"encoder_noise_rad", t.encoder_noise_rad}}}};
 }
 
 Trial ReadTrial(const nlohmann::json& j, const std::string& file, const std::string& where) {
@@ -415,8 +416,8 @@ std::string RateWithInterval(int successes, int trials) {
 
 }  // namespace
 
-nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, const std::vector<Trial>& trials,
-                         const std::string& where) {
+nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models,
+                         const std::vector<Trial>& trials, const std::string& where) {
   const std::vector<TrialSpec> grid = ExpandTrials(c, models.size());
   const size_t expected = grid.size();
   std::vector<const Trial*> by_index(expected, nullptr);

@@ -121,8 +121,8 @@ std::pair<double, double> Wilson95(int successes, int trials);
 // Aggregates of complete trial lists: success per model x task x command, success rates over the grid
 // (extrapolation apart) with their Wilson 95 % intervals ("*_wilson95": [low, high]), completion-time error
 // per model x task x kind. Throws DataError when trials are missing or repeated (`where` names the inputs).
-nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models, const std::vector<Trial>& trials,
-                         const std::string& where);
+nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models,
+                         const std::vector<Trial>& trials, const std::string& where);
 // The paper's Table II layout: one row per model and task, one column per command, "k/n" per cell, trained
 // commands marked (bold in Markdown, "*" in CSV), and the model's success over the grid; every rate with its
 // Wilson 95 % interval (Markdown "33.3% [25.9-41.7]", CSV columns success, success_low, success_high).

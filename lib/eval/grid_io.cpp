@@ -48,8 +48,8 @@ nlohmann::json GridInputs(const EvaluateConfig& c) {
 // Aggregates first (a grid with missing trials is refused before anything is written), then writes.
 nlohmann::json WriteResults(const std::string& dir, const EvaluateConfig& config,
                             const nlohmann::json& inputs, const nlohmann::json& models,
-                            const std::vector<Trial>& trials, const std::string& shard, const std::string& where,
-                            const std::function<void()>& before_writing = nullptr) {
+                            const std::vector<Trial>& trials, const std::string& shard,
+                            const std::string& where, const std::function<void()>& before_writing = nullptr) {
   const bool complete = shard == "complete";
   const nlohmann::json aggregate = complete ? Aggregate(config, models, trials, where) : nlohmann::json();
   CreateDirectories(dir);

@@ -186,7 +186,8 @@ std::string Mismatch(const ModelArtifact& a, const ModelArtifact& b) {
   if (a.target_names != b.target_names) return "target_names " + Join(b.target_names);
   if (a.tasks != b.tasks) return "tasks " + Join(b.tasks);
   if (a.rates.control_hz != b.rates.control_hz || a.rates.model_hz != b.rates.model_hz ||
-      a.rates.lookahead_steps != b.rates.lookahead_steps || a.rates.rate_reference_s != b.rates.rate_reference_s)
+      a.rates.lookahead_steps != b.rates.lookahead_steps ||
+      a.rates.rate_reference_s != b.rates.rate_reference_s)
     return "rates (model_hz " + std::to_string(b.rates.model_hz) + ", rate_reference_s " +
            std::to_string(b.rates.rate_reference_s) + ")";
   const data::Normalisation &n = a.normalisation, &m = b.normalisation;
@@ -228,7 +229,8 @@ std::map<std::string, TimeMap> ReadTimeMaps(JsonReader r, std::string& source) {
     for (const auto& [key, v] : {std::pair{"command_s", &m.command_s}, std::pair{"model_s", &m.model_s}})
       for (size_t i = 1; i < v->size(); ++i)
         if (!((*v)[i] > (*v)[i - 1]))
-          t.Fail(key, "knots must increase strictly, got " + Excerpt((*v)[i]) + " after " + Excerpt((*v)[i - 1]));
+          t.Fail(key,
+                 "knots must increase strictly, got " + Excerpt((*v)[i]) + " after " + Excerpt((*v)[i - 1]));
     maps[task] = std::move(m);
   }
   return maps;
@@ -241,10 +243,12 @@ ModelArtifact ReadEnsemble(const std::string& path) {
   r.ReadChoice("tempo_kind", kind, Need::kRequired, {"ensemble"});
   const nlohmann::json* list = r.Raw("members", Need::kRequired);
   std::string time_map_source;
-  const std::map<std::string, TimeMap> time_maps = ReadTimeMaps(r.Object("time_map", Need::kOptional), time_map_source);
+  const std::map<std::string, TimeMap> time_maps =
+      ReadTimeMaps(r.Object("time_map", Need::kOptional), time_map_source);
   r.Finish();
   if (!list->is_array() || list->empty())
-    throw ConfigError(path, "/members", "expected an array of at least one model file, got " + Excerpt(*list));
+    throw ConfigError(path, "/members",
+                      "expected an array of at least one model file, got " + Excerpt(*list));
   const size_t slash = path.rfind('/');
   const std::string folder = slash == std::string::npos ? "" : path.substr(0, slash + 1);
   std::vector<ModelArtifact> members;
@@ -270,8 +274,9 @@ ModelArtifact ReadEnsemble(const std::string& path) {
   first.member_files = std::move(files);
   for (const auto& [task, map] : time_maps)
     if (std::find(first.tasks.begin(), first.tasks.end(), task) == first.tasks.end())
-      throw ConfigError(path, "/time_map/tasks/" + task,
-                        "the members were not trained for task '" + task + "' (tasks " + Join(first.tasks) + ")");
+      throw ConfigError(
+          path, "/time_map/tasks/" + task,
+          "the members were not trained for task '" + task + "' (tasks " + Join(first.tasks) + ")");
   first.time_maps = time_maps;
   first.time_map_source = time_map_source;
   return first;
@@ -316,8 +321,9 @@ void CheckModelFitsDataset(const ModelArtifact& m, const std::string& model_file
                         std::to_string(d.rates.lookahead_steps) + where);
   if (m.rates.rate_reference_s != d.rates.rate_reference_s)
     throw DataError(model_file, "/rate_reference_s",
-                    "model rate scaled to " + std::to_string(m.rates.rate_reference_s) + " s, the dataset's to " +
-                        std::to_string(d.rates.rate_reference_s) + " s (0 = fixed)" + where);
+                    "model rate scaled to " + std::to_string(m.rates.rate_reference_s) +
+                        " s, the dataset's to " + std::to_string(d.rates.rate_reference_s) +
+                        " s (0 = fixed)" + where);
 }
 
 std::vector<std::pair<std::string, std::string>> MemberInputs(const ModelArtifact& model,

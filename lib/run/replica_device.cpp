@@ -52,14 +52,14 @@ std::shared_ptr<Library> Load(const DevicePlugin& p) {
   lib->api = entry();
   if (!lib->api) throw ConfigError(p.file, "/", "tempo_device_entry returned no device");
   if (lib->api->abi != TEMPO_DEVICE_ABI)
-    throw ConfigError(p.file, "/", "a device of ABI " + std::to_string(lib->api->abi) + "; this tempo speaks " +
-                                       std::to_string(TEMPO_DEVICE_ABI) + " (control/tempo_device.h)");
-  for (const void* call : {reinterpret_cast<const void*>(lib->api->open),
-                           reinterpret_cast<const void*>(lib->api->read_angles),
-                           reinterpret_cast<const void*>(lib->api->write_torques),
-                           reinterpret_cast<const void*>(lib->api->advance),
-                           reinterpret_cast<const void*>(lib->api->error),
-                           reinterpret_cast<const void*>(lib->api->close)})
+    throw ConfigError(p.file, "/",
+                      "a device of ABI " + std::to_string(lib->api->abi) + "; this tempo speaks " +
+                          std::to_string(TEMPO_DEVICE_ABI) + " (control/tempo_device.h)");
+  for (const void* call :
+       {reinterpret_cast<const void*>(lib->api->open), reinterpret_cast<const void*>(lib->api->read_angles),
+        reinterpret_cast<const void*>(lib->api->write_torques),
+        reinterpret_cast<const void*>(lib->api->advance), reinterpret_cast<const void*>(lib->api->error),
+        reinterpret_cast<const void*>(lib->api->close)})
     if (!call) throw ConfigError(p.file, "/", "its device table lacks a required call");
   return lib;
 }
@@ -67,13 +67,12 @@ std::shared_ptr<Library> Load(const DevicePlugin& p) {
 class Plugin : public ReplicaDevice {
  public:
   Plugin(const DevicePlugin& p, const ReplicaTrial& t) : file_(p.file), truth_(*t.truth), lib_(Load(p)) {
-    const nlohmann::json open_config{
-        {"config", p.config},
-        {"trial",
-         {{"robot", robot::RobotParametersToJson(t.truth->params())},
-          {"sim", sim::SimConfigToJson(*t.sim)},
-          {"seed", t.seed},
-          {"q0_rad", {t.q0[0], t.q0[1], t.q0[2]}}}}};
+    const nlohmann::json open_config{{"config", p.config},
+                                     {"trial",
+                                      {{"robot", robot::RobotParametersToJson(t.truth->params())},
+                                       {"sim", sim::SimConfigToJson(*t.sim)},
+                                       {"seed", t.seed},
+                                       {"q0_rad", {t.q0[0], t.q0[1], t.q0[2]}}}}};
     std::array<char, 1024> err{};
     device_ = lib_->api->open(open_config.dump().c_str(), err.data(), err.size());
     if (!device_) throw DataError(file_, "/", std::string("the device did not open: ") + err.data());
@@ -120,7 +119,9 @@ class Plugin : public ReplicaDevice {
 
 }  // namespace
 
-std::unique_ptr<ReplicaDevice> SimulatedReplica(const ReplicaTrial& t) { return std::make_unique<InProcess>(t); }
+std::unique_ptr<ReplicaDevice> SimulatedReplica(const ReplicaTrial& t) {
+  return std::make_unique<InProcess>(t);
+}
 
 std::unique_ptr<ReplicaDevice> PluginReplica(const DevicePlugin& p, const ReplicaTrial& t) {
   return std::make_unique<Plugin>(p, t);

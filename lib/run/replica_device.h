@@ -26,8 +26,8 @@ class ReplicaDevice : public control::Device {
 
 // A device library as the run config names it.
 struct DevicePlugin {
-  std::string file;                                    // the shared library
-  nlohmann::json config = nlohmann::json::object();    // passed to its open() as "config"
+  std::string file;                                  // the shared library
+  nlohmann::json config = nlohmann::json::object();  // passed to its open() as "config"
 };
 
 // What a trial's device starts from: the simulator's plant (its parameters with the trial's friction), the

@@ -136,12 +136,9 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
   // The replica: its device (the simulator's Touch, or a device library's) under tempo's control stack, whose
   // nominal model is fitted to the unperturbed robot.
   const ReplicaTrial trial{&truth, &sim, p.seed * 2 + 1, q0};
-  const std::unique_ptr<ReplicaDevice> device = c.device ? PluginReplica(*c.device, trial) : SimulatedReplica(trial);
-  control::ControlledArm replica(
-      *device, control::RobotController(control::Observers(control::MakeNominalModel(fitted, sim.arm.mismatch,
-                                                                                       sim.arm.nominal_pose_rad),
-                                                             sim.arm.cutoffs, sim.rates.control_period_s()),
-                                        truth.params().torque_limit_Nm));
+  const std::unique_ptr<ReplicaDevice> device =
+      c.device ? PluginReplica(*c.device, trial) : SimulatedReplica(trial);
+  control::ControlledArm replica(*device, sim::ArmController(fitted, truth, sim.arm, sim.rates));
   replica.Reset(sim::Quantise(q0, truth.params().encoder_resolution_rad));
   const Vec3& inertia = replica.controller().nominal().inertia_kgm2;
   const control::BilateralGains& gains = ReplicaGains(c);
@@ -223,8 +220,7 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
           std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - deadline).count();
       latencies_us.push_back(late_us);
       if (late_us > period_s * 1e6) ++r.realtime.missed_deadlines;
-      if (late_us > c.safety.deadline_overrun_periods * period_s * 1e6)
-        hold("deadline overrun", t_s, now.q);
+      if (late_us > c.safety.deadline_overrun_periods * period_s * 1e6) hold("deadline overrun", t_s, now.q);
     }
   }
   if (o.realtime && !latencies_us.empty()) {
@@ -335,20 +331,21 @@ RolloutResult RolloutBaseline(const data::Recording& rec, const std::string& fil
 }
 
 nlohmann::json RolloutSummary(const RolloutResult& r) {
-  nlohmann::json j{{"task", r.log.task},
-                   {"commanded_time_s", r.log.commanded_time_s},
-                   {"verdict", judge::VerdictToJson(r.verdict)},
-                   {"success", r.verdict.success},
-                   {"reason", r.verdict.reason},
-                   {"completion_time_s", std::isfinite(r.verdict.completion_time_s)
-                                             ? nlohmann::json(r.verdict.completion_time_s)
-                                             : nlohmann::json()},
-                   {"duration_s", r.duration_s},
-                   {"model_steps", r.model_steps},
-                   {"model_command_s", r.model_command_s > 0.0 ? nlohmann::json(r.model_command_s) : nlohmann::json()},
-                   {"saturation_ticks", r.log.saturation_ticks},
-                   {"safe_hold", r.held ? nlohmann::json{{"reason", r.hold_reason}, {"at_s", r.hold_at_s}}
-                                        : nlohmann::json()}};
+  nlohmann::json j{
+      {"task", r.log.task},
+      {"commanded_time_s", r.log.commanded_time_s},
+      {"verdict", judge::VerdictToJson(r.verdict)},
+      {"success", r.verdict.success},
+      {"reason", r.verdict.reason},
+      {"completion_time_s", std::isfinite(r.verdict.completion_time_s)
+                                ? nlohmann::json(r.verdict.completion_time_s)
+                                : nlohmann::json()},
+      {"duration_s", r.duration_s},
+      {"model_steps", r.model_steps},
+      {"model_command_s", r.model_command_s > 0.0 ? nlohmann::json(r.model_command_s) : nlohmann::json()},
+      {"saturation_ticks", r.log.saturation_ticks},
+      {"safe_hold",
+       r.held ? nlohmann::json{{"reason", r.hold_reason}, {"at_s", r.hold_at_s}} : nlohmann::json()}};
   if (r.realtime.enabled)
     j["realtime"] = {{"max_latency_us", r.realtime.max_latency_us},
                      {"p99_latency_us", r.realtime.p99_latency_us},

@@ -65,18 +65,21 @@ void SimulatedDevice::Advance(double t_s, StylusForce* external) {
   contact_force_N_ = contact;
 }
 
+control::RobotController ArmController(const robot::RobotModel& fitted, const robot::RobotModel& truth,
+                                       const ArmConfig& config, const Rates& rates) {
+  return control::RobotController(
+      control::Observers(control::MakeNominalModel(fitted, config.mismatch, config.nominal_pose_rad),
+                         config.cutoffs, rates.control_period_s()),
+      truth.params().torque_limit_Nm);
+}
+
 SimulatedArm::SimulatedArm(const robot::RobotModel& truth, const ArmConfig& config, const Rates& rates,
                            std::optional<PaperParameters> paper, uint64_t noise_seed,
                            const robot::RobotModel* fitted_to)
     : truth_(truth),
       rates_(rates),
       device_(truth, config, rates, paper, noise_seed),
-      arm_(device_,
-           control::RobotController(control::Observers(control::MakeNominalModel(fitted_to ? *fitted_to : truth,
-                                                                                 config.mismatch,
-                                                                                 config.nominal_pose_rad),
-                                                       config.cutoffs, rates.control_period_s()),
-                                    truth.params().torque_limit_Nm)) {
+      arm_(device_, ArmController(fitted_to ? *fitted_to : truth, truth, config, rates)) {
   Reset(config.nominal_pose_rad);
 }
 

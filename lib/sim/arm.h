@@ -112,6 +112,11 @@ class SimulatedArm {
   ArmSample sample_;
 };
 
+// tempo's controller of a simulated Touch: observers at the config's cut-offs over the nominal model fitted
+// to `fitted` (off by config.mismatch), the torque limit of `truth`.
+control::RobotController ArmController(const robot::RobotModel& fitted, const robot::RobotModel& truth,
+                                       const ArmConfig& config, const Rates& rates);
+
 // Encoder reading: the angle plus noise, quantised to the resolution (round to nearest count).
 Vec3 Quantise(const Vec3& q, double resolution_rad);
 

@@ -38,10 +38,13 @@ tempo_device* Open(const char* config_json, char* err, size_t err_size) {
     t.Read("q0_rad", q0, tempo::Need::kRequired);
     const nlohmann::json* seed = t.Raw("seed", tempo::Need::kRequired);
     t.Finish();
-    if (!seed->is_number_unsigned()) t.Fail("seed", "expected an unsigned integer, got " + tempo::Excerpt(*seed));
-    const tempo::sim::SimConfig sim = tempo::sim::ReadSimConfig(tempo::JsonReader(*sim_json, "device config", "/trial/sim"));
-    auto d = new tempo_device{tempo::robot::RobotModel(tempo::robot::RobotParametersFromJson(*robot, "device config")),
-                              nullptr, ""};
+    if (!seed->is_number_unsigned())
+      t.Fail("seed", "expected an unsigned integer, got " + tempo::Excerpt(*seed));
+    const tempo::sim::SimConfig sim =
+        tempo::sim::ReadSimConfig(tempo::JsonReader(*sim_json, "device config", "/trial/sim"));
+    auto d = new tempo_device{
+        tempo::robot::RobotModel(tempo::robot::RobotParametersFromJson(*robot, "device config")), nullptr,
+        ""};
     d->device = std::make_unique<tempo::sim::SimulatedDevice>(d->truth, sim.arm, sim.rates, sim.paper,
                                                               seed->get<uint64_t>());
     d->device->Reset(Eigen::Vector3d(q0[0], q0[1], q0[2]));
@@ -81,8 +84,15 @@ int ReadPen(tempo_device* d, double tip[3], double force[3]) {
 const char* Error(tempo_device* d) { return d->error.c_str(); }
 void Close(tempo_device* d) { delete d; }
 
-const tempo_device_api kApi{TEMPO_DEVICE_ABI, "tempo simulated Touch", Open, ReadAngles, WriteTorques,
-                            Advance, ReadPen, Error, Close};
+const tempo_device_api kApi{TEMPO_DEVICE_ABI,
+                            "tempo simulated Touch",
+                            Open,
+                            ReadAngles,
+                            WriteTorques,
+                            Advance,
+                            ReadPen,
+                            Error,
+                            Close};
 
 }  // namespace
 
