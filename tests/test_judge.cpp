@@ -8,7 +8,7 @@
 
 #include "core/version.h"
 #include "judge/judge.h"
-#include "operator/plan.h"
+#include "writing/plan.h"
 #include "record/recorder.h"
 
 namespace tempo::judge {

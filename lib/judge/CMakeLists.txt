@@ -1,1 +1,1 @@
-tempo_library(tempo_judge SOURCES judge.cpp DEPS tempo_operator)
+tempo_library(tempo_judge SOURCES judge.cpp DEPS tempo_writing)

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "operator/plan.h"
+#include "writing/plan.h"
 
 namespace tempo::judge {
 

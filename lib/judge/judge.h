@@ -31,7 +31,7 @@
 #include <vector>
 
 #include "core/json_reader.h"
-#include "operator/letters.h"
+#include "writing/letters.h"
 
 namespace tempo::judge {
 

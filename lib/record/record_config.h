@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "judge/judge.h"
-#include "operator/plan.h"
+#include "writing/plan.h"
 #include "sim/sim_config.h"
 
 namespace tempo::record {

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "data/recording.h"
-#include "operator/letters.h"
+#include "writing/letters.h"
 #include "record/record_config.h"
 #include "sim/pair.h"
 

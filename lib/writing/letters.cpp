@@ -1,4 +1,4 @@
-#include "operator/letters.h"
+#include "writing/letters.h"
 
 #include <cmath>
 

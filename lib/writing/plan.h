@@ -13,7 +13,7 @@
 #include <random>
 #include <vector>
 
-#include "operator/letters.h"
+#include "writing/letters.h"
 
 namespace tempo::writing {
 

@@ -1,4 +1,4 @@
-#include "operator/plan.h"
+#include "writing/plan.h"
 
 #include <algorithm>
 #include <cassert>
