@@ -38,9 +38,13 @@ int main(int argc, char** argv) {
       [&](CLI::App& app) {
         app.add_option("--config", config_file, "run config (schemas/run.schema.json)")
             ->capture_default_str();
-        app.add_option("--model", model_file, "model artifact (model.h5 from tempo-train) or an ensemble manifest (.json, schemas/model.md); required");
+        app.add_option("--model", model_file,
+                       "model artifact (model.h5 from tempo-train) or a manifest (.json, schemas/model.md: "
+                       "an ensemble, a time map); required");
         app.add_option("--task", task, "letter to write; required")->check(CLI::IsMember({"A", "B", "C"}));
-        app.add_option("--time", time_s, "completion-time command, s; required")
+        app.add_option("--time", time_s,
+                       "completion-time command, s (judged at it; a time map tells the model the command "
+                       "that writes it); required")
             ->check(tempo::FiniteRange(0.1, 60.0));
         app.add_option("--out", out, "output rollout (HDF5, recording layout); required");
         app.add_flag("--realtime", options.realtime,
@@ -86,7 +90,9 @@ int main(int argc, char** argv) {
             "the primary's response (DAgger with the operator as the expert; lib/run/corrected.h). Every "
             "demonstration is written, as a recording tempo-prepare takes beside the demonstrations. "
             "Progress on stderr, a JSON summary on stdout.");
-        correct->add_option("--model", correct_model, "model artifact (model.h5 from tempo-train) or an ensemble manifest (.json)")
+        correct
+            ->add_option("--model", correct_model,
+                         "model artifact (model.h5 from tempo-train) or an ensemble manifest (.json)")
             ->required();
         correct->add_option("--out", out, "output recording (HDF5)")->required();
         correct->add_option("--record", record_file,
