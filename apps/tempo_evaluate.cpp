@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
       [&](CLI::App& app) {
         app.add_option("--config", config_file, "evaluate config (schemas/evaluate.schema.json)")
             ->capture_default_str();
-        app.add_option("--model", model_files, "model artifacts (model.h5) or ensemble manifests (.json, schemas/model.md), one or more");
+        app.add_option("--model", model_files, "model artifacts (model.h5) or manifests (.json, schemas/model.md: ensembles, time maps), one or more");
         app.add_option("--out", out, "output directory");
         app.add_option(
             "--baseline", baseline_file,
