@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <set>
 
 #include "core/atomic_file.h"
 #include "core/version.h"
@@ -120,7 +121,8 @@ TEST(ShippedTrainConfig, ThePapersEqualsTheBuiltInDefaultsAndTheDefaultIsTheReco
   const train::TrainConfig paper = train::LoadTrainConfig(DataDir() + "/configs/train-paper.json");
   const train::TrainConfig defaults;
   EXPECT_EQ(train::TrainConfigToJson(paper), train::TrainConfigToJson(defaults));
-  nlohmann::json recommended = train::TrainConfigToJson(train::LoadTrainConfig(DataDir() + "/configs/train.json"));
+  nlohmann::json recommended =
+      train::TrainConfigToJson(train::LoadTrainConfig(DataDir() + "/configs/train.json"));
   nlohmann::json committed = train::TrainConfigToJson(
       train::LoadTrainConfig(std::string(TEMPO_SOURCE_DIR) + "/models/ema-ensemble/train-s1.json"));
   recommended.erase("threads");  // how many torch threads, not what is trained
@@ -200,6 +202,60 @@ TEST(SimConfig, NamesTheFileOfAMissingOrMalformedConfig) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("file is empty"), std::string::npos);
   }
+}
+
+// Each config key is written three times: its reader, its *ToJson (what outputs record as their provenance)
+// and its schema (the docs). The keys that *ToJson writes for the built-in defaults are the schema's, level
+// by level, so a key added to one of the three and not the others is found here: written but undocumented,
+// or documented but never written back. `only_when_set`: the JSON paths of keys written only when a config
+// sets them.
+nlohmann::json SchemaNode(const nlohmann::json& node) {
+  if (node.contains("$ref") && node["$ref"].get<std::string>().rfind("#", 0) != 0)
+    return JsonReader::ParseFile(std::string(TEMPO_SOURCE_DIR) + "/schemas/" +
+                                 node["$ref"].get<std::string>());
+  for (const char* alternatives : {"oneOf", "anyOf"})
+    if (node.contains(alternatives))
+      for (const auto& a : node[alternatives]) {
+        const nlohmann::json resolved = SchemaNode(a);
+        if (resolved.contains("properties")) return resolved;
+      }
+  return node;
+}
+
+void ExpectKeysAsSchema(const nlohmann::json& written, const nlohmann::json& schema_node,
+                        const std::string& where, const std::set<std::string>& only_when_set) {
+  const nlohmann::json schema = SchemaNode(schema_node);
+  if (!written.is_object() || !schema.contains("properties")) return;
+  const nlohmann::json& properties = schema["properties"];
+  for (const auto& [key, value] : written.items()) {
+    if (!properties.contains(key)) {
+      ADD_FAILURE() << where << "/" << key << ": written back but not in the schema";
+      continue;
+    }
+    ExpectKeysAsSchema(value, properties[key], where + "/" + key, only_when_set);
+  }
+  for (const auto& [key, value] : properties.items())
+    if (!written.contains(key) && !only_when_set.count(where + "/" + key))
+      ADD_FAILURE() << where << "/" << key << ": in the schema but never written back";
+}
+
+TEST(ConfigKeys, WrittenBackAreTheSchemasForEveryConfig) {
+  auto schema = [](const std::string& kind) {
+    return JsonReader::ParseFile(std::string(TEMPO_SOURCE_DIR) + "/schemas/" + kind + ".schema.json");
+  };
+  ExpectKeysAsSchema(sim::SimConfigToJson(sim::SimConfig{}), schema("sim"), "sim", {});
+  // The steady time law is written only where it is on (the default operator's recordings read as before it).
+  ExpectKeysAsSchema(record::RecordConfigToJson(record::RecordConfig{}), schema("record"), "record",
+                     {"record/operator/time_law", "record/operator/start_stop_s"});
+  ExpectKeysAsSchema(prepare::PrepareConfigToJson(prepare::PrepareConfig{}), schema("prepare"), "prepare",
+                     {});
+  // Noise per quantity only where a quantity has its own level.
+  ExpectKeysAsSchema(train::TrainConfigToJson(train::TrainConfig{}), schema("train"), "train",
+                     {"train/input_noise_by_quantity/q_rad", "train/input_noise_by_quantity/dq_radps",
+                      "train/input_noise_by_quantity/tau_res_Nm"});
+  ExpectKeysAsSchema(run::RunConfigToJson(run::LoadRunConfig(DataDir() + "/configs/run-paper.json")),
+                     schema("run"), "run", {"run/replica_gains", "run/device"});
+  ExpectKeysAsSchema(eval::EvaluateConfigToJson(eval::EvaluateConfig{}), schema("evaluate"), "evaluate", {});
 }
 
 }  // namespace
