@@ -164,8 +164,8 @@ int main(int argc, char** argv) {
         for (const tempo::eval::ModelEntry& m : models)
           for (auto& member : tempo::model::MemberInputs(m.artifact, "--model")) members.push_back(member);
         if (!members.empty()) tempo::CheckOutputsAreNoInputs("--out", out, tempo::eval::OutputNames(), members);
-        PrintTables(tempo::eval::EvaluateGrid(config, models, models_json, shard, shards, out, quiet, jobs,
-                                              save_every_s));
+        PrintTables(tempo::eval::EvaluateGrid(config, models, models_json,
+                                              {out, shard, shards, quiet, jobs, save_every_s}));
         return 0;
       });
 }

@@ -160,8 +160,9 @@ std::vector<ModelEntry> LoadModels(const std::vector<std::string>& files, const 
 }
 
 nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<ModelEntry>& models,
-                            const nlohmann::json& models_json, int shard, int shards, const std::string& out,
-                            bool quiet, int jobs, double save_every_s) {
+                            const nlohmann::json& models_json, const GridRun& run) {
+  const int shard = run.shard, shards = run.shards;
+  const std::string& out = run.out_dir;
   const std::string shard_label =
       shards == 1 ? "complete" : std::to_string(shard) + "/" + std::to_string(shards);
   std::vector<Trial> finished;
@@ -199,18 +200,18 @@ nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<Mode
   const size_t total = ExpandTrials(config, models.size()).size();
   const auto mine =
       static_cast<long>((total + static_cast<size_t>(shards - 1 - shard)) / static_cast<size_t>(shards));
-  Progress progress("tempo-evaluate", mine, quiet, static_cast<long>(finished.size()));
+  Progress progress("tempo-evaluate", mine, run.quiet, static_cast<long>(finished.size()));
   auto last_save = std::chrono::steady_clock::now();
   const std::vector<Trial> trials = RunTrials(
       config, models, shard, shards, out, finished,
       [&](size_t done, size_t, const std::vector<Trial>& so_far) {
         progress.Update(static_cast<long>(done));
-        if (std::chrono::steady_clock::now() - last_save > std::chrono::duration<double>(save_every_s)) {
+        if (std::chrono::steady_clock::now() - last_save > std::chrono::duration<double>(run.save_every_s)) {
           WriteResults(out, config, inputs, models_json, so_far, shard_label + " (partial)", out);
           last_save = std::chrono::steady_clock::now();
         }
       },
-      jobs);
+      run.jobs);
   progress.Finish(mine);
   return WriteResults(out, config, inputs, models_json, trials, shard_label, out);
 }

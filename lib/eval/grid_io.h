@@ -27,13 +27,20 @@ std::string RolloutsDir(const std::string& out_dir, const std::string& model_lab
 std::vector<ModelEntry> LoadModels(const std::vector<std::string>& files, const std::string& baseline_file,
                                    nlohmann::json& models_json);
 
-// Runs shard `shard` of `shards` into `out_dir`, keeping the trials an interrupted run of the same grid,
-// models and shard left there (a DataError if the folder holds another grid's). Progress on stderr unless
-// quiet; `jobs` threads (RunTrials); the finished trials saved every `save_every_s` seconds. Returns the
+// How one tempo-evaluate run runs its grid.
+struct GridRun {
+  std::string out_dir;
+  int shard = 0, shards = 1;  // this run's trials: index % shards == shard
+  bool quiet = false;         // no progress on stderr
+  int jobs = 0;               // threads (RunTrials; 0: one per hardware thread)
+  double save_every_s = 5.0;  // the finished trials saved this often, so that a killed run resumes
+};
+
+// Runs shard `run.shard` of `run.shards` into `run.out_dir`, keeping the trials an interrupted run of the
+// same grid, models and shard left there (a DataError if the folder holds another grid's). Returns the
 // aggregate of a complete grid, else null.
 nlohmann::json EvaluateGrid(const EvaluateConfig& config, const std::vector<ModelEntry>& models,
-                            const nlohmann::json& models_json, int shard, int shards,
-                            const std::string& out_dir, bool quiet, int jobs = 0, double save_every_s = 5.0);
+                            const nlohmann::json& models_json, const GridRun& run);
 
 // Combines the output folders of the shards of one grid into `out_dir` (the same result as one run). Refuses,
 // before writing anything, parts of other grids or models and a grid with missing or repeated trials.
