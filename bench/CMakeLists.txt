@@ -1,7 +1,9 @@
 # Google Benchmark binaries; `make bench` runs them and prints one table (scripts/bench_table.py).
 add_executable(bench_sim bench_sim.cpp)
 target_compile_options(bench_sim PRIVATE ${TEMPO_WARNINGS})
-target_link_libraries(bench_sim PRIVATE tempo_sim benchmark::benchmark)
+target_link_libraries(bench_sim PRIVATE tempo_run benchmark::benchmark)
+add_dependencies(bench_sim tempo_device_sim)
+target_compile_definitions(bench_sim PRIVATE TEMPO_SIM_DEVICE="$<TARGET_FILE:tempo_device_sim>")
 
 # One model step: the real-time engine against libtorch (links torch: the libtorch side of the comparison).
 add_executable(bench_model bench_model.cpp)

@@ -1,6 +1,11 @@
-// Simulation speed: the bilateral pair in simulated seconds per wall second, and one plant substep.
+// Simulation speed: the bilateral pair in simulated seconds per wall second, one plant substep, and one
+// control tick of the replica over each way of reaching its device (in process, a device library).
 #include <benchmark/benchmark.h>
 
+#include <memory>
+
+#include "run/replica_device.h"
+#include "sim/arm.h"
 #include "sim/scenarios.h"
 
 namespace tempo::sim {
@@ -35,6 +40,38 @@ void BM_PlantSubstep(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_PlantSubstep);
+
+// One control tick of the replica as the autonomous loop runs it (run/rollout.cpp): read the device's angles
+// and step the observers, the DOB-compensated torque written, the period passed, the pen read; the replica
+// commanded to hold a pose in the air. Arg 0: the simulator's Touch in process; 1: the same through its
+// device library (control/tempo_device.h, dlopen). The control period is 1000 us.
+void BM_ReplicaTick(benchmark::State& state) {
+  const SimConfig config;
+  const robot::RobotModel truth(LoadRobotOf(config));
+  const Vec3 q0(0.0, 0.3, 0.8);
+  const run::ReplicaTrial trial{&truth, &config, 7, q0};
+  const std::unique_ptr<run::ReplicaDevice> device =
+      state.range(0) == 0 ? run::SimulatedReplica(trial) : run::PluginReplica({TEMPO_SIM_DEVICE, nlohmann::json::object()}, trial);
+  control::ControlledArm arm(*device, ArmController(truth, truth, config.arm, config.rates));
+  arm.Reset(Quantise(q0, truth.params().encoder_resolution_rad));
+  const control::BilateralGains gains = config.gains;
+  control::JointResponse command;
+  command.q = q0;
+  const Vec3& inertia = arm.controller().nominal().inertia_kgm2;
+  double t_s = 0.0;
+  Vec3 tip, force;
+  for (auto _ : state) {
+    const control::JointResponse now = arm.Sense();
+    int saturated = 0;
+    arm.Actuate(control::ReplicaTorqueReference(inertia, gains, command, now), &saturated);
+    device->Advance(t_s);
+    device->ReadPen(tip, force);
+    benchmark::DoNotOptimize(tip);
+    t_s += 1e-3;
+  }
+  state.SetLabel(state.range(0) == 0 ? "in process" : "device library");
+}
+BENCHMARK(BM_ReplicaTick)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace tempo::sim
