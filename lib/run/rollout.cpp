@@ -111,6 +111,49 @@ nlohmann::json RunConfigToJson(const RunConfig& c) {
 
 namespace {
 
+// The trial's robot: `fitted` the robot file's (the controller's nominal model is fitted to it, off by the
+// configured mismatch: docs/design.md, "Control"), `truth` the plant with the trial's friction, so that the
+// RFOB does not subtract a friction it could not know.
+struct TrialRobot {
+  robot::RobotModel fitted, truth;
+};
+TrialRobot TrialRobotOf(const sim::SimConfig& sim, const Perturbation& p) {
+  const robot::RobotModel fitted(sim::LoadRobotOf(sim));
+  robot::RobotParameters params = fitted.params();
+  params.friction.coulomb_Nm *= p.friction_scale;
+  params.friction.viscous_Nms_per_rad *= p.friction_scale;
+  return {fitted, robot::RobotModel(params)};
+}
+
+// Row k of the rollout's log: the replica as measured, the model's command in the primary's place (no
+// primary: no bilateral torque reference, schemas/recording.md), the pen.
+void LogTick(data::Demonstration& d, int64_t k, double t_end_s, const control::JointResponse& replica,
+             const Vec3& tau_ref, const control::JointResponse& command, const Vec3& tip_m,
+             const Vec3& contact_force_N, bool saturated) {
+  d.t_s[static_cast<size_t>(k)] = t_end_s;
+  d.replica.q_rad.row(k) = replica.q.transpose();
+  d.replica.dq_radps.row(k) = replica.dq.transpose();
+  d.replica.tau_res_Nm.row(k) = replica.tau.transpose();
+  d.replica.tau_ref_Nm.row(k) = tau_ref.transpose();
+  d.primary.q_rad.row(k) = command.q.transpose();
+  d.primary.dq_radps.row(k) = command.dq.transpose();
+  d.primary.tau_res_Nm.row(k) = command.tau.transpose();
+  d.primary.tau_ref_Nm.row(k).setZero();
+  d.pen_tip_m.row(k) = tip_m.transpose();
+  d.contact_force_N.row(k) = contact_force_N.transpose();
+  d.saturation_ticks += saturated;
+}
+
+// The loop's lateness per tick (from the tick's deadline to the end of its work), summarised.
+void SummariseLatencies(std::vector<double>& latencies_us, RealtimeStats& stats) {
+  if (latencies_us.empty()) return;
+  stats.enabled = true;
+  std::sort(latencies_us.begin(), latencies_us.end());
+  stats.max_latency_us = latencies_us.back();
+  stats.p99_latency_us =
+      latencies_us[static_cast<size_t>(0.99 * static_cast<double>(latencies_us.size() - 1))];
+}
+
 // `step_ticks`: control ticks a model step (a fraction at a scaled rate: step n at the tick nearest n times
 // it).
 RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig& c, const std::string& task,
@@ -118,14 +161,8 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
   sim::SimConfig sim = c.record.sim;
   const Perturbation& p = o.perturbation;
   if (p.encoder_noise_rad >= 0.0) sim.arm.encoder_noise_rad = p.encoder_noise_rad;
-  // The trial's friction is the plant's; the controller's nominal model stays the one fitted on the
-  // unperturbed robot (docs/design.md, "Control": fitted coefficients, off by the configured mismatch), so
-  // that the RFOB does not subtract a friction it could not know.
-  const robot::RobotModel fitted(sim::LoadRobotOf(sim));
-  robot::RobotParameters params = fitted.params();
-  params.friction.coulomb_Nm *= p.friction_scale;
-  params.friction.viscous_Nms_per_rad *= p.friction_scale;
-  const robot::RobotModel truth(params);
+  const TrialRobot robots = TrialRobotOf(sim, p);
+  const robot::RobotModel &fitted = robots.fitted, &truth = robots.truth;
   const std::shared_ptr<const LoopFiles> files = c.files ? c.files : ReadLoopFiles(c.record);
   const auto letter = files->letters.find(task);
   if (letter == files->letters.end())
@@ -201,20 +238,7 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
     device->ReadPen(tip_m, contact_force_N);
     saturated_run = saturated_joints > 0 ? saturated_run + 1 : 0;
     if (saturated_run >= saturation_limit) hold("torque limit", t_s, now.q);
-    // Log: the replica as measured, the model's command in the primary's place.
-    d.t_s[static_cast<size_t>(k)] = t_s + period_s;
-    d.replica.q_rad.row(k) = now.q.transpose();
-    d.replica.dq_radps.row(k) = now.dq.transpose();
-    d.replica.tau_res_Nm.row(k) = now.tau.transpose();
-    d.replica.tau_ref_Nm.row(k) = tau_ref.transpose();
-    d.primary.q_rad.row(k) = command.q.transpose();
-    d.primary.dq_radps.row(k) = command.dq.transpose();
-    d.primary.tau_res_Nm.row(k) = command.tau.transpose();
-    d.primary.tau_ref_Nm.row(k)
-        .setZero();  // no primary: no bilateral torque reference (schemas/recording.md)
-    d.pen_tip_m.row(k) = tip_m.transpose();
-    d.contact_force_N.row(k) = contact_force_N.transpose();
-    d.saturation_ticks += saturated_joints > 0;
+    LogTick(d, k, t_s + period_s, now, tau_ref, command, tip_m, contact_force_N, saturated_joints > 0);
     if (o.realtime) {
       const double late_us =
           std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - deadline).count();
@@ -223,13 +247,7 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
       if (late_us > c.safety.deadline_overrun_periods * period_s * 1e6) hold("deadline overrun", t_s, now.q);
     }
   }
-  if (o.realtime && !latencies_us.empty()) {
-    r.realtime.enabled = true;
-    std::sort(latencies_us.begin(), latencies_us.end());
-    r.realtime.max_latency_us = latencies_us.back();
-    r.realtime.p99_latency_us =
-        latencies_us[static_cast<size_t>(0.99 * static_cast<double>(latencies_us.size() - 1))];
-  }
+  if (o.realtime) SummariseLatencies(latencies_us, r.realtime);
   const judge::PenTrace trace = record::PenTraceOf(d);
   r.verdict = files->judge.Evaluate(trace, task, T);
   d.measured_time_s = std::isfinite(r.verdict.completion_time_s) ? r.verdict.completion_time_s : -1.0;
