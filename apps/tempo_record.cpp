@@ -77,27 +77,8 @@ int main(int argc, char** argv) {
     const tempo::robot::RobotModel robot(
         tempo::robot::LoadRobotParameters(tempo::ResolveDataPath(robot_file)));
     tempo::CheckCanCreate(out);  // now, not after reading every log
-    tempo::data::Recording rec;
-    rec.rate_hz = import_rate;
-    rec.source = "import";
-    rec.config_json = nlohmann::json{{"tool", "tempo-record import"}, {"task", import_task},
-                                     {"time_s", import_time},         {"rate_hz", import_rate},
-                                     {"resampled", import_resample},  {"robot", robot_file}}
-                          .dump();
-    for (size_t i = 0; i < csv_files.size(); ++i)
-      rec.demos.push_back(tempo::record::ImportCsvDemonstration(csv_files[i], import_task, import_time,
-                                                                static_cast<int64_t>(i), import_rate, robot,
-                                                                import_resample));
-    // One log given twice would be two demonstrations, later in both splits of a dataset.
-    const std::vector<std::string> sha256 = tempo::DistinctFiles(csv_files);
-    for (size_t i = 0; i < csv_files.size(); ++i) rec.inputs.push_back(csv_files[i] + " " + sha256[i]);
-    const tempo::judge::JudgeConfig judge_config;
-    for (auto& d : rec.demos) {
-      const tempo::judge::PenTrace trace = tempo::record::PenTraceOf(d);
-      d.measured_time_s = tempo::judge::MeasureCompletionTime(
-          trace, tempo::judge::SegmentStrokes(trace, judge_config), judge_config);
-      if (!std::isfinite(d.measured_time_s)) d.measured_time_s = -1.0;
-    }
+    const tempo::data::Recording rec = tempo::record::ImportCsvRecording(
+        {csv_files, import_task, import_time, import_rate, import_resample, robot_file}, robot);
     tempo::data::WriteRecording(out, rec);
     std::cout
         << nlohmann::json{{"out", out}, {"demonstrations", rec.demos.size()}, {"source", "import"}}.dump(2)
@@ -123,40 +104,7 @@ int main(int argc, char** argv) {
   tempo::data::WriteRecording(out, rec);
   // Summary: per condition, the measured completion time against the command, the QA counters and how
   // many demonstrations the letter judge passes.
-  const tempo::judge::Judge judge(config.judge);
-  std::map<std::pair<std::string, double>, std::vector<const tempo::data::Demonstration*>> by;
-  for (const auto& d : rec.demos) by[{d.task, d.commanded_time_s}].push_back(&d);
-  nlohmann::json conditions = nlohmann::json::array();
-  for (const auto& [key, demos] : by) {
-    // A demonstration without a completion time (-1: the pen never wrote) is counted apart, not
-    // averaged as a time.
-    double sum = 0, worst = 0;
-    int64_t sat = 0, lost = 0, judged_ok = 0, timed = 0;
-    nlohmann::json failed = nlohmann::json::object();  // the judge's reasons, counted
-    for (const auto* d : demos) {
-      const tempo::judge::Verdict v =
-          judge.Evaluate(tempo::record::PenTraceOf(*d), d->task, d->commanded_time_s);
-      judged_ok += v.success;
-      if (!v.success) failed[v.reason] = failed.value(v.reason, 0) + 1;
-      sat += d->saturation_ticks;
-      lost += d->contact_lost_ticks;
-      if (d->measured_time_s < 0.0) continue;
-      ++timed;
-      sum += d->measured_time_s;
-      worst = std::max(worst, std::abs((d->measured_time_s - d->commanded_time_s) / d->commanded_time_s));
-    }
-    conditions.push_back({{"task", key.first},
-                          {"commanded_time_s", key.second},
-                          {"demos", demos.size()},
-                          {"untimed_demos", static_cast<int64_t>(demos.size()) - timed},
-                          {"measured_time_mean_s",
-                           timed > 0 ? nlohmann::json(sum / static_cast<double>(timed)) : nlohmann::json()},
-                          {"worst_relative_error", timed > 0 ? nlohmann::json(worst) : nlohmann::json()},
-                          {"saturation_ticks", sat},
-                          {"contact_lost_ticks", lost},
-                          {"judged_ok", judged_ok},
-                          {"judged_failed", failed}});
-  }
+  const nlohmann::json conditions = tempo::record::ConditionSummary(rec, tempo::judge::Judge(config.judge));
   std::cout << nlohmann::json{{"out", out}, {"demonstrations", rec.demos.size()}, {"conditions", conditions}}
                    .dump(2)
             << "\n";

@@ -13,6 +13,9 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/json_reader.h"
+#include "core/sha256.h"
+#include "judge/judge.h"
+#include "record/recorder.h"
 
 namespace tempo::record {
 
@@ -203,6 +206,29 @@ data::Demonstration ImportCsvDemonstration(const std::string& file, const std::s
   }
   data::CheckDemonstration(d, rate_hz, file, "", &line_of_row);
   return d;
+}
+
+data::Recording ImportCsvRecording(const ImportOptions& o, const robot::RobotModel& robot) {
+  data::Recording rec;
+  rec.rate_hz = o.rate_hz;
+  rec.source = "import";
+  rec.config_json = nlohmann::json{{"tool", "tempo-record import"}, {"task", o.task},
+                                   {"time_s", o.commanded_time_s},  {"rate_hz", o.rate_hz},
+                                   {"resampled", o.resample},       {"robot", o.robot_file}}
+                        .dump();
+  for (size_t i = 0; i < o.files.size(); ++i)
+    rec.demos.push_back(ImportCsvDemonstration(o.files[i], o.task, o.commanded_time_s,
+                                               static_cast<int64_t>(i), o.rate_hz, robot, o.resample));
+  const std::vector<std::string> sha256 = DistinctFiles(o.files);
+  for (size_t i = 0; i < o.files.size(); ++i) rec.inputs.push_back(o.files[i] + " " + sha256[i]);
+  const judge::JudgeConfig judge_config;
+  for (auto& d : rec.demos) {
+    const judge::PenTrace trace = PenTraceOf(d);
+    d.measured_time_s =
+        judge::MeasureCompletionTime(trace, judge::SegmentStrokes(trace, judge_config), judge_config);
+    if (!std::isfinite(d.measured_time_s)) d.measured_time_s = -1.0;
+  }
+  return rec;
 }
 
 }  // namespace tempo::record

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "data/recording.h"
 #include "robot/touch_model.h"
@@ -29,5 +30,20 @@ constexpr int kMaxResampleGap = 10;
 data::Demonstration ImportCsvDemonstration(const std::string& file, const std::string& task,
                                            double commanded_time_s, int64_t trial, int64_t rate_hz,
                                            const robot::RobotModel& robot, bool resample = false);
+
+// What `tempo-record import` converts: one task and command for every file.
+struct ImportOptions {
+  std::vector<std::string> files;  // one CSV log per demonstration
+  std::string task;
+  double commanded_time_s = 0.0;
+  int rate_hz = 1000;
+  bool resample = false;
+  std::string robot_file;  // as the user named it, for the provenance (`robot` is its model)
+};
+
+// The logs as one recording: every file imported (ImportCsvDemonstration), what made it (the options, each
+// file's sha256; a file given twice is refused: it would be two demonstrations), and each demonstration's
+// measured completion time under the judge's default thresholds (-1 without a stroke).
+data::Recording ImportCsvRecording(const ImportOptions& options, const robot::RobotModel& robot);
 
 }  // namespace tempo::record

@@ -1,6 +1,7 @@
 #include "record/recorder.h"
 
 #include <cmath>
+#include <map>
 #include <optional>
 #include <random>
 
@@ -141,6 +142,41 @@ data::Recording RecordGrid(const RecordConfig& c,
     if (on_done) on_done(i, rec.demos.back());
   }
   return rec;
+}
+
+nlohmann::json ConditionSummary(const data::Recording& rec, const judge::Judge& judge) {
+  std::map<std::pair<std::string, double>, std::vector<const data::Demonstration*>> by;
+  for (const auto& d : rec.demos) by[{d.task, d.commanded_time_s}].push_back(&d);
+  nlohmann::json conditions = nlohmann::json::array();
+  for (const auto& [key, demos] : by) {
+    // A demonstration without a completion time (-1: the pen never wrote) is counted apart, not averaged.
+    double sum = 0, worst = 0;
+    int64_t sat = 0, lost = 0, judged_ok = 0, timed = 0;
+    nlohmann::json failed = nlohmann::json::object();  // the judge's reasons, counted
+    for (const auto* d : demos) {
+      const judge::Verdict v = judge.Evaluate(PenTraceOf(*d), d->task, d->commanded_time_s);
+      judged_ok += v.success;
+      if (!v.success) failed[v.reason] = failed.value(v.reason, 0) + 1;
+      sat += d->saturation_ticks;
+      lost += d->contact_lost_ticks;
+      if (d->measured_time_s < 0.0) continue;
+      ++timed;
+      sum += d->measured_time_s;
+      worst = std::max(worst, std::abs((d->measured_time_s - d->commanded_time_s) / d->commanded_time_s));
+    }
+    conditions.push_back({{"task", key.first},
+                          {"commanded_time_s", key.second},
+                          {"demos", demos.size()},
+                          {"untimed_demos", static_cast<int64_t>(demos.size()) - timed},
+                          {"measured_time_mean_s",
+                           timed > 0 ? nlohmann::json(sum / static_cast<double>(timed)) : nlohmann::json()},
+                          {"worst_relative_error", timed > 0 ? nlohmann::json(worst) : nlohmann::json()},
+                          {"saturation_ticks", sat},
+                          {"contact_lost_ticks", lost},
+                          {"judged_ok", judged_ok},
+                          {"judged_failed", failed}});
+  }
+  return conditions;
 }
 
 }  // namespace tempo::record

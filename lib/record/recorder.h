@@ -3,13 +3,14 @@
 #pragma once
 
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "data/recording.h"
-#include "writing/letters.h"
 #include "record/record_config.h"
 #include "sim/pair.h"
+#include "writing/letters.h"
 
 namespace tempo::record {
 
@@ -43,5 +44,10 @@ data::Recording RecordGrid(const RecordConfig& c,
 
 // The pen trace of a demonstration, for the judge.
 judge::PenTrace PenTraceOf(const data::Demonstration& d);
+
+// tempo-record's summary of a recording, per condition (task x command): the demonstrations, the measured
+// completion time's mean and worst relative error (those without one counted apart), the QA counters and
+// how many `judge` passes, with its reasons for the others.
+nlohmann::json ConditionSummary(const data::Recording& rec, const judge::Judge& judge);
 
 }  // namespace tempo::record
