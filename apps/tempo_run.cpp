@@ -159,10 +159,9 @@ int main(int argc, char** argv) {
               "--out", out,
               {{"--model", correct_model}, {"--config", config_file}, {"--record", record_file}});
           tempo::run::RunConfig config = tempo::run::LoadRunConfig(config_file);
-          if (!record_file.empty()) {
-            config.record = tempo::record::LoadRecordConfig(record_file);
-            config.record_source = record_file;
-          }
+          if (!record_file.empty())
+            tempo::run::ReplaceRecordConfig(config, tempo::record::LoadRecordConfig(record_file),
+                                            record_file);
           const tempo::model::ModelArtifact model = tempo::model::ReadModel(correct_model);
           tempo::CheckOutputIsNoInput("--out", out, tempo::model::MemberInputs(model, "--model"));
           tempo::CheckCanCreate(out);

@@ -23,10 +23,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::fwrite(data, 1, size, f);
   std::fclose(f);
   try {
-    data::Demonstration d = record::ImportCsvDemonstration(file, "A", 3.0, 0, 1000, robot);
-    const judge::JudgeConfig judge;
-    const judge::PenTrace trace = record::PenTraceOf(d);
-    judge::MeasureCompletionTime(trace, judge::SegmentStrokes(trace, judge), judge);
+    const data::Demonstration d = record::ImportCsvDemonstration(file, "A", 3.0, 0, 1000, robot);
+    record::MeasuredTime(d, judge::JudgeConfig{});
   } catch (const InputError&) {
   }
   std::remove(file.c_str());

@@ -213,13 +213,13 @@ Trial ReadTrial(const nlohmann::json& j, const std::string& file, const std::str
   text("/task", true, t.task);
   std::string kind;
   text("/kind", true, kind);
-  if (kind == "trained") {
-    t.kind = CommandKind::kTrained;
-  } else if (kind == "extrapolated") {
-    t.kind = CommandKind::kExtrapolated;
-  } else if (kind != "untrained") {
-    bad(j["kind"], "/kind", "trained, untrained or extrapolated");
-  }
+  bool known = false;
+  for (const CommandKind k : {CommandKind::kTrained, CommandKind::kUntrained, CommandKind::kExtrapolated})
+    if (kind == KindName(k)) {
+      t.kind = k;
+      known = true;
+    }
+  if (!known) bad(j["kind"], "/kind", "trained, untrained or extrapolated");
   number("/commanded_time_s", true, t.commanded_time_s);
   if (const nlohmann::json* v = at("/success", true)) {
     if (!v->is_boolean()) bad(*v, "/success", "true or false");

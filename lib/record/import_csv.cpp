@@ -221,13 +221,7 @@ data::Recording ImportCsvRecording(const ImportOptions& o, const robot::RobotMod
                                                static_cast<int64_t>(i), o.rate_hz, robot, o.resample));
   const std::vector<std::string> sha256 = DistinctFiles(o.files);
   for (size_t i = 0; i < o.files.size(); ++i) rec.inputs.push_back(o.files[i] + " " + sha256[i]);
-  const judge::JudgeConfig judge_config;
-  for (auto& d : rec.demos) {
-    const judge::PenTrace trace = PenTraceOf(d);
-    d.measured_time_s =
-        judge::MeasureCompletionTime(trace, judge::SegmentStrokes(trace, judge_config), judge_config);
-    if (!std::isfinite(d.measured_time_s)) d.measured_time_s = -1.0;
-  }
+  for (auto& d : rec.demos) d.measured_time_s = MeasuredTime(d, judge::JudgeConfig{});
   return rec;
 }
 

@@ -120,10 +120,14 @@ data::Demonstration RecordDemonstration(const RecordConfig& c, const robot::Robo
     // Contact lost while the plan holds the pen down, past the first 100 ms of a stroke (touch-down).
     if (plan.PenDownAt(t_mid) && plan.PenDownAt(t_mid - 0.1) && !s.replica.in_contact) ++d.contact_lost_ticks;
   }
-  const judge::PenTrace trace = PenTraceOf(d);
-  d.measured_time_s = judge::MeasureCompletionTime(trace, judge::SegmentStrokes(trace, c.judge), c.judge);
-  if (!std::isfinite(d.measured_time_s)) d.measured_time_s = -1.0;  // no stroke reached the paper
+  d.measured_time_s = MeasuredTime(d, c.judge);
   return d;
+}
+
+double MeasuredTime(const data::Demonstration& d, const judge::JudgeConfig& c) {
+  const judge::PenTrace trace = PenTraceOf(d);
+  const double t = judge::MeasureCompletionTime(trace, judge::SegmentStrokes(trace, c), c);
+  return std::isfinite(t) ? t : -1.0;  // no stroke reached the paper
 }
 
 data::Recording RecordGrid(const RecordConfig& c,

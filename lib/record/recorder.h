@@ -44,6 +44,8 @@ data::Recording RecordGrid(const RecordConfig& c,
 
 // The pen trace of a demonstration, for the judge.
 judge::PenTrace PenTraceOf(const data::Demonstration& d);
+// A demonstration's measured completion time (judge::MeasureCompletionTime under `c`); -1 without a stroke.
+double MeasuredTime(const data::Demonstration& d, const judge::JudgeConfig& c);
 
 // tempo-record's summary of a recording, per condition (task x command): the demonstrations, the measured
 // completion time's mean and worst relative error (those without one counted apart), the QA counters and

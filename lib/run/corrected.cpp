@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 
 #include "core/error.h"
 #include "judge/judge.h"
@@ -85,8 +84,8 @@ CorrectionResult RecordCorrected(const model::ModelArtifact& m, const std::strin
   for (const record::DemoSpec& s : specs) CheckModelTask(m, model_file, s.task);
 
   const robot::RobotModel truth(sim::LoadRobotOf(rc.sim));
-  const judge::Judge judge(rc.judge);
-  std::map<std::string, writing::LetterTemplate> letters;
+  // The letters and the judge are the run config's record config's (rc differs from it in the seed only).
+  const std::shared_ptr<const LoopFiles> files = c.files ? c.files : ReadLoopFiles(rc);
   CorrectionResult r;
   r.recording.rate_hz = rc.sim.rates.control_hz;
   r.recording.source = "corrected";
@@ -94,15 +93,14 @@ CorrectionResult RecordCorrected(const model::ModelArtifact& m, const std::strin
   const int64_t start_tick =
       std::max<int64_t>(0, rc.sim.rates.SecondsToTicks(rc.op.idle_before_s - o.lead_s));
   for (const record::DemoSpec& s : specs) {
-    if (!letters.count(s.task)) letters[s.task] = writing::LoadLetter(rc.letters_dir, s.task);
     const int task_index =
         static_cast<int>(std::find(m.tasks.begin(), m.tasks.end(), s.task) - m.tasks.begin());
     const double model_T = model::ModelCommand(m, s.task, s.commanded_time_s);  // as in autonomy
     ModelSource source(m, model_T, task_index, c.safety.output_margin, c.chunk_ensemble_m);
     SharedCommand command(source, start_tick, ModelStepTicks(m, model_file, rc.sim.rates.control_hz, model_T),
                           o.model_share, truth, rc.sim.paper.height_m, c.safety, period_s);
-    data::Demonstration d = record::RecordDemonstration(rc, truth, letters[s.task], s, &command);
-    const judge::Verdict v = judge.Evaluate(record::PenTraceOf(d), s.task, s.commanded_time_s);
+    data::Demonstration d = record::RecordDemonstration(rc, truth, files->letters.at(s.task), s, &command);
+    const judge::Verdict v = files->judge.Evaluate(record::PenTraceOf(d), s.task, s.commanded_time_s);
     ++r.recorded;
     r.passed += v.success ? 1 : 0;
     if (command.handed_back())

@@ -15,19 +15,18 @@ namespace {
 class InProcess : public ReplicaDevice {
  public:
   explicit InProcess(const ReplicaTrial& t)
-      : truth_(*t.truth), device_(*t.truth, t.sim->arm, t.sim->rates, t.sim->paper, t.seed) {
+      : device_(*t.truth, t.sim->arm, t.sim->rates, t.sim->paper, t.seed) {
     device_.Reset(t.q0);
   }
   Vec3 ReadAngles() override { return device_.ReadAngles(); }
   void WriteTorques(const Vec3& tau) override { device_.WriteTorques(tau); }
   void Advance(double t_s) override { device_.Advance(t_s, nullptr); }
   void ReadPen(Vec3& tip, Vec3& force) override {
-    tip = truth_.TipPosition(device_.plant().q);
+    tip = device_.tip_m();
     force = device_.contact_force_N();
   }
 
  private:
-  const robot::RobotModel& truth_;
   sim::SimulatedDevice device_;
 };
 

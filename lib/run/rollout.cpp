@@ -79,6 +79,12 @@ std::shared_ptr<const LoopFiles> ReadLoopFiles(const record::RecordConfig& c) {
   return std::make_shared<const LoopFiles>(LoopFiles{std::move(letters), std::move(judge)});
 }
 
+void ReplaceRecordConfig(RunConfig& c, record::RecordConfig record, const std::string& source) {
+  c.record = std::move(record);
+  c.record_source = source;
+  c.files = ReadLoopFiles(c.record);
+}
+
 const control::BilateralGains& ReplicaGains(const RunConfig& c) {
   return c.replica_gains ? *c.replica_gains : c.record.sim.gains;
 }

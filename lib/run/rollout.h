@@ -74,6 +74,10 @@ struct RunConfig {
   std::shared_ptr<const LoopFiles> files;
 };
 
+// Puts another record config in `c` (tempo-run correct --record), with the files it names (`c.files`) read
+// again so that they stay its.
+void ReplaceRecordConfig(RunConfig& c, record::RecordConfig record, const std::string& source);
+
 // The gains the replica runs under alone: the run config's replica_gains, or the simulator's.
 const control::BilateralGains& ReplicaGains(const RunConfig& c);
 

@@ -108,7 +108,7 @@ void SimulatedArm::Advance(double t_s, StylusForce* external) {
   const PlantState& plant = device_.plant();
   sample_.q_true = plant.q;
   sample_.dq_true = plant.dq;
-  sample_.tip_m = truth_.TipPosition(plant.q);
+  sample_.tip_m = device_.tip_m();
   sample_.contact_force_N = device_.contact_force_N();
   sample_.in_contact = device_.in_contact();
 }

@@ -63,6 +63,7 @@ class SimulatedDevice : public control::Device {
   void Advance(double t_s, StylusForce* external);
 
   const PlantState& plant() const { return plant_; }
+  Vec3 tip_m() const { return truth_.TipPosition(plant_.q); }  // the pen's tip, base frame
   const Vec3& contact_force_N() const { return contact_force_N_; }
   bool in_contact() const { return contact_.in_contact; }
 

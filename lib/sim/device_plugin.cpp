@@ -72,7 +72,7 @@ int Advance(tempo_device* d, double t_s) {
 }
 
 int ReadPen(tempo_device* d, double tip[3], double force[3]) {
-  const Eigen::Vector3d p = d->truth.TipPosition(d->device->plant().q);
+  const Eigen::Vector3d p = d->device->tip_m();
   const Eigen::Vector3d& f = d->device->contact_force_N();
   for (int i = 0; i < 3; ++i) {
     tip[i] = p[i];
