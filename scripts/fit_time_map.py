@@ -16,18 +16,12 @@ replica writes; the model is only told another number.
 members, relative to its own folder. Only Python's standard library: runs with any python3.
 """
 import argparse
-import hashlib
 import json
 import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from study import StudyError as FitError, load_json  # noqa: E402
-
-
-def sha256(path):
-    with open(path, "rb") as f:
-        return hashlib.sha256(f.read()).hexdigest()
+from study import StudyError as FitError, file_sha256, load_json  # noqa: E402
 
 
 def isotonic(points):
@@ -111,7 +105,7 @@ def main():
             "tempo_kind": "ensemble",
             "members": [os.path.relpath(os.path.abspath(m), out_dir) for m in members],
             "time_map": {
-                "source": (f"scripts/fit_time_map.py {os.path.relpath(a.trials)} (sha256 {sha256(a.trials)}), "
+                "source": (f"scripts/fit_time_map.py {os.path.relpath(a.trials)} (sha256 {file_sha256(a.trials)}), "
                            f"model '{a.label}' ({os.path.relpath(a.model)}), min_success {a.min_success}, grid "
                            f"seed {config.get('seed', '?')}, run {config.get('run', '?')}"),
                 "tasks": maps,

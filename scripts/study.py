@@ -58,6 +58,11 @@ def load_json(path, what):
         raise StudyError(f"{path}: line {e.lineno}: not JSON: {e.msg}")
 
 
+def file_sha256(path):
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
+
+
 def load_study(path):
     s = load_json(path, "study")
     if not isinstance(s, dict):
@@ -136,8 +141,7 @@ def load_study(path):
             if run:
                 # The run config of the playbacks (e.g. the replica's gains in autonomy); named by its content,
                 # so the dataset's folder changes when the config does.
-                with open(run, "rb") as f:
-                    playback["run"] = {"file": run, "sha256": hashlib.sha256(f.read()).hexdigest()}
+                playback["run"] = {"file": run, "sha256": file_sha256(run)}
         correct = r.get("correct")
         if correct is not None:
             # The record grid again with a model in the loop and the operator on the primary (tempo-run correct);

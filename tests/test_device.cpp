@@ -25,17 +25,12 @@ class ScriptedDevice : public control::Device {
   std::vector<Vec3> angles_;
 };
 
-control::RobotController Controller(const robot::RobotModel& truth, const ArmConfig& arm,
-                                    const Rates& rates) {
-  return ArmController(truth, truth, arm, rates);
-}
-
 TEST(ControlledArm, ReadsTheDevicesAnglesAndWritesItTheSaturatedMotorTorque) {
   const SimConfig config;
   const robot::RobotModel truth(LoadRobotOf(config));
   const Vec3 q0 = config.arm.nominal_pose_rad;
   ScriptedDevice device({q0, q0 + Vec3(1e-3, 0, 0)});
-  control::ControlledArm arm(device, Controller(truth, config.arm, config.rates));
+  control::ControlledArm arm(device, ArmController(truth, truth, config.arm, config.rates));
   arm.Reset(q0);
   EXPECT_EQ(arm.Sense().q, q0);
   EXPECT_EQ(device.reads_, 1u);
@@ -62,7 +57,7 @@ TEST(SimulatedDevice, UnderTheStackIsTheSimulatedArm) {
   const robot::RobotModel truth(LoadRobotOf(config));
   SimulatedArm arm(truth, config.arm, config.rates, config.paper, 7);
   SimulatedDevice device(truth, config.arm, config.rates, config.paper, 7);
-  control::ControlledArm stack(device, Controller(truth, config.arm, config.rates));
+  control::ControlledArm stack(device, ArmController(truth, truth, config.arm, config.rates));
   const Vec3 q0(0.0, 0.3, 0.7);
   arm.Reset(q0);
   device.Reset(q0);
