@@ -9,6 +9,7 @@
 #include "core/cli_checks.h"
 #include "core/progress.h"
 #include "core/sha256.h"
+#include "core/stop_signal.h"
 #include "core/tool_main.h"
 #include "core/version.h"
 #include "run/corrected.h"
@@ -206,6 +207,7 @@ int main(int argc, char** argv) {
         const tempo::model::ModelArtifact model = tempo::model::ReadModel(model_file);
         tempo::CheckOutputIsNoInput("--out", out, tempo::model::MemberInputs(model, "--model"));
         tempo::CheckCanCreate(out);
+        const tempo::StopSignals stop_signals;  // SIGINT/SIGTERM: the replica held, the rollout written
         tempo::run::RolloutResult r = tempo::run::Rollout(model, model_file, config, task, time_s, options);
         nlohmann::json summary = tempo::run::RolloutSummary(r);
         summary["out"] = out;
@@ -233,6 +235,12 @@ int main(int argc, char** argv) {
         rec.demos.push_back(std::move(r.log));
         tempo::data::WriteRecording(out, rec);
         std::cout << summary.dump(2) << "\n";
+        if (r.EndedEarly())  // the device lost or a signal: the rollout is written, and the run failed
+          throw tempo::Error(r.ended_early.reason == "interrupted" ? tempo::ExitCode::kInterrupted
+                                                                   : tempo::ExitCode::kRuntimeFault,
+                             r.ended_early.detail + "; the replica held at " +
+                                 nlohmann::json(r.ended_early.at_s).dump() + " s, the rollout written to " +
+                                 out);
         return 0;
       });
 }

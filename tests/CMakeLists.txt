@@ -50,6 +50,7 @@ add_test(NAME TempoTrainPipelineRunsInteroperatesWithPyTorchAndRejectsBadInput
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tempo_train.sh $<TARGET_FILE_DIR:tempo-train> ${TEMPO_PYTHON} ${CMAKE_SOURCE_DIR}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 tempo_test(test_rollout SOURCES test_rollout.cpp DEPS tempo_run)
+tempo_test(test_device_udp SOURCES test_device_udp.cpp DEPS tempo_run)
 # Device libraries for the device boundary's tests: the simulated Touch, one of another ABI, one that is none.
 add_library(tempo_test_wrong_abi_device MODULE tools/wrong_abi_device.c)
 target_include_directories(tempo_test_wrong_abi_device PRIVATE ${CMAKE_SOURCE_DIR}/lib)
@@ -57,6 +58,9 @@ add_dependencies(test_rollout tempo_device_sim tempo_test_wrong_abi_device tempo
 target_compile_definitions(test_rollout PRIVATE TEMPO_SIM_DEVICE="$<TARGET_FILE:tempo_device_sim>"
                            TEMPO_WRONG_ABI_DEVICE="$<TARGET_FILE:tempo_test_wrong_abi_device>"
                            TEMPO_NOT_A_DEVICE="$<TARGET_FILE:tempo_fault_io>")
+add_test(NAME TempoRunOverUdpToADeviceProcessHoldsWhenItDiesAndClosesItOnASignal
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_device_udp.sh $<TARGET_FILE_DIR:tempo-run> ${TEMPO_PYTHON}
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 add_test(NAME TempoRunToolWritesARolloutAndRejectsBadInput
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tempo_run.sh $<TARGET_FILE_DIR:tempo-run> ${TEMPO_PYTHON}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

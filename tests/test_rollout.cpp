@@ -207,12 +207,20 @@ TEST(Rollout, ACommandOutsideTheJointLimitsEndsInASafeHold) {
 
 // Under the demonstrations' gains (run-paper.json) the force command saturates the motor from the first
 // tick, so the hold comes exactly saturation_hold_s in (with run.json's stiffer gains the position term
-// holds against it for a while first).
+// holds against it for a while first), when the velocity limit does not come first: the joint, driven at its
+// torque limit, passes the default 10 rad/s within 0.1 s, and that is held for as it happens.
 TEST(Rollout, ATorqueHeldAtItsLimitEndsInASafeHold) {
-  const run::RunConfig c = run::LoadRunConfig(DataDir() + "/configs/run-paper.json");
+  run::RunConfig c = run::LoadRunConfig(DataDir() + "/configs/run-paper.json");
   std::array<double, 9> command = Hold(StartOf(c, "A"));
   command[6] =
       2.0;  // the primary "feels" 2 N m on joint 1: the force channel drives the replica to its limit
+  const run::RolloutResult fast = run::Rollout(ConstantModel(command), "torque.h5", c, "A", 1.0, {});
+  EXPECT_EQ(fast.hold_reason, "velocity limit");
+  EXPECT_LT(fast.hold_at_s, c.safety.saturation_hold_s);
+  const int64_t k = std::llround(fast.hold_at_s * 1000.0);  // the tick the velocity passed the limit at
+  EXPECT_GT(fast.log.replica.dq_radps.row(k).cwiseAbs().maxCoeff(), 10.0);
+  EXPECT_LE(fast.log.replica.dq_radps.topRows(k).cwiseAbs().maxCoeff(), 10.0);
+  c.safety.velocity_limit_radps = 1000.0;
   const run::RolloutResult r = run::Rollout(ConstantModel(command), "torque.h5", c, "A", 1.0, {});
   EXPECT_EQ(r.hold_reason, "torque limit");
   EXPECT_NEAR(r.hold_at_s, c.safety.saturation_hold_s, 0.01);

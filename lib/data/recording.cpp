@@ -72,6 +72,18 @@ void Demonstration::Resize(Eigen::Index n) {
   contact_force_N.resize(n, 3);
 }
 
+void RobotTrace::KeepFirst(Eigen::Index n) {
+  for (Trace* t : {&q_rad, &dq_radps, &tau_res_Nm, &tau_ref_Nm}) t->conservativeResize(n, Eigen::NoChange);
+}
+
+void Demonstration::KeepFirst(Eigen::Index n) {
+  t_s.resize(static_cast<size_t>(n));
+  primary.KeepFirst(n);
+  replica.KeepFirst(n);
+  pen_tip_m.conservativeResize(n, Eigen::NoChange);
+  contact_force_N.conservativeResize(n, Eigen::NoChange);
+}
+
 void CheckDemonstration(const Demonstration& d, int64_t rate_hz, const std::string& file,
                         const std::string& g, const std::vector<int>* line_of_row) {
   if (d.t_s.size() < 2)

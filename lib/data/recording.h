@@ -27,6 +27,7 @@ using Trace = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 struct RobotTrace {
   Trace q_rad, dq_radps, tau_res_Nm, tau_ref_Nm;
   void Resize(Eigen::Index n);
+  void KeepFirst(Eigen::Index n);  // the first n rows, the rest dropped
 };
 
 struct Demonstration {
@@ -45,7 +46,8 @@ struct Demonstration {
   std::string group;
 
   Eigen::Index size() const { return static_cast<Eigen::Index>(t_s.size()); }
-  void Resize(Eigen::Index n);
+  void Resize(Eigen::Index n);     // n rows, their values unset
+  void KeepFirst(Eigen::Index n);  // the first n rows, the rest dropped (a rollout ended early)
 };
 
 struct Recording {

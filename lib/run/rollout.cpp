@@ -9,6 +9,8 @@
 
 #include "core/error.h"
 #include "core/random.h"
+#include "core/stop_signal.h"
+#include "core/udp.h"
 #include "core/version.h"
 #include "data/dataset.h"
 #include "model/engine.h"
@@ -38,6 +40,7 @@ RunConfig ReadRunConfig(JsonReader r) {
   s.Read("saturation_hold_s", c.safety.saturation_hold_s, Need::kOptional, Range{0.0, 60.0, true});
   s.Read("deadline_overrun_periods", c.safety.deadline_overrun_periods, Need::kOptional,
          Range{0.0, 1000.0, true});
+  s.Read("velocity_limit_radps", c.safety.velocity_limit_radps, Need::kOptional, Range{0.0, 1000.0, true});
   s.Finish();
   r.Read("duration_margin_s", c.duration_margin_s, Need::kOptional, Range::Closed(0.0, 60.0));
   r.Read("chunk_ensemble_m", c.chunk_ensemble_m, Need::kOptional, Range::Closed(-10.0, 10.0));
@@ -51,18 +54,28 @@ RunConfig ReadRunConfig(JsonReader r) {
     c.replica_gains = gains;
   }
   if (const nlohmann::json* d = r.Raw("device", Need::kOptional); d && *d != "sim") {
-    if (!d->is_object())
-      r.Fail("device", "expected \"sim\" or {\"plugin\": FILE, \"config\": {...}}, got " + Excerpt(*d));
+    if (!d->is_object() || (d->contains("plugin") == d->contains("udp")))
+      r.Fail("device", "expected \"sim\", {\"plugin\": FILE, ...} or {\"udp\": \"HOST:PORT\", ...}, got " +
+                           Excerpt(*d));
     JsonReader dr(*d, r.file(), r.PathOf("device"));
-    DevicePlugin plugin;
-    dr.Read("plugin", plugin.file, Need::kRequired);
+    DeviceLink link;
+    if (d->contains("plugin")) {
+      dr.Read("plugin", link.plugin, Need::kRequired);
+    } else {
+      link.transport = DeviceLink::Transport::kUdp;
+      std::string address;
+      dr.Read("udp", address, Need::kRequired);
+      if (!ParseHostPort(address, link.host, link.port))
+        dr.Fail("udp", "expected \"HOST:PORT\" (a port of 1 to 65535), got \"" + address + "\"");
+      dr.Read("timeout_ms", link.timeout_ms, Need::kOptional, Range{0.0, 10000.0, true});
+    }
     if (const nlohmann::json* own = dr.Raw("config", Need::kOptional)) {
       if (!own->is_object()) dr.Fail("config", "expected an object, got " + Excerpt(*own));
-      plugin.config = *own;
+      link.config = *own;
     }
     dr.Finish();
-    CheckDevicePlugin(plugin);  // a missing or foreign library is this config's mistake, found now
-    c.device = plugin;
+    CheckDeviceLink(link);  // a missing or foreign library is this config's mistake, found now
+    c.device = link;
   }
   r.Finish();
   try {
@@ -107,11 +120,17 @@ nlohmann::json RunConfigToJson(const RunConfig& c) {
                     {{"output_margin", c.safety.output_margin},
                      {"below_paper_m", c.safety.below_paper_m},
                      {"saturation_hold_s", c.safety.saturation_hold_s},
-                     {"deadline_overrun_periods", c.safety.deadline_overrun_periods}}},
+                     {"deadline_overrun_periods", c.safety.deadline_overrun_periods},
+                     {"velocity_limit_radps", c.safety.velocity_limit_radps}}},
                    {"duration_margin_s", c.duration_margin_s},
                    {"chunk_ensemble_m", c.chunk_ensemble_m}};
   if (const auto& g = c.replica_gains) j["replica_gains"] = {{"kp", g->kp}, {"kd", g->kd}, {"kf", g->kf}};
-  if (const auto& d = c.device) j["device"] = {{"plugin", d->file}, {"config", d->config}};
+  if (const auto& d = c.device) {
+    if (d->transport == DeviceLink::Transport::kPlugin)
+      j["device"] = {{"plugin", d->plugin}, {"config", d->config}};
+    else
+      j["device"] = {{"udp", d->Name().substr(6)}, {"timeout_ms", d->timeout_ms}, {"config", d->config}};
+  }
   return j;
 }
 
@@ -180,7 +199,7 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
   // nominal model is fitted to the unperturbed robot.
   const ReplicaTrial trial{&truth, &sim, p.seed * 2 + 1, q0};
   const std::unique_ptr<ReplicaDevice> device =
-      c.device ? PluginReplica(*c.device, trial) : SimulatedReplica(trial);
+      c.device ? LinkedReplica(*c.device, trial) : SimulatedReplica(trial);
   control::ControlledArm replica(*device, sim::ArmController(fitted, truth, sim.arm, sim.rates));
   replica.Reset(sim::Quantise(q0, truth.params().encoder_resolution_rad));
   const Vec3& inertia = replica.controller().nominal().inertia_kgm2;
@@ -221,38 +240,57 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
   int64_t next_step = 0, step = 0;
   for (int64_t k = 0; k < ticks; ++k) {
     const double t_s = sim.rates.TickToSeconds(k);
+    // A device that stops answering, or a stop signal, ends the rollout here: the replica held (a device
+    // process holds by itself when its ticks stop), the rows before kept.
+    auto end_here = [&](const std::string& reason, const std::string& detail) {
+      hold(reason, t_s, command.q);
+      r.ended_early = {reason, detail, t_s};
+      d.KeepFirst(k);
+    };
+    if (StopRequested()) {
+      end_here("interrupted", "stopped by a signal");
+      break;
+    }
     const auto deadline = wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                       std::chrono::duration<double>(t_s));
     if (o.realtime) std::this_thread::sleep_until(deadline);
-    const control::JointResponse now = replica.Sense();
-    const bool step_now = k == next_step;
-    if (step_now) next_step = std::llround(static_cast<double>(++step) * step_ticks);
-    if (step_now && !r.held) {
-      ResponseValues(now, response);
-      source.Step(response, t_s, prediction);
-      ++r.model_steps;
-      if (o.inject_at_s >= 0.0 && t_s >= o.inject_at_s)
-        for (double& v : prediction) v += o.inject_value;
-      if (const char* refused = CheckCommand(source, prediction, truth, floor_m, command))
-        hold(refused, t_s, now.q);
-    }
-    const Vec3 tau_ref = control::ReplicaTorqueReference(inertia, gains, command, now);
-    int saturated_joints = 0;
-    replica.Actuate(tau_ref, &saturated_joints);
-    device->Advance(t_s);
-    Vec3 tip_m, contact_force_N;
-    device->ReadPen(tip_m, contact_force_N);
-    saturated_run = saturated_joints > 0 ? saturated_run + 1 : 0;
-    if (saturated_run >= saturation_limit) hold("torque limit", t_s, now.q);
-    LogTick(d, k, t_s + period_s, now, tau_ref, command, tip_m, contact_force_N, saturated_joints > 0);
-    if (o.realtime) {
-      const double late_us =
-          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - deadline).count();
-      latencies_us.push_back(late_us);
-      if (late_us > period_s * 1e6) ++r.realtime.missed_deadlines;
-      if (late_us > c.safety.deadline_overrun_periods * period_s * 1e6) hold("deadline overrun", t_s, now.q);
+    try {
+      const control::JointResponse now = replica.Sense();
+      if (now.dq.cwiseAbs().maxCoeff() > c.safety.velocity_limit_radps) hold("velocity limit", t_s, now.q);
+      const bool step_now = k == next_step;
+      if (step_now) next_step = std::llround(static_cast<double>(++step) * step_ticks);
+      if (step_now && !r.held) {
+        ResponseValues(now, response);
+        source.Step(response, t_s, prediction);
+        ++r.model_steps;
+        if (o.inject_at_s >= 0.0 && t_s >= o.inject_at_s)
+          for (double& v : prediction) v += o.inject_value;
+        if (const char* refused = CheckCommand(source, prediction, truth, floor_m, command))
+          hold(refused, t_s, now.q);
+      }
+      const Vec3 tau_ref = control::ReplicaTorqueReference(inertia, gains, command, now);
+      int saturated_joints = 0;
+      replica.Actuate(tau_ref, &saturated_joints);
+      device->Advance(t_s);
+      Vec3 tip_m, contact_force_N;
+      device->ReadPen(tip_m, contact_force_N);
+      saturated_run = saturated_joints > 0 ? saturated_run + 1 : 0;
+      if (saturated_run >= saturation_limit) hold("torque limit", t_s, now.q);
+      LogTick(d, k, t_s + period_s, now, tau_ref, command, tip_m, contact_force_N, saturated_joints > 0);
+      if (o.realtime) {
+        const double late_us =
+            std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - deadline).count();
+        latencies_us.push_back(late_us);
+        if (late_us > period_s * 1e6) ++r.realtime.missed_deadlines;
+        if (late_us > c.safety.deadline_overrun_periods * period_s * 1e6)
+          hold("deadline overrun", t_s, now.q);
+      }
+    } catch (const DeviceLost& e) {
+      end_here("device lost", e.what());
+      break;
     }
   }
+  r.device = device->stats();
   if (o.realtime) SummariseLatencies(latencies_us, r.realtime);
   const judge::PenTrace trace = record::PenTraceOf(d);
   r.verdict = files->judge.Evaluate(trace, task, T);
@@ -370,6 +408,15 @@ nlohmann::json RolloutSummary(const RolloutResult& r) {
       {"saturation_ticks", r.log.saturation_ticks},
       {"safe_hold",
        r.held ? nlohmann::json{{"reason", r.hold_reason}, {"at_s", r.hold_at_s}} : nlohmann::json()}};
+  if (r.EndedEarly())
+    j["ended_early"] = {
+        {"reason", r.ended_early.reason}, {"at_s", r.ended_early.at_s}, {"detail", r.ended_early.detail}};
+  if (r.device.transport != "sim")
+    j["device"] = {{"transport", r.device.transport}, {"exchanges", r.device.exchanges}};
+  if (r.device.transport == "udp")
+    for (const auto& [key, value] : {std::pair{"lost", r.device.lost}, std::pair{"late", r.device.late},
+                                     std::pair{"corrupt", r.device.corrupt}})
+      j["device"][key] = value;
   if (r.realtime.enabled)
     j["realtime"] = {{"max_latency_us", r.realtime.max_latency_us},
                      {"p99_latency_us", r.realtime.p99_latency_us},

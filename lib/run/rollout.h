@@ -15,9 +15,13 @@
 //  - the commanded angle leaves the joint limits or puts the pen deeper than below_paper_m under the paper
 //    ("command outside the workspace"),
 //  - a motor torque stays at its limit for saturation_hold_s ("torque limit"),
+//  - a joint's measured velocity exceeds velocity_limit_radps ("velocity limit"),
 //  - in real-time mode, a tick's work ends more than deadline_overrun_periods periods after the tick's start
 //    ("deadline overrun"; at the default 1 that is a tick that ran into the next one).
-// The rollout is written in the recording layout whatever happens.
+// It holds and ends the rollout at the tick, keeping the ticks before, when the device stops answering or
+// fails ("device lost": a device library's call failed, a device process answered neither a tick nor its
+// repeat) and on SIGINT or SIGTERM while a StopSignals lives ("interrupted"); the device is closed either
+// way. The rollout is written in the recording layout whatever happens.
 #pragma once
 
 #include <array>
@@ -43,6 +47,8 @@ struct SafetyConfig {
   double below_paper_m = 0.02;     // commanded pen depth under the paper
   double saturation_hold_s = 0.2;  // continuous torque saturation
   double deadline_overrun_periods = 1.0;
+  // Measured joint velocity; the demonstrations' fastest joint moves at about 1.6 rad/s.
+  double velocity_limit_radps = 10.0;
 };
 
 // The files a rollout reads beside its configs, read once: the letters' templates (A, B, C of the record
@@ -68,7 +74,7 @@ struct RunConfig {
   // so the replica alone closes the error, with half the pair's stiffness and damping (docs/autonomy.md).
   std::optional<control::BilateralGains> replica_gains;
   // The replica's device: the simulator's Touch in process unless set (run/replica_device.h).
-  std::optional<DevicePlugin> device;
+  std::optional<DeviceLink> device;
   // Read with the config (ReadRunConfig) and shared by its copies, so that a grid of trials reads them once;
   // null for a config built in code or when they could not be read (a rollout then reads them, and says why).
   std::shared_ptr<const LoopFiles> files;
@@ -131,6 +137,14 @@ struct RolloutResult {
   double model_command_s = -1.0;  // the completion time the model was told (its time map's); < 0: no model
   double duration_s = 0.0;
   RealtimeStats realtime;
+  DeviceStats device;
+  // Why the rollout ended before its duration: "device lost" or "interrupted" (empty: it ran to the end),
+  // when, and in words.
+  struct EndedEarly {
+    std::string reason, detail;
+    double at_s = -1.0;
+  } ended_early;
+  bool EndedEarly() const { return !ended_early.reason.empty(); }
 };
 
 // Throws DataError when the model cannot run in this loop: a response size other than the robot's, features

@@ -2,10 +2,8 @@
 
 #include <dlfcn.h>
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -15,6 +13,7 @@
 #include "core/error.h"
 #include "core/progress.h"
 #include "core/random.h"
+#include "core/stop_signal.h"
 #include "data/hdf5.h"
 #include "train/lstm_module.h"
 
@@ -33,9 +32,6 @@ constexpr const char* kSnapshots = "snapshots";
 constexpr const char* kCheckpointKind = "checkpoint";
 constexpr int64_t kCheckpointVersion = 1;
 constexpr double kBeta1 = 0.9, kBeta2 = 0.999, kEpsilon = 1e-8;  // PyTorch's Adam defaults
-
-std::atomic<bool> g_stop_requested{false};
-extern "C" void OnStopSignal(int) { g_stop_requested = true; }
 
 // A sequence in normalised float32, ready for batching.
 struct Normalised {
@@ -294,20 +290,8 @@ class Trainer {
     if (options_.resume) Resume(Path(kCheckpointLast));
     CreateDirectories(options_.out_dir);
 
-    g_stop_requested = false;
-    auto old_int = std::signal(SIGINT, OnStopSignal);
-    auto old_term = std::signal(SIGTERM, OnStopSignal);
-    TrainResult result;
-    try {
-      result = Loop();
-    } catch (...) {
-      std::signal(SIGINT, old_int);
-      std::signal(SIGTERM, old_term);
-      throw;
-    }
-    std::signal(SIGINT, old_int);
-    std::signal(SIGTERM, old_term);
-    return result;
+    const StopSignals stop_signals;  // SIGINT/SIGTERM stop the loop after its iteration, checkpointed
+    return Loop();
   }
 
  private:
@@ -377,12 +361,12 @@ class Trainer {
         note << last_validation;
       }
       progress.Update(static_cast<long>(state_.step), note.str());
-      const bool stop = g_stop_requested || (options_.stop_after > 0 && state_.step >= options_.stop_after);
+      const bool stop = StopRequested() || (options_.stop_after > 0 && state_.step >= options_.stop_after);
       if (config_.snapshot_every > 0 && state_.step % config_.snapshot_every == 0) WriteSnapshot();
       if (state_.step % config_.checkpoint_every == 0 || last || stop)
         WriteCheckpoint(Path(kCheckpointLast), elapsed());
       if (stop && !last) {
-        r.interrupted = g_stop_requested;
+        r.interrupted = StopRequested();
         break;
       }
     }

@@ -1,0 +1,71 @@
+// The simulated Touch behind a device boundary: opened from the config a device library's open() gets (the
+// plant's parameters, the sim config, the noise seed, the start pose: run/replica_device.h), and served over
+// tempo's UDP device protocol (control/device_packet.h) by tempo-device-sim. Either way it is the same
+// SimulatedDevice as in process, so that a rollout through it is the in-process rollout bit for bit.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "core/udp.h"
+#include "robot/touch_model.h"
+#include "sim/arm.h"
+
+namespace tempo::sim {
+
+// A simulated device opened from a config; `truth` is the plant `device` integrates.
+struct OpenedDevice {
+  std::unique_ptr<robot::RobotModel> truth;
+  std::unique_ptr<SimulatedDevice> device;
+};
+// From the open config's JSON text {"config": {} (the simulated device takes no settings), "trial": {...}}.
+// Throws InputError naming `where` and the field.
+OpenedDevice OpenSimulatedDevice(const std::string& config_json, const std::string& where);
+
+struct DeviceServerOptions {
+  std::string host = "127.0.0.1";
+  int port = 0;  // 0: a free port (DeviceServer::port())
+  // Test hooks: every drop_every-th first answer to a tick is not sent (0: none); after silent_after_ticks
+  // ticks (counted over every session) the server answers nothing more (< 0: never).
+  int64_t drop_every = 0;
+  int64_t silent_after_ticks = -1;
+};
+
+struct DeviceServerStats {
+  int64_t sessions = 0, ticks = 0, repeats = 0, dropped = 0, refused = 0, malformed = 0;
+};
+
+// Serves sessions, one per client address: kOpen opens a simulated device (kOpened with its angles at rest,
+// or kRefused with why), kTick n applies the torques and answers kState, a repeated kTick n is answered
+// again from memory, kClose forgets the session.
+class DeviceServer {
+ public:
+  explicit DeviceServer(const DeviceServerOptions& options);  // binds; throws Error(kIo) naming the address
+  int port() const { return socket_.port(); }
+  // Serves until `stop()` says so (asked every 20 ms at least) or, with silent_after_ticks, until it falls
+  // silent. Returns whether it fell silent.
+  bool Serve(const std::function<bool()>& stop);
+  const DeviceServerStats& stats() const { return stats_; }
+  size_t open_sessions() const { return sessions_.size(); }  // opened and not closed
+
+ private:
+  struct Session {
+    OpenedDevice opened;
+    uint32_t last_seq = 0;
+    std::vector<uint8_t> last_answer;
+  };
+  void Handle(const std::vector<uint8_t>& bytes, const UdpPeer& from);
+  void Answer(const std::vector<uint8_t>& bytes, const UdpPeer& to) { socket_.SendTo(bytes, to); }
+  void Refuse(const UdpPeer& to, uint32_t seq, const std::string& why);
+
+  DeviceServerOptions options_;
+  UdpSocket socket_;
+  std::map<std::string, Session> sessions_;
+  DeviceServerStats stats_;
+  bool silent_ = false;
+};
+
+}  // namespace tempo::sim
