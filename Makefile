@@ -31,9 +31,10 @@ test-sanitize: setup
 	cmake --build $(BUILD)-asan -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir $(BUILD)-asan -j $(JOBS) --output-on-failure
 
-# libFuzzer on the config loaders and the CSV import (fuzz/), under ASan and UBSan, FUZZ_SECONDS per target, in
-# a clang build of its own without libtorch. Seeds: the shipped and the bad configs, small CSV logs
-# (fuzz/seeds/csv, cut from tests/tools/make_csv.py's); what it finds goes to build-fuzz/.
+# libFuzzer on the config loaders, the CSV import and the UDP device packets (fuzz/), under ASan and UBSan,
+# FUZZ_SECONDS per target, in a clang build of its own without libtorch. Seeds: the shipped and the bad
+# configs, small CSV logs (fuzz/seeds/csv, cut from tests/tools/make_csv.py's), one packet of each kind
+# (fuzz/seeds/packet, written from docs/devices.md's layout); what it finds goes to build-fuzz/.
 FUZZ_SECONDS ?= 120
 fuzz:
 	@scripts/setup.sh clang libclang-rt-dev
@@ -45,6 +46,9 @@ fuzz:
 	  build-fuzz/corpus/config data/configs data/robots $(wildcard tests/bad_configs/*)
 	build-fuzz/fuzz/fuzz_csv_import -max_total_time=$(FUZZ_SECONDS) -artifact_prefix=build-fuzz/ \
 	  build-fuzz/corpus/csv fuzz/seeds/csv
+	@mkdir -p build-fuzz/corpus/packet
+	build-fuzz/fuzz/fuzz_device_packet -max_total_time=$(FUZZ_SECONDS) -artifact_prefix=build-fuzz/ \
+	  build-fuzz/corpus/packet fuzz/seeds/packet
 
 # The main job: the pipeline on a small default config. Demonstrations recorded by simulated bilateral
 # teleoperation (A, B, C at a fast and a slow completion time, two each), judged and plotted; the pair's

@@ -7,12 +7,11 @@
 
 #include "core/atomic_file.h"
 #include "core/cli_checks.h"
-#include "core/sha256.h"
 #include "core/tool_main.h"
 #include "core/version.h"
 #include "eval/grid_io.h"
 #include "eval/judge_files.h"
-#include "eval/offline.h"
+#include "eval/stages.h"
 #include "record/record_config.h"
 
 namespace {
@@ -48,7 +47,9 @@ int main(int argc, char** argv) {
       [&](CLI::App& app) {
         app.add_option("--config", config_file, "evaluate config (schemas/evaluate.schema.json)")
             ->capture_default_str();
-        app.add_option("--model", model_files, "model artifacts (model.h5) or manifests (.json, schemas/model.md: ensembles, time maps), one or more");
+        app.add_option("--model", model_files,
+                       "model artifacts (model.h5) or manifests (.json, schemas/model.md: ensembles, time "
+                       "maps), one or more");
         app.add_option("--out", out, "output directory");
         app.add_option(
             "--baseline", baseline_file,
@@ -93,26 +94,7 @@ int main(int argc, char** argv) {
       },
       [&] {
         if (offline->parsed()) {
-          tempo::CheckOutputIsNoInput("--out", offline_out, {{"--model", offline_model}, {"--data", data_file}});
-          const tempo::model::ModelArtifact model = tempo::model::ReadModel(offline_model);
-          if (!model.members.empty())
-            throw tempo::ConfigError(offline_model, "/members",
-                                     "an ensemble runs in the loop only (tempo-run, tempo-evaluate); judge its "
-                                     "members offline one by one");
-          const tempo::data::Dataset dataset = tempo::data::ReadDataset(data_file);
-          tempo::CheckCanCreate(offline_out);  // now, not after the predictions
-          const tempo::eval::OfflineResult result =
-              tempo::eval::PredictOffline(model, offline_model, dataset, data_file);
-          const nlohmann::json provenance{{"model", offline_model},
-                                          {"model_sha256", tempo::Sha256OfFile(offline_model)},
-                                          {"dataset", data_file},
-                                          {"dataset_sha256", tempo::Sha256OfFile(data_file)}};
-          tempo::eval::WritePredictions(offline_out, result, dataset, provenance);
-          nlohmann::json summary = tempo::eval::OfflineSummary(result, dataset);
-          summary["out"] = offline_out;
-          summary["model"] = offline_model;
-          summary["variant"] = tempo::model::VariantName(model.spec.variant);
-          std::cout << summary.dump(2) << "\n";
+          std::cout << tempo::eval::RunOfflineStage({offline_model, data_file, offline_out}).dump(2) << "\n";
           return 0;
         }
         if (judge->parsed()) {
@@ -151,21 +133,8 @@ int main(int argc, char** argv) {
                     << "' (see tempo-evaluate --help)\n";
           return static_cast<int>(tempo::ExitCode::kUsage);
         }
-        std::vector<std::pair<std::string, std::string>> grid_inputs{{"--config", config_file}};
-        for (const std::string& m : model_files) grid_inputs.push_back({"--model", m});
-        if (!baseline_file.empty()) grid_inputs.push_back({"--baseline", baseline_file});
-        tempo::CheckOutputsAreNoInputs("--out", out, tempo::eval::OutputNames(), grid_inputs);
-        const tempo::eval::EvaluateConfig config = tempo::eval::LoadEvaluateConfig(config_file);
-        nlohmann::json models_json;
-        const std::vector<tempo::eval::ModelEntry> models =
-            tempo::eval::LoadModels(model_files, baseline_file, models_json);
-        // An ensemble's members are inputs too (the rest were checked before anything was read).
-        std::vector<std::pair<std::string, std::string>> members;
-        for (const tempo::eval::ModelEntry& m : models)
-          for (auto& member : tempo::model::MemberInputs(m.artifact, "--model")) members.push_back(member);
-        if (!members.empty()) tempo::CheckOutputsAreNoInputs("--out", out, tempo::eval::OutputNames(), members);
-        PrintTables(tempo::eval::EvaluateGrid(config, models, models_json,
-                                              {out, shard, shards, quiet, jobs, save_every_s}));
+        PrintTables(tempo::eval::RunGridStage(
+            {config_file, model_files, baseline_file, {out, shard, shards, quiet, jobs, save_every_s}}));
         return 0;
       });
 }

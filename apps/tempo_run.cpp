@@ -5,16 +5,10 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
-#include "core/atomic_file.h"
 #include "core/cli_checks.h"
-#include "core/progress.h"
-#include "core/sha256.h"
-#include "core/stop_signal.h"
 #include "core/tool_main.h"
 #include "core/version.h"
-#include "run/corrected.h"
-#include "run/playback.h"
-#include "run/rollout.h"
+#include "run/stages.h"
 
 int main(int argc, char** argv) {
   std::string config_file = tempo::DataDir() + "/configs/run.json", model_file, task, out;
@@ -121,126 +115,29 @@ int main(int argc, char** argv) {
           });
       },
       [&] {
+        nlohmann::json summary;
         if (playback->parsed()) {
-          tempo::CheckOutputIsNoInput("--out", out, {{"--demos", demos_file}, {"--config", config_file}});
-          const tempo::run::RunConfig config = tempo::run::LoadRunConfig(config_file);
-          const tempo::data::Recording demos = tempo::data::ReadRecording(demos_file);
-          tempo::CheckCanCreate(out);
-          const long total = tempo::run::PlaybackCount(demos, playback_options);
-          tempo::Progress progress("tempo-run playback", total, quiet);
-          tempo::run::PlaybackResult r = tempo::run::PlayBack(
-              demos, demos_file, config, playback_options, [&](int done, int) { progress.Update(done, ""); });
-          progress.Finish(total);
-          nlohmann::json summary{{"out", out},         {"played", r.played},
-                                 {"passed", r.passed}, {"written", r.recording.demos.size()},
-                                 {"failed", r.failed}, {"dropped", r.dropped}};
-          r.recording.config_json = nlohmann::json{
-              {"tool", "tempo-run playback"},
-              {"config_file", config_file},
-              {"config", tempo::run::RunConfigToJson(config)},
-              {"tasks", playback_options.tasks},
-              {"times_s", playback_options.times_s},
-              {"per_time", playback_options.per_time},
-              {"seed", playback_options.seed},
-              {"keep_failed", playback_options.keep_failed},
-              {"min_per_time", playback_options.min_per_time},
-              {"summary", summary}}.dump();
-          r.recording.inputs = {tempo::HashedInput(demos_file), tempo::HashedInput(config_file)};
-          if (r.recording.demos.empty())
-            throw tempo::DataError(demos_file, "/data",
-                                   "no task and time with " + std::to_string(playback_options.min_per_time) +
-                                       " playbacks the judge passes (of " + std::to_string(r.played) +
-                                       " played); nothing written (--keep-failed keeps them)");
-          tempo::data::WriteRecording(out, r.recording);
-          std::cout << summary.dump(2) << "\n";
-          return 0;
-        }
-        if (correct->parsed()) {
-          tempo::CheckOutputIsNoInput(
-              "--out", out,
-              {{"--model", correct_model}, {"--config", config_file}, {"--record", record_file}});
-          tempo::run::RunConfig config = tempo::run::LoadRunConfig(config_file);
-          if (!record_file.empty())
-            tempo::run::ReplaceRecordConfig(config, tempo::record::LoadRecordConfig(record_file),
-                                            record_file);
-          const tempo::model::ModelArtifact model = tempo::model::ReadModel(correct_model);
-          tempo::CheckOutputIsNoInput("--out", out, tempo::model::MemberInputs(model, "--model"));
-          tempo::CheckCanCreate(out);
-          const long total = tempo::run::CorrectionCount(config);
-          tempo::Progress progress("tempo-run correct", total, quiet);
-          tempo::run::CorrectionResult r =
-              tempo::run::RecordCorrected(model, correct_model, config, correct_options,
-                                          [&](int done, int) { progress.Update(done, ""); });
-          progress.Finish(total);
-          const nlohmann::json summary{{"out", out},
-                                       {"model", correct_model},
-                                       {"share", correct_options.model_share},
-                                       {"recorded", r.recorded},
-                                       {"passed", r.passed},
-                                       {"handed_back", r.holds}};
-          r.recording.config_json = nlohmann::json{
-              {"tool", "tempo-run correct"},
-              {"config_file", config_file},
-              {"config", tempo::run::RunConfigToJson(config)},
-              {"record_config", tempo::record::RecordConfigToJson(config.record)},
-              {"share", correct_options.model_share},
-              {"seed", correct_options.seed},
-              {"lead_s", correct_options.lead_s},
-              {"summary", summary}}.dump();
-          r.recording.inputs = {tempo::HashedInput(correct_model), tempo::HashedInput(config_file)};
-          for (const std::string& member : model.member_files)
-            r.recording.inputs.push_back(tempo::HashedInput(member));
-          if (!record_file.empty()) r.recording.inputs.push_back(tempo::HashedInput(record_file));
-          tempo::data::WriteRecording(out, r.recording);
-          std::cout << summary.dump(2) << "\n";
-          return 0;
-        }
-        for (const auto& [name, missing] :
-             {std::pair{"--model", model_file.empty()}, std::pair{"--task", task.empty()},
-              std::pair{"--time", time_s == 0.0}, std::pair{"--out", out.empty()}})
-          if (missing) {
-            std::cerr << "tempo-run: " << name << " is required (see tempo-run --help)\n";
-            return static_cast<int>(tempo::ExitCode::kUsage);
+          summary = tempo::run::RunPlaybackStage({config_file, demos_file, out, playback_options, quiet});
+        } else if (correct->parsed()) {
+          summary = tempo::run::RunCorrectionStage(
+              {config_file, correct_model, record_file, out, correct_options, quiet});
+        } else {
+          for (const auto& [name, missing] :
+               {std::pair{"--model", model_file.empty()}, std::pair{"--task", task.empty()},
+                std::pair{"--time", time_s == 0.0}, std::pair{"--out", out.empty()}})
+            if (missing) {
+              std::cerr << "tempo-run: " << name << " is required (see tempo-run --help)\n";
+              return static_cast<int>(tempo::ExitCode::kUsage);
+            }
+          // A rollout that ended early prints its summary before its error (the file is written).
+          try {
+            summary = tempo::run::RunRolloutStage({config_file, model_file, task, time_s, out, options});
+          } catch (const tempo::run::RolloutEndedEarly& e) {
+            std::cout << e.summary.dump(2) << "\n";
+            throw;
           }
-        tempo::CheckOutputIsNoInput("--out", out, {{"--model", model_file}, {"--config", config_file}});
-        const tempo::run::RunConfig config = tempo::run::LoadRunConfig(config_file);
-        const tempo::model::ModelArtifact model = tempo::model::ReadModel(model_file);
-        tempo::CheckOutputIsNoInput("--out", out, tempo::model::MemberInputs(model, "--model"));
-        tempo::CheckCanCreate(out);
-        const tempo::StopSignals stop_signals;  // SIGINT/SIGTERM: the replica held, the rollout written
-        tempo::run::RolloutResult r = tempo::run::Rollout(model, model_file, config, task, time_s, options);
-        nlohmann::json summary = tempo::run::RolloutSummary(r);
-        summary["out"] = out;
-        summary["model"] = model_file;
-        tempo::data::Recording rec;
-        rec.rate_hz = config.record.sim.rates.control_hz;
-        rec.source = "rollout";
-        rec.config_json = nlohmann::json{
-            {"tool", "tempo-run"},
-            {"config_file", config_file},
-            {"config", tempo::run::RunConfigToJson(config)},
-            {"record_config", tempo::record::RecordConfigToJson(config.record)},
-            {"task", task},
-            {"time_s", time_s},
-            {"seed", options.perturbation.seed},
-            {"realtime", options.realtime},
-            {"summary",
-             summary}}.dump();
-        // The files the rollout read: the model (and an ensemble's members), the run config, and the robot
-        // and letter files its record config names (whose values are in record_config).
-        rec.inputs = {tempo::HashedInput(model_file), tempo::HashedInput(config_file)};
-        for (const std::string& member : model.member_files) rec.inputs.push_back(tempo::HashedInput(member));
-        for (const std::string& named : tempo::run::NamedFiles(config, {task}))
-          rec.inputs.push_back(tempo::HashedInput(named, tempo::ResolveDataPath(named)));
-        rec.demos.push_back(std::move(r.log));
-        tempo::data::WriteRecording(out, rec);
+        }
         std::cout << summary.dump(2) << "\n";
-        if (r.EndedEarly())  // the device lost or a signal: the rollout is written, and the run failed
-          throw tempo::Error(r.ended_early.reason == "interrupted" ? tempo::ExitCode::kInterrupted
-                                                                   : tempo::ExitCode::kRuntimeFault,
-                             r.ended_early.detail + "; the replica held at " +
-                                 nlohmann::json(r.ended_early.at_s).dump() + " s, the rollout written to " +
-                                 out);
         return 0;
       });
 }

@@ -11,3 +11,5 @@ tempo_fuzzer(fuzz_config fuzz_config.cpp ${CMAKE_SOURCE_DIR}/lib/train/train_con
 target_link_libraries(fuzz_config PRIVATE tempo_grid tempo_prepare)
 tempo_fuzzer(fuzz_csv_import fuzz_csv_import.cpp)
 target_link_libraries(fuzz_csv_import PRIVATE tempo_record)
+tempo_fuzzer(fuzz_device_packet fuzz_device_packet.cpp)
+target_link_libraries(fuzz_device_packet PRIVATE tempo_sim)

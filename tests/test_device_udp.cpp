@@ -8,6 +8,8 @@
 
 #include <atomic>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <thread>
 
 #include "control/device_packet.h"
@@ -64,6 +66,31 @@ TEST(DevicePacket, EveryKindComesBackAsItWasSent) {
   EXPECT_EQ(bytes[11], 0xEE);
   EXPECT_EQ(udp::Crc32(reinterpret_cast<const uint8_t*>("123456789"), 9),
             0xCBF43926u);  // CRC-32's check value
+}
+
+// The fuzzer's seeds are written by a script from docs/devices.md's table (Python's struct and zlib.crc32):
+// an implementation apart from this one, which must read them.
+TEST(DevicePacket, ReadsPacketsWrittenFromTheDocumentedLayout) {
+  auto read = [](const std::string& name) {
+    std::ifstream f(std::string(TEMPO_SOURCE_DIR) + "/fuzz/seeds/packet/" + name, std::ios::binary);
+    const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    std::string why;
+    std::optional<udp::Packet> p = udp::Decode(bytes.data(), bytes.size(), &why);
+    EXPECT_TRUE(p) << name << ": " << why;
+    if (p) EXPECT_EQ(udp::Encode(*p), bytes) << name;
+    return p.value_or(udp::Packet{});
+  };
+  const udp::Packet state = read("state");
+  EXPECT_EQ(state.kind, udp::Kind::kState);
+  EXPECT_EQ(state.seq, 7u);
+  EXPECT_EQ(state.flags, udp::kHasPen);
+  EXPECT_EQ(state.t_s, 0.006);
+  EXPECT_EQ(state.q_rad, (std::array<double, 3>{0, 1, 2}));
+  EXPECT_EQ(state.force_N, (std::array<double, 3>{6, 7, 8}));
+  EXPECT_EQ(read("tick").tau_Nm, (std::array<double, 3>{0.01, -0.02, 0.03}));
+  EXPECT_EQ(read("refused").text, "tick 3 out of order: expected 2");
+  EXPECT_EQ(read("open").kind, udp::Kind::kOpen);
+  EXPECT_EQ(read("close").kind, udp::Kind::kClose);
 }
 
 TEST(DevicePacket, WhatIsNotOneIsRefusedWithWhy) {

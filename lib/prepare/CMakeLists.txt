@@ -1,1 +1,1 @@
-tempo_library(tempo_prepare SOURCES prepare.cpp DEPS tempo_data)
+tempo_library(tempo_prepare SOURCES prepare.cpp stage.cpp DEPS tempo_data)
