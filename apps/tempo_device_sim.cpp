@@ -9,10 +9,10 @@
 #include "core/atomic_file.h"
 #include "core/stop_signal.h"
 #include "core/tool_main.h"
-#include "sim/device_server.h"
+#include "device/server.h"
 
 int main(int argc, char** argv) {
-  tempo::sim::DeviceServerOptions options;
+  tempo::device::DeviceServerOptions options;
   std::string port_file;
   int64_t kill_after_ticks = -1;
   return tempo::ToolMain(
@@ -38,14 +38,14 @@ int main(int argc, char** argv) {
       },
       [&] {
         options.silent_after_ticks = kill_after_ticks;
-        tempo::sim::DeviceServer server(options);
+        tempo::device::DeviceServer server(options);
         const std::string address = options.host + ":" + std::to_string(server.port());
         if (!port_file.empty())
           tempo::WriteTextFileAtomically(port_file, std::to_string(server.port()) + "\n");
         std::cout << nlohmann::json{{"listening", address}}.dump() << std::endl;
         const tempo::StopSignals stop_signals;
         if (server.Serve([] { return tempo::StopRequested(); })) std::raise(SIGKILL);
-        const tempo::sim::DeviceServerStats& s = server.stats();
+        const tempo::device::DeviceServerStats& s = server.stats();
         std::cout << nlohmann::json{{"sessions", s.sessions},        {"ticks", s.ticks},
                                     {"repeats", s.repeats},          {"dropped", s.dropped},
                                     {"refused", s.refused},          {"malformed", s.malformed},

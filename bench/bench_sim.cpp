@@ -9,9 +9,9 @@
 #include <thread>
 #include <vector>
 
-#include "run/replica_device.h"
+#include "device/link.h"
+#include "device/server.h"
 #include "sim/arm.h"
-#include "sim/device_server.h"
 #include "sim/scenarios.h"
 
 namespace tempo::sim {
@@ -57,23 +57,23 @@ void BM_ReplicaTick(benchmark::State& state) {
   const SimConfig config;
   const robot::RobotModel truth(LoadRobotOf(config));
   const Vec3 q0(0.0, 0.3, 0.8);
-  const run::ReplicaTrial trial{&truth, &config, 7, q0};
+  const device::Trial trial{&truth, &config, 7, q0};
   std::atomic<bool> stop{false};
-  std::unique_ptr<DeviceServer> server;
+  std::unique_ptr<device::DeviceServer> server;
   std::thread serving;
-  run::DeviceLink link;
+  device::DeviceLink link;
   link.plugin = TEMPO_SIM_DEVICE;
   if (state.range(0) == 2) {
-    server = std::make_unique<DeviceServer>(DeviceServerOptions{});
+    server = std::make_unique<device::DeviceServer>(device::DeviceServerOptions{});
     serving = std::thread([&] { server->Serve([&] { return stop.load(); }); });
-    link.transport = run::DeviceLink::Transport::kUdp;
+    link.transport = device::DeviceLink::Transport::kUdp;
     link.host = "127.0.0.1";
     link.port = server->port();
     link.timeout_ms = 100.0;
   }
   {
-    const std::unique_ptr<run::ReplicaDevice> device =
-        state.range(0) == 0 ? run::SimulatedReplica(trial) : run::LinkedReplica(link, trial);
+    const std::unique_ptr<device::LinkedDevice> device =
+        state.range(0) == 0 ? device::Simulated(trial) : device::Open(link, trial);
     control::ControlledArm arm(*device, ArmController(truth, truth, config.arm, config.rates));
     arm.Reset(Quantise(q0, truth.params().encoder_resolution_rad));
     const control::BilateralGains gains = config.gains;

@@ -9,7 +9,7 @@
 
 #include "control/device_packet.h"
 #include "core/error.h"
-#include "sim/device_server.h"
+#include "device/server.h"
 
 namespace {
 
@@ -25,7 +25,7 @@ void Check(const std::uint8_t* data, std::size_t size) {
   if (again.size() != size || !std::equal(again.begin(), again.end(), data)) std::abort();
   if (p->kind == udp::Kind::kOpen) {
     try {
-      tempo::sim::OpenSimulatedDevice(p->text, "open config");
+      tempo::device::OpenedDevice(p->text, "open config");
     } catch (const tempo::InputError&) {
     }
   }

@@ -26,6 +26,9 @@ def figure(b):
     if "median_us" in b:
         text = f"{b['median_us']:.2f} us median, {b['p99_us']:.2f} us p99"
         seconds = b["median_us"] * 1e-6
+    elif "p50_us" in b:  # a tick's round trip per transport: the ticks' quantiles beside the mean
+        text = (f"{b['real_time']:.3g} {b['time_unit']} mean, p50 {b['p50_us']:.2f} us, p99 {b['p99_us']:.2f} us, "
+                f"max {b['max_us']:.0f} us")
     else:
         text = f"{b['real_time']:.3g} {b['time_unit']}"
     notes = []

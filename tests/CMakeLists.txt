@@ -51,6 +51,8 @@ add_test(NAME TempoTrainPipelineRunsInteroperatesWithPyTorchAndRejectsBadInput
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 tempo_test(test_rollout SOURCES test_rollout.cpp DEPS tempo_run)
 tempo_test(test_device_udp SOURCES test_device_udp.cpp DEPS tempo_run)
+add_dependencies(test_device_udp tempo_device_sim)
+target_compile_definitions(test_device_udp PRIVATE TEMPO_SIM_DEVICE="$<TARGET_FILE:tempo_device_sim>")
 # Device libraries for the device boundary's tests: the simulated Touch, one of another ABI, one that is none.
 add_library(tempo_test_wrong_abi_device MODULE tools/wrong_abi_device.c)
 target_include_directories(tempo_test_wrong_abi_device PRIVATE ${CMAKE_SOURCE_DIR}/lib)

@@ -246,7 +246,7 @@ TEST(ConfigKeys, WrittenBackAreTheSchemasForEveryConfig) {
   ExpectKeysAsSchema(sim::SimConfigToJson(sim::SimConfig{}), schema("sim"), "sim", {});
   // The steady time law is written only where it is on (the default operator's recordings read as before it).
   ExpectKeysAsSchema(record::RecordConfigToJson(record::RecordConfig{}), schema("record"), "record",
-                     {"record/operator/time_law", "record/operator/start_stop_s"});
+                     {"record/operator/time_law", "record/operator/start_stop_s", "record/device"});
   ExpectKeysAsSchema(prepare::PrepareConfigToJson(prepare::PrepareConfig{}), schema("prepare"), "prepare",
                      {});
   // Noise per quantity only where a quantity has its own level.

@@ -1,9 +1,10 @@
-// The replica over UDP (control/device_packet.h, run/replica_device.h, sim/device_server.h): the packets
-// keep what they carry and refuse what is not theirs; a rollout through a device server on 127.0.0.1 is
-// the in-process rollout bit for bit, also when every 50th answer is lost (the tick is sent again, the
-// torques are not applied twice); a device that falls silent ends the rollout in the safe hold within
-// 2 ms of simulated time; an address where nothing answers, or a device that refuses to open, is refused
-// naming the address.
+// The pair and the replica behind the device boundary (device/link.h): a recording through the simulated
+// Touch's device library or over UDP is the in-process one bit for bit. Over UDP (control/device_packet.h,
+// device/server.h): the packets keep what they carry and refuse what is not theirs; a rollout through a
+// device server on 127.0.0.1 is the in-process rollout bit for bit, also when every 50th answer is lost (the
+// tick is sent again, the torques are not applied twice); a device that falls silent ends the rollout in the
+// safe hold within 2 ms of simulated time; an address where nothing answers, or a device that refuses to
+// open, is refused naming the address.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -15,9 +16,9 @@
 #include "control/device_packet.h"
 #include "core/udp.h"
 #include "core/version.h"
+#include "device/server.h"
 #include "record/recorder.h"
 #include "run/rollout.h"
-#include "sim/device_server.h"
 
 namespace tempo {
 namespace {
@@ -146,7 +147,7 @@ TEST(DevicePacket, AddressesAreHostColonPort) {
 // A device server on its own thread, as tempo-device-sim runs one.
 class Served {
  public:
-  explicit Served(sim::DeviceServerOptions o = {}) : server_(o) {
+  explicit Served(device::DeviceServerOptions o = {}) : server_(o) {
     thread_ = std::thread([this] { server_.Serve([this] { return stop_.load(); }); });
   }
   ~Served() {
@@ -154,10 +155,10 @@ class Served {
     thread_.join();
   }
   int port() const { return server_.port(); }
-  const sim::DeviceServerStats& stats() const { return server_.stats(); }  // after the rollout: no race
+  const device::DeviceServerStats& stats() const { return server_.stats(); }  // after the rollout: no race
 
  private:
-  sim::DeviceServer server_;
+  device::DeviceServer server_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };
@@ -200,7 +201,7 @@ TEST(ReplicaOverUdp, IsTheInProcessRolloutBitForBitAlsoWhenEveryFiftiethAnswerIs
     EXPECT_EQ(run::RolloutSummary(b)["device"]["lost"], 0);
   }
   // Every 50th answer left unsent: the tick goes again after the timeout and is answered from memory.
-  sim::DeviceServerOptions lossy;
+  device::DeviceServerOptions lossy;
   lossy.drop_every = 50;
   Served device(lossy);
   const run::RunConfig c = OverUdp(device.port(), 10.0);
@@ -221,8 +222,47 @@ TEST(ReplicaOverUdp, IsTheInProcessRolloutBitForBitAlsoWhenEveryFiftiethAnswerIs
   EXPECT_EQ(device.stats().repeats, b.device.lost + base_b.device.lost);
 }
 
+// The pair through the device boundary: the primary's device applies the operator's hand, the replica's the
+// paper and (a disturbed demonstration) the pushes; both arms through a device library, then over UDP.
+TEST(RecordingThroughDevices, IsTheInProcessRecordingBitForBit) {
+  record::RecordConfig c = record::LoadRecordConfig(DataDir() + "/configs/record.json");
+  c.op.disturbance.force_N = 0.5;
+  c.op.lag_correction_s = 0.3;
+  const robot::RobotModel truth(sim::LoadRobotOf(c.sim));
+  const writing::LetterTemplate letter = writing::LoadLetter(c.letters_dir, "B");
+  const record::DemoSpec spec{"B", 4.0, 0, 12345};
+  const data::Demonstration a = record::RecordDemonstration(c, truth, letter, spec);
+  EXPECT_GT(a.contact_force_N.col(2).maxCoeff(), 0.2);  // it writes
+  Served device;
+  for (const nlohmann::json& link :
+       {nlohmann::json{{"plugin", TEMPO_SIM_DEVICE}},
+        nlohmann::json{{"udp", "127.0.0.1:" + std::to_string(device.port())}, {"timeout_ms", 200}}}) {
+    nlohmann::json j = record::RecordConfigToJson(c);
+    j["device"] = link;
+    const record::RecordConfig linked = record::ReadRecordConfig(JsonReader(j, "record.json"));
+    ASSERT_TRUE(linked.device.has_value());
+    EXPECT_EQ(record::RecordConfigToJson(linked)["device"], device::LinkToJson(*linked.device));
+    const data::Demonstration b = record::RecordDemonstration(linked, truth, letter, spec);
+    for (const auto& [x, y] : {std::pair{&a.primary, &b.primary}, std::pair{&a.replica, &b.replica}}) {
+      EXPECT_EQ(x->q_rad, y->q_rad) << link.dump();
+      EXPECT_EQ(x->dq_radps, y->dq_radps) << link.dump();
+      EXPECT_EQ(x->tau_res_Nm, y->tau_res_Nm) << link.dump();
+      EXPECT_EQ(x->tau_ref_Nm, y->tau_ref_Nm) << link.dump();
+    }
+    EXPECT_EQ(a.pen_tip_m, b.pen_tip_m) << link.dump();
+    EXPECT_EQ(a.contact_force_N, b.contact_force_N) << link.dump();
+    EXPECT_EQ(a.t_s, b.t_s);
+    EXPECT_EQ(a.measured_time_s, b.measured_time_s);
+    EXPECT_EQ(a.contact_lost_ticks, b.contact_lost_ticks);
+    EXPECT_EQ(a.saturation_ticks, b.saturation_ticks);
+  }
+  // Without the operator's hand the primary would not move: the forces are what the devices were opened with.
+  nlohmann::json j = record::RecordConfigToJson(c);
+  EXPECT_FALSE(j.contains("device"));
+}
+
 TEST(ReplicaOverUdp, ADeviceThatFallsSilentEndsTheRolloutInTheSafeHoldWithinTwoTicks) {
-  sim::DeviceServerOptions dying;
+  device::DeviceServerOptions dying;
   dying.silent_after_ticks = 1500;
   Served device(dying);
   const run::RunConfig c = OverUdp(device.port(), 5.0);

@@ -278,7 +278,7 @@ Trial RunTrial(const EvaluateConfig& c, const std::vector<ModelEntry>& models, c
   run::RolloutResult r =
       m.baseline ? run::RolloutBaseline(*m.baseline, m.file, c.run, t.task, t.commanded_time_s, t.trial, o)
                  : run::Rollout(m.artifact, m.file, c.run, t.task, t.commanded_time_s, o);
-  if (r.EndedEarly()) throw run::DeviceLost(r.ended_early.detail);  // the grid stops; its saved trials stay
+  if (r.EndedEarly()) throw device::DeviceLost(r.ended_early.detail);  // the grid stops; its saved trials stay
   Trial trial;
   trial.index = t.index;
   trial.model = m.label;

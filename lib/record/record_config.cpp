@@ -44,27 +44,27 @@ writing::OperatorConfig ReadOperatorConfig(JsonReader r) {
 nlohmann::json OperatorConfigToJson(const writing::OperatorConfig& o) {
   const auto& v = o.variability;
   nlohmann::json j{{"hand_stiffness_Npm", o.hand_stiffness_Npm},
-          {"hand_damping_Nspm", o.hand_damping_Nspm},
-          {"lag_correction_s", o.lag_correction_s},
-          {"lag_push_max_N", o.lag_push_max_N},
-          {"press_depth_mm", o.press_depth_mm},
-          {"lift_height_mm", o.lift_height_mm},
-          {"segment_overhead_mm", o.segment_overhead_mm},
-          {"idle_before_s", o.idle_before_s},
-          {"tail_s", o.tail_s},
-          {"letter_center_m", o.letter_center_m},
-          {"variability",
-           {{"completion_time_fraction", v.completion_time_fraction},
-            {"segment_time_fraction", v.segment_time_fraction},
-            {"placement_mm", v.placement_mm},
-            {"scale_fraction", v.scale_fraction},
-            {"stroke_offset_mm", v.stroke_offset_mm},
-            {"press_depth_fraction", v.press_depth_fraction},
-            {"start_pose_rad", v.start_pose_rad}}},
-          {"disturbance",
-           {{"force_N", o.disturbance.force_N},
-            {"pulse_s", o.disturbance.pulse_s},
-            {"interval_s", o.disturbance.interval_s}}}};
+                   {"hand_damping_Nspm", o.hand_damping_Nspm},
+                   {"lag_correction_s", o.lag_correction_s},
+                   {"lag_push_max_N", o.lag_push_max_N},
+                   {"press_depth_mm", o.press_depth_mm},
+                   {"lift_height_mm", o.lift_height_mm},
+                   {"segment_overhead_mm", o.segment_overhead_mm},
+                   {"idle_before_s", o.idle_before_s},
+                   {"tail_s", o.tail_s},
+                   {"letter_center_m", o.letter_center_m},
+                   {"variability",
+                    {{"completion_time_fraction", v.completion_time_fraction},
+                     {"segment_time_fraction", v.segment_time_fraction},
+                     {"placement_mm", v.placement_mm},
+                     {"scale_fraction", v.scale_fraction},
+                     {"stroke_offset_mm", v.stroke_offset_mm},
+                     {"press_depth_fraction", v.press_depth_fraction},
+                     {"start_pose_rad", v.start_pose_rad}}},
+                   {"disturbance",
+                    {{"force_N", o.disturbance.force_N},
+                     {"pulse_s", o.disturbance.pulse_s},
+                     {"interval_s", o.disturbance.interval_s}}}};
   // The steady time law only where it is on: the default operator's config, and so the recordings and
   // grids made with it, read as before the option existed.
   if (o.time_law == writing::TimeLaw::kSteady) {
@@ -103,6 +103,7 @@ RecordConfig ReadRecordConfig(JsonReader r) {
   if (seed != std::floor(seed))
     r.Fail("seed", "expected a non-negative integer, got " + std::to_string(seed));
   c.seed = static_cast<int64_t>(seed);
+  c.device = device::ReadLink(r, "device");
   r.Finish();
   return c;
 }
@@ -116,13 +117,15 @@ nlohmann::json RecordConfigToJson(const RecordConfig& c) {
   nlohmann::json grid = nlohmann::json::array();
   for (const auto& g : c.grid)
     grid.push_back({{"task", g.task}, {"completion_times_s", g.completion_times_s}});
-  return {{"sim", sim::SimConfigToJson(c.sim)},
-          {"operator", OperatorConfigToJson(c.op)},
-          {"judge", judge::JudgeConfigToJson(c.judge)},
-          {"letters_dir", c.letters_dir},
-          {"grid", grid},
-          {"repetitions", c.repetitions},
-          {"seed", c.seed}};
+  nlohmann::json j{{"sim", sim::SimConfigToJson(c.sim)},
+                   {"operator", OperatorConfigToJson(c.op)},
+                   {"judge", judge::JudgeConfigToJson(c.judge)},
+                   {"letters_dir", c.letters_dir},
+                   {"grid", grid},
+                   {"repetitions", c.repetitions},
+                   {"seed", c.seed}};
+  if (c.device) j["device"] = device::LinkToJson(*c.device);
+  return j;
 }
 
 }  // namespace tempo::record

@@ -7,9 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "device/link.h"
 #include "judge/judge.h"
-#include "writing/plan.h"
 #include "sim/sim_config.h"
+#include "writing/plan.h"
 
 namespace tempo::record {
 
@@ -27,6 +28,9 @@ struct RecordConfig {
   std::vector<GridEntry> grid{{"A", {3.0, 6.0, 9.0}}, {"B", {4.0, 7.0, 10.0}}, {"C", {2.0, 5.0, 8.0}}};
   int repetitions = 10;
   int64_t seed = 1;
+  // The pair's devices: the simulator's Touch in process unless set (device/link.h); the link opens both
+  // arms, the primary with the operator's hand and the replica with the paper.
+  std::optional<device::DeviceLink> device;
 };
 
 RecordConfig ReadRecordConfig(JsonReader reader);

@@ -4,14 +4,38 @@
 #include <map>
 #include <optional>
 #include <random>
+#include <tuple>
 
 #include "core/error.h"
 #include "core/random.h"
-#include "sim/pair_log.h"
+#include "device/link.h"
+#include "sim/arm.h"
+#include "writing/operator_forces.h"
 
 namespace tempo::record {
 
 using robot::Vec3;
+
+namespace {
+
+// Row k of a demonstration: both arms as measured with their torque references, the replica's pen.
+void LogPairTick(data::Demonstration& d, int64_t k, double t_end_s, const control::JointResponse& p,
+                 const Vec3& tau_p, const control::JointResponse& r, const Vec3& tau_r, const Vec3& tip_m,
+                 const Vec3& force_N, bool saturated) {
+  d.t_s[static_cast<size_t>(k)] = t_end_s;
+  for (const auto& [trace, response, tau_ref] :
+       {std::tuple{&d.primary, &p, &tau_p}, std::tuple{&d.replica, &r, &tau_r}}) {
+    trace->q_rad.row(k) = response->q.transpose();
+    trace->dq_radps.row(k) = response->dq.transpose();
+    trace->tau_res_Nm.row(k) = response->tau.transpose();
+    trace->tau_ref_Nm.row(k) = tau_ref->transpose();
+  }
+  d.pen_tip_m.row(k) = tip_m.transpose();
+  d.contact_force_N.row(k) = force_N.transpose();
+  d.saturation_ticks += saturated;
+}
+
+}  // namespace
 
 int64_t DemoSeed(int64_t base, const std::string& task, double time_s, int64_t trial) {
   uint64_t h = SplitMix64(static_cast<uint64_t>(base));
@@ -52,39 +76,6 @@ Vec3 StartPose(const RecordConfig& c, const robot::RobotModel& truth, const writ
   return q0;
 }
 
-namespace {
-
-// The pushes of a disturbed demonstration (writing::Disturbance), drawn from their own generator so that the
-// rest of the demonstration draws what it would undisturbed.
-class PulsePush : public sim::StylusForce {
- public:
-  PulsePush(const writing::Disturbance& d, const writing::WritingPlan& plan, uint64_t seed) : d_(d) {
-    std::mt19937_64 rng(SplitMix64(seed ^ 0xd15707bedULL));
-    std::uniform_real_distribution<double> unit(0.0, 1.0);
-    for (double t = plan.onset_s(); t < plan.end_of_last_stroke_s(); t += d.interval_s) {
-      const double start = t + (d.interval_s - d.pulse_s) * unit(rng);
-      const double angle = 2.0 * M_PI * unit(rng);
-      pulses_.push_back({start, Vec3(std::cos(angle), std::sin(angle), 0.0)});
-    }
-  }
-  Vec3 Force(double t_s, const Vec3&, const Vec3&) override {
-    for (const Pulse& p : pulses_)
-      if (t_s >= p.start_s && t_s < p.start_s + d_.pulse_s)
-        return d_.force_N * std::sin(M_PI * (t_s - p.start_s) / d_.pulse_s) * p.direction;
-    return Vec3::Zero();
-  }
-
- private:
-  struct Pulse {
-    double start_s;
-    Vec3 direction;
-  };
-  writing::Disturbance d_;
-  std::vector<Pulse> pulses_;
-};
-
-}  // namespace
-
 data::Demonstration RecordDemonstration(const RecordConfig& c, const robot::RobotModel& truth,
                                         const writing::LetterTemplate& letter, const DemoSpec& spec,
                                         sim::ReplicaCommand* replica_command) {
@@ -94,17 +85,25 @@ data::Demonstration RecordDemonstration(const RecordConfig& c, const robot::Robo
   const double paper = c.sim.paper.height_m;
   Vec3 q0 = StartPose(c, truth, letter);
   for (int j = 0; j < 3; ++j) q0[j] += c.op.variability.start_pose_rad * normal(rng);
-
-  sim::BilateralPair pair(truth, c.sim, static_cast<uint64_t>(spec.seed));
-  pair.Reset(q0, q0);
-  const Vec3 start_tip = truth.TipPosition(q0);
   const writing::WritingPlan plan =
-      writing::PlanLetter(letter, spec.commanded_time_s, c.op, paper, start_tip, rng);
-  sim::ImpedanceHand<const writing::WritingPlan&> hand(plan, c.op.hand_stiffness_Npm, c.op.hand_damping_Nspm,
-                                                       c.op.lag_correction_s, c.op.lag_push_max_N);
+      writing::PlanLetter(letter, spec.commanded_time_s, c.op, paper, truth.TipPosition(q0), rng);
 
-  std::optional<PulsePush> push;
-  if (c.op.disturbance.force_N > 0.0) push.emplace(c.op.disturbance, plan, static_cast<uint64_t>(spec.seed));
+  // The pair: two devices (the simulator's in process, or the config's link), the operator's hand on the
+  // primary's stylus and any pushes on the replica's, each under tempo's control stack.
+  const auto seed = static_cast<uint64_t>(spec.seed);
+  const writing::OperatorForces forces = writing::OperatorForcesOf(plan, c.op, seed);
+  const std::unique_ptr<device::LinkedDevice> primary_device =
+      device::Open(c.device, {&truth, &c.sim, seed, q0, device::Arm::kPrimary, &forces});
+  const std::unique_ptr<device::LinkedDevice> replica_device =
+      device::Open(c.device, {&truth, &c.sim, seed + 1, q0, device::Arm::kReplica, &forces});
+  control::ControlledArm primary(*primary_device, sim::ArmController(truth, truth, c.sim.arm, c.sim.rates));
+  control::ControlledArm replica(*replica_device, sim::ArmController(truth, truth, c.sim.arm, c.sim.rates));
+  const Vec3 q_measured = sim::Quantise(q0, truth.params().encoder_resolution_rad);
+  primary.Reset(q_measured);
+  replica.Reset(q_measured);
+  const Vec3& Jp = primary.controller().nominal().inertia_kgm2;
+  const Vec3& Jr = replica.controller().nominal().inertia_kgm2;
+  const control::BilateralGains& gains = c.sim.gains;
 
   const int64_t ticks = c.sim.rates.SecondsToTicks(plan.duration_s());
   data::Demonstration d;
@@ -113,12 +112,25 @@ data::Demonstration RecordDemonstration(const RecordConfig& c, const robot::Robo
   d.trial = spec.trial;
   d.seed = spec.seed;
   d.Resize(ticks);
+  Vec3 tip_m, force_N;
   for (int64_t k = 0; k < ticks; ++k) {
-    const double t_mid = c.sim.rates.TickToSeconds(k);
-    const sim::PairSample& s = pair.Tick(&hand, push ? &*push : nullptr, replica_command);
-    sim::LogPairSample(s, k, d);
-    // Contact lost while the plan holds the pen down, past the first 100 ms of a stroke (touch-down).
-    if (plan.PenDownAt(t_mid) && plan.PenDownAt(t_mid - 0.1) && !s.replica.in_contact) ++d.contact_lost_ticks;
+    const double t0 = c.sim.rates.TickToSeconds(k);
+    const control::JointResponse p = primary.Sense();
+    const control::JointResponse r = replica.Sense();
+    const Vec3 tau_p = control::PrimaryTorqueReference(Jp, gains, p, r);
+    const Vec3 tau_r = control::ReplicaTorqueReference(
+        Jr, gains, replica_command ? replica_command->Command(k, p, r) : p, r);
+    int saturated_p = 0, saturated_r = 0;
+    primary.Actuate(tau_p, &saturated_p);
+    replica.Actuate(tau_r, &saturated_r);
+    primary_device->Advance(t0);
+    replica_device->Advance(t0);
+    replica_device->ReadPen(tip_m, force_N);
+    LogPairTick(d, k, c.sim.rates.TickToSeconds(k + 1), p, tau_p, r, tau_r, tip_m, force_N,
+                saturated_p + saturated_r > 0);
+    // Contact lost (the paper pushes the pen no more) while the plan holds the pen down, past the first
+    // 100 ms of a stroke (touch-down).
+    if (plan.PenDownAt(t0) && plan.PenDownAt(t0 - 0.1) && !(force_N.z() > 0.0)) ++d.contact_lost_ticks;
   }
   d.measured_time_s = MeasuredTime(d, c.judge);
   return d;

@@ -1,2 +1,2 @@
-tempo_library(tempo_run SOURCES rollout.cpp playback.cpp ensemble.cpp sources.cpp corrected.cpp replica_device.cpp stages.cpp
+tempo_library(tempo_run SOURCES rollout.cpp playback.cpp ensemble.cpp sources.cpp corrected.cpp stages.cpp
               DEPS tempo_record tempo_model ${CMAKE_DL_LIBS})

@@ -37,7 +37,7 @@ PlaybackResult PlayBack(const data::Recording& demos, const std::string& demos_f
         ro.perturbation = DrawPerturbation(PerturbationRanges{},
                                            static_cast<uint64_t>(record::DemoSeed(o.seed, task, T, k)));
         RolloutResult p = RolloutBaseline(demos, demos_file, config, task, T, k, ro);
-        if (p.EndedEarly()) throw DeviceLost(p.ended_early.detail);
+        if (p.EndedEarly()) throw device::DeviceLost(p.ended_early.detail);
         ++r.played;
         if (p.verdict.success || o.keep_failed) {
           data::Demonstration& d = p.log;

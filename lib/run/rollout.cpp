@@ -10,7 +10,6 @@
 #include "core/error.h"
 #include "core/random.h"
 #include "core/stop_signal.h"
-#include "core/udp.h"
 #include "core/version.h"
 #include "data/dataset.h"
 #include "model/engine.h"
@@ -53,30 +52,7 @@ RunConfig ReadRunConfig(JsonReader r) {
     g.Finish();
     c.replica_gains = gains;
   }
-  if (const nlohmann::json* d = r.Raw("device", Need::kOptional); d && *d != "sim") {
-    if (!d->is_object() || (d->contains("plugin") == d->contains("udp")))
-      r.Fail("device", "expected \"sim\", {\"plugin\": FILE, ...} or {\"udp\": \"HOST:PORT\", ...}, got " +
-                           Excerpt(*d));
-    JsonReader dr(*d, r.file(), r.PathOf("device"));
-    DeviceLink link;
-    if (d->contains("plugin")) {
-      dr.Read("plugin", link.plugin, Need::kRequired);
-    } else {
-      link.transport = DeviceLink::Transport::kUdp;
-      std::string address;
-      dr.Read("udp", address, Need::kRequired);
-      if (!ParseHostPort(address, link.host, link.port))
-        dr.Fail("udp", "expected \"HOST:PORT\" (a port of 1 to 65535), got \"" + address + "\"");
-      dr.Read("timeout_ms", link.timeout_ms, Need::kOptional, Range{0.0, 10000.0, true});
-    }
-    if (const nlohmann::json* own = dr.Raw("config", Need::kOptional)) {
-      if (!own->is_object()) dr.Fail("config", "expected an object, got " + Excerpt(*own));
-      link.config = *own;
-    }
-    dr.Finish();
-    CheckDeviceLink(link);  // a missing or foreign library is this config's mistake, found now
-    c.device = link;
-  }
+  c.device = device::ReadLink(r, "device");
   r.Finish();
   try {
     c.files = ReadLoopFiles(c.record);
@@ -125,12 +101,7 @@ nlohmann::json RunConfigToJson(const RunConfig& c) {
                    {"duration_margin_s", c.duration_margin_s},
                    {"chunk_ensemble_m", c.chunk_ensemble_m}};
   if (const auto& g = c.replica_gains) j["replica_gains"] = {{"kp", g->kp}, {"kd", g->kd}, {"kf", g->kf}};
-  if (const auto& d = c.device) {
-    if (d->transport == DeviceLink::Transport::kPlugin)
-      j["device"] = {{"plugin", d->plugin}, {"config", d->config}};
-    else
-      j["device"] = {{"udp", d->Name().substr(6)}, {"timeout_ms", d->timeout_ms}, {"config", d->config}};
-  }
+  if (c.device) j["device"] = device::LinkToJson(*c.device);
   return j;
 }
 
@@ -197,9 +168,8 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
 
   // The replica: its device (the simulator's Touch, or a device library's) under tempo's control stack, whose
   // nominal model is fitted to the unperturbed robot.
-  const ReplicaTrial trial{&truth, &sim, p.seed * 2 + 1, q0};
-  const std::unique_ptr<ReplicaDevice> device =
-      c.device ? LinkedReplica(*c.device, trial) : SimulatedReplica(trial);
+  const std::unique_ptr<device::LinkedDevice> device =
+      device::Open(c.device, {&truth, &sim, p.seed * 2 + 1, q0, device::Arm::kReplica, nullptr});
   control::ControlledArm replica(*device, sim::ArmController(fitted, truth, sim.arm, sim.rates));
   replica.Reset(sim::Quantise(q0, truth.params().encoder_resolution_rad));
   const Vec3& inertia = replica.controller().nominal().inertia_kgm2;
@@ -285,7 +255,7 @@ RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig&
         if (late_us > c.safety.deadline_overrun_periods * period_s * 1e6)
           hold("deadline overrun", t_s, now.q);
       }
-    } catch (const DeviceLost& e) {
+    } catch (const device::DeviceLost& e) {
       end_here("device lost", e.what());
       break;
     }

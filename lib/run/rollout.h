@@ -35,10 +35,10 @@
 
 #include "control/bilateral.h"
 #include "data/recording.h"
+#include "device/link.h"
 #include "judge/judge.h"
 #include "model/artifact.h"
 #include "record/record_config.h"
-#include "run/replica_device.h"
 
 namespace tempo::run {
 
@@ -73,8 +73,8 @@ struct RunConfig {
   // pulled toward the replica by the other half of the position term; in autonomy the command does not move,
   // so the replica alone closes the error, with half the pair's stiffness and damping (docs/autonomy.md).
   std::optional<control::BilateralGains> replica_gains;
-  // The replica's device: the simulator's Touch in process unless set (run/replica_device.h).
-  std::optional<DeviceLink> device;
+  // The replica's device: the simulator's Touch in process unless set (device/link.h).
+  std::optional<device::DeviceLink> device;
   // Read with the config (ReadRunConfig) and shared by its copies, so that a grid of trials reads them once;
   // null for a config built in code or when they could not be read (a rollout then reads them, and says why).
   std::shared_ptr<const LoopFiles> files;
@@ -137,7 +137,7 @@ struct RolloutResult {
   double model_command_s = -1.0;  // the completion time the model was told (its time map's); < 0: no model
   double duration_s = 0.0;
   RealtimeStats realtime;
-  DeviceStats device;
+  device::DeviceStats device;
   // Why the rollout ended before its duration: "device lost" or "interrupted" (empty: it ran to the end),
   // when, and in words.
   struct EndedEarly {

@@ -1,1 +1,1 @@
-tempo_library(tempo_writing SOURCES letters.cpp plan.cpp DEPS tempo_sim)
+tempo_library(tempo_writing SOURCES letters.cpp plan.cpp operator_forces.cpp DEPS tempo_sim)

@@ -10,9 +10,11 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <vector>
 
+#include "core/json_reader.h"
 #include "writing/letters.h"
 
 namespace tempo::writing {
@@ -99,6 +101,8 @@ class WritingPlan {
  private:
   friend WritingPlan PlanLetter(const LetterTemplate&, double, const OperatorConfig&, double, const Vec3&,
                                 std::mt19937_64&);
+  friend nlohmann::json PlanToJson(const WritingPlan&);
+  friend WritingPlan PlanFromJson(JsonReader);
   std::vector<PlanSegment> segments_;
   TimeLaw time_law_ = TimeLaw::kMinimumJerk;
   double start_stop_s_ = 0.25;
@@ -110,6 +114,10 @@ class WritingPlan {
 // u along -y, so that the letter reads upright seen from above with x up the page.
 Vec3 PaperToBase(const Point2& uv_mm, const std::array<double, 2>& center_m, double z_m);
 Point2 BaseToPaper(const Vec3& p_m, const std::array<double, 2>& center_m);
+
+// The plan as JSON (every double exactly) and back; PlanFromJson throws InputError at the reader's path.
+nlohmann::json PlanToJson(const WritingPlan& plan);
+WritingPlan PlanFromJson(JsonReader r);
 
 // Plans `letter` in completion time T from the stylus at `start_tip` (already at rest above the paper),
 // drawing the human variability from `rng`.

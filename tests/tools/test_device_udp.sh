@@ -34,7 +34,17 @@ json.dump(c, open(sys.argv[2], "w"))' "$port" "$tmp/$name.json"
 serve same
 "$bin/tempo-run" --config "$tmp/same.json" --model $model --task B --time 2 --seed 4 --out "$tmp/udp.h5" \
   > "$tmp/udp.out" || fail "tempo-run over UDP: $(cat "$tmp/udp.out")"
+
+# tempo-record's pair over UDP: both arms of every demonstration served by the device process.
+"$py" -c 'import json, sys; c = json.load(open("data/configs/record-demo.json"))
+c["device"] = {"udp": "127.0.0.1:" + sys.argv[1], "timeout_ms": 200}
+json.dump(c, open(sys.argv[2], "w"))' "$port" "$tmp/record-udp.json"
+"$bin/tempo-record" --config data/configs/record-demo.json --out "$tmp/demos-local.h5" --quiet > /dev/null \
+  || fail "tempo-record in process"
+"$bin/tempo-record" --config "$tmp/record-udp.json" --out "$tmp/demos-udp.h5" --quiet > /dev/null \
+  || fail "tempo-record over UDP"
 kill -TERM $pid && wait $pid || fail "tempo-device-sim did not stop on SIGTERM with 0"
+grep -q '"sessions":25' "$tmp/same.served" || fail "expected 1 + 2 x 12 sessions: $(cat "$tmp/same.served")"
 
 # Killed after 1500 ticks (1.5 s of simulated time).
 serve killed --kill-after-ticks 1500
@@ -74,6 +84,14 @@ for k in local:
 a, b = json.load(open(f"{tmp}/local.out")), json.load(open(f"{tmp}/udp.out"))
 assert a["verdict"] == b["verdict"], (a["verdict"], b["verdict"])
 assert b["device"] == {"transport": "udp", "exchanges": len(local["t_s"]), "lost": 0, "late": 0, "corrupt": 0}, b
+# The recordings: every group's traces and attributes equal.
+ra, rb = h5py.File(f"{tmp}/demos-local.h5", "r")["data"], h5py.File(f"{tmp}/demos-udp.h5", "r")["data"]
+assert sorted(ra) == sorted(rb) and len(ra) == 12, (list(ra), list(rb))
+for name in ra:
+    ra[name].visititems(lambda n, o: None if not isinstance(o, h5py.Dataset) or np.array_equal(o[()], rb[name][n][()])
+                        else sys.exit(f"{name}/{n} differs over UDP"))
+    for k, v in ra[name].attrs.items():
+        assert np.array_equal(v, rb[name].attrs[k]), (name, k)
 # Killed: the hold within 2 ms of the last answered tick, the rows before it whole and equal to the local ones.
 k = json.load(open(f"{tmp}/killed.out"))
 hold = k["ended_early"]
@@ -97,7 +115,7 @@ assert np.isfinite(paced["q"]).all()
 PY
 # The device process's last line: what it served, no session left open.
 tail -1 "$tmp/paced.served" | grep -q '"open":0' || fail "the device was not closed: $(cat "$tmp/paced.served")"
-tail -1 "$tmp/same.served" | grep -q '"open":0,.*"ticks":6500' || fail "unexpected: $(cat "$tmp/same.served")"
+tail -1 "$tmp/same.served" | grep -q '"open":0' || fail "a session left open: $(cat "$tmp/same.served")"
 
 # Bad input to tempo-device-sim.
 expect_error 2 "port" "$tmp/none" -- "$bin/tempo-device-sim" --port 70000

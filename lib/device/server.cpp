@@ -1,4 +1,4 @@
-#include "sim/device_server.h"
+#include "device/server.h"
 
 #include <array>
 #include <nlohmann/json.hpp>
@@ -8,33 +8,9 @@
 #include "core/json_reader.h"
 #include "sim/sim_config.h"
 
-namespace tempo::sim {
+namespace tempo::device {
 
 namespace udp = control::udp;
-
-OpenedDevice OpenSimulatedDevice(const std::string& config_json, const std::string& where) {
-  const nlohmann::json j = JsonReader::Parse(config_json, where);
-  JsonReader r(j, where);
-  JsonReader own = r.Object("config", Need::kOptional);
-  own.Finish();  // the simulated device takes no settings of its own
-  const nlohmann::json* trial = r.Raw("trial", Need::kRequired);
-  r.Finish();
-  JsonReader t(*trial, where, "/trial");
-  const nlohmann::json* robot = t.Raw("robot", Need::kRequired);
-  const nlohmann::json* sim_json = t.Raw("sim", Need::kRequired);
-  std::array<double, 3> q0{};
-  t.Read("q0_rad", q0, Need::kRequired);
-  const nlohmann::json* seed = t.Raw("seed", Need::kRequired);
-  t.Finish();
-  if (!seed->is_number_unsigned()) t.Fail("seed", "expected an unsigned integer, got " + Excerpt(*seed));
-  const SimConfig sim = ReadSimConfig(JsonReader(*sim_json, where, "/trial/sim"));
-  OpenedDevice d;
-  d.truth = std::make_unique<robot::RobotModel>(robot::RobotParametersFromJson(*robot, where));
-  d.device =
-      std::make_unique<SimulatedDevice>(*d.truth, sim.arm, sim.rates, sim.paper, seed->get<uint64_t>());
-  d.device->Reset(Eigen::Vector3d(q0[0], q0[1], q0[2]));
-  return d;
-}
 
 DeviceServer::DeviceServer(const DeviceServerOptions& options)
     : options_(options), socket_(UdpSocket::Bind(options.host, options.port)) {}
@@ -68,11 +44,11 @@ void DeviceServer::Handle(const std::vector<uint8_t>& bytes, const UdpPeer& from
     case udp::Kind::kOpen: {
       sessions_.erase(peer);
       try {
-        Session s{OpenSimulatedDevice(in->text, "open config"), in->seq, {}};
+        Session s{std::make_unique<OpenedDevice>(in->text, "open config"), in->seq, {}};
         udp::Packet out;
         out.kind = udp::Kind::kOpened;
         out.seq = in->seq;
-        const Eigen::Vector3d q = s.opened.device->ReadAngles();
+        const Eigen::Vector3d q = s.opened->device().ReadAngles();
         out.q_rad = {q[0], q[1], q[2]};
         s.last_answer = udp::Encode(out);
         Answer(s.last_answer, from);
@@ -99,9 +75,9 @@ void DeviceServer::Handle(const std::vector<uint8_t>& bytes, const UdpPeer& from
         silent_ = true;
         return;
       }
-      SimulatedDevice& d = *s.opened.device;
+      sim::SimulatedDevice& d = s.opened->device();
       d.WriteTorques(Eigen::Vector3d(in->tau_Nm[0], in->tau_Nm[1], in->tau_Nm[2]));
-      d.Advance(in->t_s, nullptr);
+      s.opened->Advance(in->t_s);
       udp::Packet out;
       out.kind = udp::Kind::kState;
       out.seq = in->seq;
@@ -132,4 +108,4 @@ void DeviceServer::Handle(const std::vector<uint8_t>& bytes, const UdpPeer& from
   }
 }
 
-}  // namespace tempo::sim
+}  // namespace tempo::device

@@ -7,10 +7,10 @@
 #include <string>
 
 #include "control/tempo_device.h"
-#include "sim/device_server.h"
+#include "device/simulated.h"
 
 struct tempo_device {
-  tempo::sim::OpenedDevice opened;
+  tempo::device::OpenedDevice opened;
   std::string error;
 };
 
@@ -18,7 +18,7 @@ namespace {
 
 tempo_device* Open(const char* config_json, char* err, size_t err_size) {
   try {
-    return new tempo_device{tempo::sim::OpenSimulatedDevice(config_json, "device config"), ""};
+    return new tempo_device{tempo::device::OpenedDevice(config_json, "device config"), ""};
   } catch (const std::exception& e) {
     std::snprintf(err, err_size, "%s", e.what());
     return nullptr;
@@ -26,24 +26,24 @@ tempo_device* Open(const char* config_json, char* err, size_t err_size) {
 }
 
 int ReadAngles(tempo_device* d, double q[3]) {
-  const Eigen::Vector3d a = d->opened.device->ReadAngles();
+  const Eigen::Vector3d a = d->opened.device().ReadAngles();
   for (int i = 0; i < 3; ++i) q[i] = a[i];
   return 0;
 }
 
 int WriteTorques(tempo_device* d, const double tau[3]) {
-  d->opened.device->WriteTorques(Eigen::Vector3d(tau[0], tau[1], tau[2]));
+  d->opened.device().WriteTorques(Eigen::Vector3d(tau[0], tau[1], tau[2]));
   return 0;
 }
 
 int Advance(tempo_device* d, double t_s) {
-  d->opened.device->Advance(t_s, nullptr);
+  d->opened.Advance(t_s);
   return 0;
 }
 
 int ReadPen(tempo_device* d, double tip[3], double force[3]) {
-  const Eigen::Vector3d p = d->opened.device->tip_m();
-  const Eigen::Vector3d& f = d->opened.device->contact_force_N();
+  const Eigen::Vector3d p = d->opened.device().tip_m();
+  const Eigen::Vector3d& f = d->opened.device().contact_force_N();
   for (int i = 0; i < 3; ++i) {
     tip[i] = p[i];
     force[i] = f[i];

@@ -1,4 +1,4 @@
-#include "run/replica_device.h"
+#include "device/link.h"
 
 #include <dlfcn.h>
 
@@ -12,19 +12,23 @@
 #include "core/udp.h"
 #include "sim/arm.h"
 
-namespace tempo::run {
+namespace tempo::device {
 
 namespace {
 
-class InProcess : public ReplicaDevice {
+class InProcess : public LinkedDevice {
  public:
-  explicit InProcess(const ReplicaTrial& t)
-      : device_(*t.truth, t.sim->arm, t.sim->rates, t.sim->paper, t.seed) {
+  explicit InProcess(const Trial& t)
+      : device_(*t.truth, t.sim->arm, t.sim->rates,
+                t.arm == Arm::kReplica ? std::optional(t.sim->paper) : std::nullopt, t.seed),
+        external_(!t.forces                ? nullptr
+                  : t.arm == Arm::kPrimary ? writing::Hand(*t.forces)
+                                           : writing::Pushes(*t.forces)) {
     device_.Reset(t.q0);
   }
   Vec3 ReadAngles() override { return device_.ReadAngles(); }
   void WriteTorques(const Vec3& tau) override { device_.WriteTorques(tau); }
-  void Advance(double t_s) override { device_.Advance(t_s, nullptr); }
+  void Advance(double t_s) override { device_.Advance(t_s, external_.get()); }
   void ReadPen(Vec3& tip, Vec3& force) override {
     tip = device_.tip_m();
     force = device_.contact_force_N();
@@ -32,6 +36,7 @@ class InProcess : public ReplicaDevice {
 
  private:
   sim::SimulatedDevice device_;
+  std::unique_ptr<sim::StylusForce> external_;  // the operator's hand on the primary, pushes on the replica
 };
 
 // A loaded library and its table of calls; closes it when the last user goes.
@@ -68,10 +73,9 @@ std::shared_ptr<Library> Load(const DeviceLink& link) {
   return lib;
 }
 
-class Plugin : public ReplicaDevice {
+class Plugin : public LinkedDevice {
  public:
-  Plugin(const DeviceLink& link, const ReplicaTrial& t)
-      : file_(link.plugin), truth_(*t.truth), lib_(Load(link)) {
+  Plugin(const DeviceLink& link, const Trial& t) : file_(link.plugin), truth_(*t.truth), lib_(Load(link)) {
     std::array<char, 1024> err{};
     device_ = lib_->api->open(OpenConfig(link, t).dump().c_str(), err.data(), err.size());
     if (!device_) throw DataError(file_, "/", std::string("the device did not open: ") + err.data());
@@ -122,9 +126,9 @@ namespace udp = control::udp;
 
 // A device process over UDP (control/device_packet.h): the angles of a period come with the answer to the
 // period before (the first with the answer to the open); Advance sends the torques and waits for the answer.
-class Udp : public ReplicaDevice {
+class Udp : public LinkedDevice {
  public:
-  Udp(const DeviceLink& link, const ReplicaTrial& t)
+  Udp(const DeviceLink& link, const Trial& t)
       : name_(link.Name()), truth_(*t.truth), timeout_s_(link.timeout_ms * 1e-3), socket_(Connected(link)) {
     udp::Packet open;
     open.kind = udp::Kind::kOpen;
@@ -244,16 +248,18 @@ class Udp : public ReplicaDevice {
 
 }  // namespace
 
-std::unique_ptr<ReplicaDevice> SimulatedReplica(const ReplicaTrial& t) {
-  return std::make_unique<InProcess>(t);
-}
+std::unique_ptr<LinkedDevice> Simulated(const Trial& t) { return std::make_unique<InProcess>(t); }
 
-std::unique_ptr<ReplicaDevice> LinkedReplica(const DeviceLink& link, const ReplicaTrial& t) {
+std::unique_ptr<LinkedDevice> Open(const DeviceLink& link, const Trial& t) {
   if (link.transport == DeviceLink::Transport::kUdp) return std::make_unique<Udp>(link, t);
   return std::make_unique<Plugin>(link, t);
 }
 
-void CheckDeviceLink(const DeviceLink& link) {
+std::unique_ptr<LinkedDevice> Open(const std::optional<DeviceLink>& link, const Trial& t) {
+  return link ? Open(*link, t) : Simulated(t);
+}
+
+void CheckLink(const DeviceLink& link) {
   if (link.transport == DeviceLink::Transport::kPlugin) Load(link);
 }
 
@@ -263,13 +269,51 @@ std::string DeviceLink::Name() const {
          std::to_string(port);
 }
 
-nlohmann::json OpenConfig(const DeviceLink& link, const ReplicaTrial& t) {
-  return {{"config", link.config},
-          {"trial",
-           {{"robot", robot::RobotParametersToJson(t.truth->params())},
-            {"sim", sim::SimConfigToJson(*t.sim)},
-            {"seed", t.seed},
-            {"q0_rad", {t.q0[0], t.q0[1], t.q0[2]}}}}};
+nlohmann::json OpenConfig(const DeviceLink& link, const Trial& t) {
+  nlohmann::json trial{{"robot", robot::RobotParametersToJson(t.truth->params())},
+                       {"sim", sim::SimConfigToJson(*t.sim)},
+                       {"seed", t.seed},
+                       {"q0_rad", {t.q0[0], t.q0[1], t.q0[2]}},
+                       {"arm", t.arm == Arm::kPrimary ? "primary" : "replica"}};
+  if (t.forces) trial["operator"] = writing::OperatorForcesToJson(*t.forces);
+  return {{"config", link.config}, {"trial", trial}};
 }
 
-}  // namespace tempo::run
+std::optional<DeviceLink> ReadLink(JsonReader& r, const char* key) {
+  const nlohmann::json* d = r.Raw(key, Need::kOptional);
+  if (!d || *d == "sim") return std::nullopt;
+  if (!d->is_object() || (d->contains("plugin") == d->contains("udp")))
+    r.Fail(key,
+           "expected \"sim\", {\"plugin\": FILE, ...} or {\"udp\": \"HOST:PORT\", ...}, got " + Excerpt(*d));
+  JsonReader dr(*d, r.file(), r.PathOf(key));
+  DeviceLink link;
+  if (d->contains("plugin")) {
+    dr.Read("plugin", link.plugin, Need::kRequired);
+  } else {
+    link.transport = DeviceLink::Transport::kUdp;
+    std::string address;
+    dr.Read("udp", address, Need::kRequired);
+    if (!ParseHostPort(address, link.host, link.port))
+      dr.Fail("udp", "expected \"HOST:PORT\" (a port of 1 to 65535), got \"" + address + "\"");
+    dr.Read("timeout_ms", link.timeout_ms, Need::kOptional, Range{0.0, 10000.0, true});
+  }
+  if (const nlohmann::json* own = dr.Raw("config", Need::kOptional)) {
+    if (!own->is_object()) dr.Fail("config", "expected an object, got " + Excerpt(*own));
+    link.config = *own;
+  }
+  dr.Finish();
+  try {
+    CheckLink(link);  // a missing or foreign library is this config's mistake, found now
+  } catch (const InputError& e) {
+    throw InputError(e, " (named by " + r.file() + ": " + dr.PathOf("plugin") + ")");
+  }
+  return link;
+}
+
+nlohmann::json LinkToJson(const DeviceLink& link) {
+  if (link.transport == DeviceLink::Transport::kPlugin)
+    return {{"plugin", link.plugin}, {"config", link.config}};
+  return {{"udp", link.Name().substr(6)}, {"timeout_ms", link.timeout_ms}, {"config", link.config}};
+}
+
+}  // namespace tempo::device

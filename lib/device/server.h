@@ -1,7 +1,5 @@
-// The simulated Touch behind a device boundary: opened from the config a device library's open() gets (the
-// plant's parameters, the sim config, the noise seed, the start pose: run/replica_device.h), and served over
-// tempo's UDP device protocol (control/device_packet.h) by tempo-device-sim. Either way it is the same
-// SimulatedDevice as in process, so that a rollout through it is the in-process rollout bit for bit.
+// The simulated Touch served over tempo's UDP device protocol (control/device_packet.h), as tempo-device-sim
+// serves it: one simulated device (simulated.h) per client, opened from what the client sends.
 #pragma once
 
 #include <cstdint>
@@ -11,19 +9,9 @@
 #include <string>
 
 #include "core/udp.h"
-#include "robot/touch_model.h"
-#include "sim/arm.h"
+#include "device/simulated.h"
 
-namespace tempo::sim {
-
-// A simulated device opened from a config; `truth` is the plant `device` integrates.
-struct OpenedDevice {
-  std::unique_ptr<robot::RobotModel> truth;
-  std::unique_ptr<SimulatedDevice> device;
-};
-// From the open config's JSON text {"config": {} (the simulated device takes no settings), "trial": {...}}.
-// Throws InputError naming `where` and the field.
-OpenedDevice OpenSimulatedDevice(const std::string& config_json, const std::string& where);
+namespace tempo::device {
 
 struct DeviceServerOptions {
   std::string host = "127.0.0.1";
@@ -53,7 +41,7 @@ class DeviceServer {
 
  private:
   struct Session {
-    OpenedDevice opened;
+    std::unique_ptr<OpenedDevice> opened;
     uint32_t last_seq = 0;
     std::vector<uint8_t> last_answer;
   };
@@ -68,4 +56,4 @@ class DeviceServer {
   bool silent_ = false;
 };
 
-}  // namespace tempo::sim
+}  // namespace tempo::device
