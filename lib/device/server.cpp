@@ -39,65 +39,13 @@ void DeviceServer::Handle(const std::vector<uint8_t>& bytes, const UdpPeer& from
     ++stats_.malformed;
     return;
   }
-  const std::string peer = from.Name();
   switch (in->kind) {
-    case udp::Kind::kOpen: {
-      sessions_.erase(peer);
-      try {
-        Session s{std::make_unique<OpenedDevice>(in->text, "open config"), in->seq, {}};
-        udp::Packet out;
-        out.kind = udp::Kind::kOpened;
-        out.seq = in->seq;
-        const Eigen::Vector3d q = s.opened->device().ReadAngles();
-        out.q_rad = {q[0], q[1], q[2]};
-        s.last_answer = udp::Encode(out);
-        Answer(s.last_answer, from);
-        sessions_.emplace(peer, std::move(s));
-        ++stats_.sessions;
-      } catch (const std::exception& e) {
-        Refuse(from, in->seq, e.what());
-      }
-      return;
-    }
-    case udp::Kind::kTick: {
-      const auto it = sessions_.find(peer);
-      if (it == sessions_.end()) return Refuse(from, in->seq, "no open device for " + peer + "; open first");
-      Session& s = it->second;
-      if (in->seq == s.last_seq) {  // our answer went missing: the same again, the torques not applied twice
-        ++stats_.repeats;
-        return Answer(s.last_answer, from);
-      }
-      if (in->seq != s.last_seq + 1)
-        return Refuse(
-            from, in->seq,
-            "tick " + std::to_string(in->seq) + " out of order: expected " + std::to_string(s.last_seq + 1));
-      if (options_.silent_after_ticks >= 0 && stats_.ticks >= options_.silent_after_ticks) {
-        silent_ = true;
-        return;
-      }
-      sim::SimulatedDevice& d = s.opened->device();
-      d.WriteTorques(Eigen::Vector3d(in->tau_Nm[0], in->tau_Nm[1], in->tau_Nm[2]));
-      s.opened->Advance(in->t_s);
-      udp::Packet out;
-      out.kind = udp::Kind::kState;
-      out.seq = in->seq;
-      out.t_s = in->t_s;
-      out.flags = udp::kHasPen;
-      const Eigen::Vector3d q = d.ReadAngles(), tip = d.tip_m(), f = d.contact_force_N();
-      out.q_rad = {q[0], q[1], q[2]};
-      out.tip_m = {tip[0], tip[1], tip[2]};
-      out.force_N = {f[0], f[1], f[2]};
-      s.last_seq = in->seq;
-      s.last_answer = udp::Encode(out);
-      ++stats_.ticks;
-      if (options_.drop_every > 0 && stats_.ticks % options_.drop_every == 0) {
-        ++stats_.dropped;
-        return;
-      }
-      return Answer(s.last_answer, from);
-    }
+    case udp::Kind::kOpen:
+      return HandleOpen(*in, from);
+    case udp::Kind::kTick:
+      return HandleTick(*in, from);
     case udp::Kind::kClose: {
-      sessions_.erase(peer);
+      sessions_.erase(from.Name());
       udp::Packet out;
       out.kind = udp::Kind::kClosed;
       out.seq = in->seq;
@@ -106,6 +54,64 @@ void DeviceServer::Handle(const std::vector<uint8_t>& bytes, const UdpPeer& from
     default:
       return Refuse(from, in->seq, "a device takes open, tick and close, not " + udp::KindName(in->kind));
   }
+}
+
+void DeviceServer::HandleOpen(const udp::Packet& in, const UdpPeer& from) {
+  const std::string peer = from.Name();
+  sessions_.erase(peer);
+  try {
+    Session s{std::make_unique<OpenedDevice>(in.text, "open config"), in.seq, {}};
+    udp::Packet out;
+    out.kind = udp::Kind::kOpened;
+    out.seq = in.seq;
+    const Eigen::Vector3d q = s.opened->device().ReadAngles();
+    out.q_rad = {q[0], q[1], q[2]};
+    s.last_answer = udp::Encode(out);
+    Answer(s.last_answer, from);
+    sessions_.emplace(peer, std::move(s));
+    ++stats_.sessions;
+  } catch (const std::exception& e) {
+    Refuse(from, in.seq, e.what());
+  }
+}
+
+void DeviceServer::HandleTick(const udp::Packet& in, const UdpPeer& from) {
+  const auto it = sessions_.find(from.Name());
+  if (it == sessions_.end())
+    return Refuse(from, in.seq, "no open device for " + from.Name() + "; open first");
+  Session& s = it->second;
+  if (in.seq == s.last_seq) {  // our answer went missing: the same again, the torques not applied twice
+    ++stats_.repeats;
+    return Answer(s.last_answer, from);
+  }
+  if (in.seq != s.last_seq + 1)
+    return Refuse(
+        from, in.seq,
+        "tick " + std::to_string(in.seq) + " out of order: expected " + std::to_string(s.last_seq + 1));
+  if (options_.silent_after_ticks >= 0 && stats_.ticks >= options_.silent_after_ticks) {
+    silent_ = true;
+    return;
+  }
+  sim::SimulatedDevice& d = s.opened->device();
+  d.WriteTorques(Eigen::Vector3d(in.tau_Nm[0], in.tau_Nm[1], in.tau_Nm[2]));
+  s.opened->Advance(in.t_s);
+  udp::Packet out;
+  out.kind = udp::Kind::kState;
+  out.seq = in.seq;
+  out.t_s = in.t_s;
+  out.flags = udp::kHasPen;
+  const Eigen::Vector3d q = d.ReadAngles(), tip = d.tip_m(), f = d.contact_force_N();
+  out.q_rad = {q[0], q[1], q[2]};
+  out.tip_m = {tip[0], tip[1], tip[2]};
+  out.force_N = {f[0], f[1], f[2]};
+  s.last_seq = in.seq;
+  s.last_answer = udp::Encode(out);
+  ++stats_.ticks;
+  if (options_.drop_every > 0 && stats_.ticks % options_.drop_every == 0) {
+    ++stats_.dropped;
+    return;
+  }
+  Answer(s.last_answer, from);
 }
 
 }  // namespace tempo::device

@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "control/device_packet.h"
 #include "core/udp.h"
 #include "device/simulated.h"
 
@@ -46,6 +47,8 @@ class DeviceServer {
     std::vector<uint8_t> last_answer;
   };
   void Handle(const std::vector<uint8_t>& bytes, const UdpPeer& from);
+  void HandleOpen(const control::udp::Packet& in, const UdpPeer& from);
+  void HandleTick(const control::udp::Packet& in, const UdpPeer& from);
   void Answer(const std::vector<uint8_t>& bytes, const UdpPeer& to) { socket_.SendTo(bytes, to); }
   void Refuse(const UdpPeer& to, uint32_t seq, const std::string& why);
 

@@ -150,123 +150,165 @@ void SummariseLatencies(std::vector<double>& latencies_us, RealtimeStats& stats)
       latencies_us[static_cast<size_t>(0.99 * static_cast<double>(latencies_us.size() - 1))];
 }
 
-// `step_ticks`: control ticks a model step (a fraction at a scaled rate: step n at the tick nearest n times
-// it).
-RolloutResult RunLoop(CommandSource& source, double step_ticks, const RunConfig& c, const std::string& task,
-                      double T, const RolloutOptions& o) {
-  sim::SimConfig sim = c.record.sim;
-  const Perturbation& p = o.perturbation;
-  if (p.encoder_noise_rad >= 0.0) sim.arm.encoder_noise_rad = p.encoder_noise_rad;
-  const TrialRobot robots = TrialRobotOf(sim, p);
-  const robot::RobotModel &fitted = robots.fitted, &truth = robots.truth;
-  const std::shared_ptr<const LoopFiles> files = c.files ? c.files : ReadLoopFiles(c.record);
-  const auto letter = files->letters.find(task);
-  if (letter == files->letters.end())
-    throw ConfigError(c.record.letters_dir, "/" + task, "no letter '" + task + "' to write (A, B or C)");
-  Vec3 q0 = record::StartPose(c.record, truth, letter->second);
-  for (int j = 0; j < 3; ++j) q0[j] += p.start_offset_rad[static_cast<size_t>(j)];
-
-  // The replica: its device (the simulator's Touch, or a device library's) under tempo's control stack, whose
-  // nominal model is fitted to the unperturbed robot.
-  const std::unique_ptr<device::LinkedDevice> device =
-      device::Open(c.device, {&truth, &sim, p.seed * 2 + 1, q0, device::Arm::kReplica, nullptr});
-  control::ControlledArm replica(*device, sim::ArmController(fitted, truth, sim.arm, sim.rates));
-  replica.Reset(sim::Quantise(q0, truth.params().encoder_resolution_rad));
-  const Vec3& inertia = replica.controller().nominal().inertia_kgm2;
-  const control::BilateralGains& gains = ReplicaGains(c);
-  const judge::JudgeConfig& judge_config = c.record.judge;
-  const double duration =
-      judge_config.time_limit_factor * T + judge_config.time_limit_margin_s + c.duration_margin_s;
-  const int64_t ticks = sim.rates.SecondsToTicks(duration);
-  const auto saturation_limit =
-      static_cast<int64_t>(std::ceil(c.safety.saturation_hold_s * sim.rates.control_hz));
-  const double period_s = sim.rates.control_period_s();
-  const double floor_m = sim.paper.height_m - c.safety.below_paper_m;
-
-  RolloutResult r;
-  r.duration_s = duration;
-  data::Demonstration& d = r.log;
-  d.task = task;
-  d.commanded_time_s = T;
-  d.seed = static_cast<int64_t>(p.seed);
-  d.contact_lost_ticks = -1;  // no operator's plan to lose contact against
-  d.Resize(ticks);
-  control::JointResponse command;
-  command.q = q0;
-  double response[data::kResponseFeatures], prediction[data::kResponseFeatures];
-  int64_t saturated_run = 0;
-  auto hold = [&](const std::string& reason, double t_s, const Vec3& q) {
-    if (r.held) return;
-    r.held = true;
-    r.hold_reason = reason;
-    r.hold_at_s = t_s;
-    command.q = q;
-    command.dq.setZero();
-    command.tau.setZero();
-  };
-  std::vector<double> latencies_us;
-  if (o.realtime) latencies_us.reserve(static_cast<size_t>(ticks));
-  const auto wall0 = std::chrono::steady_clock::now();
-  int64_t next_step = 0, step = 0;
-  for (int64_t k = 0; k < ticks; ++k) {
-    const double t_s = sim.rates.TickToSeconds(k);
-    // A device that stops answering, or a stop signal, ends the rollout here: the replica held (a device
-    // process holds by itself when its ticks stop), the rows before kept.
-    auto end_here = [&](const std::string& reason, const std::string& detail) {
-      hold(reason, t_s, command.q);
-      r.ended_early = {reason, detail, t_s};
-      d.KeepFirst(k);
-    };
-    if (StopRequested()) {
-      end_here("interrupted", "stopped by a signal");
-      break;
-    }
-    const auto deadline = wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                      std::chrono::duration<double>(t_s));
-    if (o.realtime) std::this_thread::sleep_until(deadline);
-    try {
-      const control::JointResponse now = replica.Sense();
-      if (now.dq.cwiseAbs().maxCoeff() > c.safety.velocity_limit_radps) hold("velocity limit", t_s, now.q);
-      const bool step_now = k == next_step;
-      if (step_now) next_step = std::llround(static_cast<double>(++step) * step_ticks);
-      if (step_now && !r.held) {
-        ResponseValues(now, response);
-        source.Step(response, t_s, prediction);
-        ++r.model_steps;
-        if (o.inject_at_s >= 0.0 && t_s >= o.inject_at_s)
-          for (double& v : prediction) v += o.inject_value;
-        if (const char* refused = CheckCommand(source, prediction, truth, floor_m, command))
-          hold(refused, t_s, now.q);
-      }
-      const Vec3 tau_ref = control::ReplicaTorqueReference(inertia, gains, command, now);
-      int saturated_joints = 0;
-      replica.Actuate(tau_ref, &saturated_joints);
-      device->Advance(t_s);
-      Vec3 tip_m, contact_force_N;
-      device->ReadPen(tip_m, contact_force_N);
-      saturated_run = saturated_joints > 0 ? saturated_run + 1 : 0;
-      if (saturated_run >= saturation_limit) hold("torque limit", t_s, now.q);
-      LogTick(d, k, t_s + period_s, now, tau_ref, command, tip_m, contact_force_N, saturated_joints > 0);
-      if (o.realtime) {
-        const double late_us =
-            std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - deadline).count();
-        latencies_us.push_back(late_us);
-        if (late_us > period_s * 1e6) ++r.realtime.missed_deadlines;
-        if (late_us > c.safety.deadline_overrun_periods * period_s * 1e6)
-          hold("deadline overrun", t_s, now.q);
-      }
-    } catch (const device::DeviceLost& e) {
-      end_here("device lost", e.what());
-      break;
-    }
+// One rollout, in its phases: the trial set up (the robot with the trial's perturbation, the start pose, the
+// replica's device under tempo's control stack, the limits), each tick (sense, the model's step, safety,
+// actuate, the period, the log), and the end (the device's counts, the latencies, the judge). `step_ticks`:
+// control ticks a model step (a fraction at a scaled rate: step n at the tick nearest n times it).
+class Loop {
+ public:
+  Loop(CommandSource& source, double step_ticks, const RunConfig& c, const std::string& task, double T,
+       const RolloutOptions& o)
+      : source_(source),
+        step_ticks_(step_ticks),
+        c_(c),
+        o_(o),
+        sim_(TrialSim(c, o.perturbation)),
+        robots_(TrialRobotOf(sim_, o.perturbation)),
+        files_(c.files ? c.files : ReadLoopFiles(c.record)),
+        q0_(StartOf(c, *files_, robots_.truth, task, o.perturbation)),
+        // The replica: its device (the simulator's Touch, or a linked one) under tempo's control stack, whose
+        // nominal model is fitted to the unperturbed robot.
+        device_(device::Open(c.device, {&robots_.truth, &sim_, o.perturbation.seed * 2 + 1, q0_,
+                                        device::Arm::kReplica, nullptr})),
+        replica_(*device_, sim::ArmController(robots_.fitted, robots_.truth, sim_.arm, sim_.rates)),
+        gains_(ReplicaGains(c)),
+        period_s_(sim_.rates.control_period_s()),
+        floor_m_(sim_.paper.height_m - c.safety.below_paper_m),
+        saturation_limit_(
+            static_cast<int64_t>(std::ceil(c.safety.saturation_hold_s * sim_.rates.control_hz))) {
+    replica_.Reset(sim::Quantise(q0_, robots_.truth.params().encoder_resolution_rad));
+    const judge::JudgeConfig& judge = c.record.judge;
+    r_.duration_s = judge.time_limit_factor * T + judge.time_limit_margin_s + c.duration_margin_s;
+    ticks_ = sim_.rates.SecondsToTicks(r_.duration_s);
+    data::Demonstration& d = r_.log;
+    d.task = task;
+    d.commanded_time_s = T;
+    d.seed = static_cast<int64_t>(o.perturbation.seed);
+    d.contact_lost_ticks = -1;  // no operator's plan to lose contact against
+    d.Resize(ticks_);
+    command_.q = q0_;
+    if (o.realtime) latencies_us_.reserve(static_cast<size_t>(ticks_));
   }
-  r.device = device->stats();
-  if (o.realtime) SummariseLatencies(latencies_us, r.realtime);
-  const judge::PenTrace trace = record::PenTraceOf(d);
-  r.verdict = files->judge.Evaluate(trace, task, T);
-  d.measured_time_s = std::isfinite(r.verdict.completion_time_s) ? r.verdict.completion_time_s : -1.0;
-  return r;
-}
+
+  RolloutResult Run() {
+    const auto wall0 = std::chrono::steady_clock::now();
+    for (int64_t k = 0; k < ticks_; ++k) {
+      const double t_s = sim_.rates.TickToSeconds(k);
+      // A stop signal, or a device that stops answering, ends the rollout here: the replica held (a device
+      // process holds by itself when its ticks stop), the rows before kept.
+      if (StopRequested()) {
+        EndEarly("interrupted", "stopped by a signal", k, t_s);
+        break;
+      }
+      const auto deadline = wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                        std::chrono::duration<double>(t_s));
+      if (o_.realtime) std::this_thread::sleep_until(deadline);
+      try {
+        const control::JointResponse now = Tick(k, t_s);
+        if (o_.realtime) CheckDeadline(deadline, t_s, now.q);
+      } catch (const device::DeviceLost& e) {
+        EndEarly("device lost", e.what(), k, t_s);
+        break;
+      }
+    }
+    r_.device = device_->stats();
+    if (o_.realtime) SummariseLatencies(latencies_us_, r_.realtime);
+    const std::string& task = r_.log.task;
+    r_.verdict = files_->judge.Evaluate(record::PenTraceOf(r_.log), task, r_.log.commanded_time_s);
+    r_.log.measured_time_s =
+        std::isfinite(r_.verdict.completion_time_s) ? r_.verdict.completion_time_s : -1.0;
+    return std::move(r_);
+  }
+
+ private:
+  static sim::SimConfig TrialSim(const RunConfig& c, const Perturbation& p) {
+    sim::SimConfig sim = c.record.sim;
+    if (p.encoder_noise_rad >= 0.0) sim.arm.encoder_noise_rad = p.encoder_noise_rad;
+    return sim;
+  }
+  static Vec3 StartOf(const RunConfig& c, const LoopFiles& files, const robot::RobotModel& truth,
+                      const std::string& task, const Perturbation& p) {
+    const auto letter = files.letters.find(task);
+    if (letter == files.letters.end())
+      throw ConfigError(c.record.letters_dir, "/" + task, "no letter '" + task + "' to write (A, B or C)");
+    Vec3 q0 = record::StartPose(c.record, truth, letter->second);
+    for (int j = 0; j < 3; ++j) q0[j] += p.start_offset_rad[static_cast<size_t>(j)];
+    return q0;
+  }
+
+  // The replica held where it is (the command: the angle at the fault, zero velocity and torque), once.
+  void Hold(const std::string& reason, double t_s, const Vec3& q) {
+    if (r_.held) return;
+    r_.held = true;
+    r_.hold_reason = reason;
+    r_.hold_at_s = t_s;
+    command_.q = q;
+    command_.dq.setZero();
+    command_.tau.setZero();
+  }
+  void EndEarly(const std::string& reason, const std::string& detail, int64_t k, double t_s) {
+    Hold(reason, t_s, command_.q);
+    r_.ended_early = {reason, detail, t_s};
+    r_.log.KeepFirst(k);
+  }
+
+  // Tick k: sense, the model's step when due, the safety checks, actuate, the period, the log. Throws
+  // DeviceLost.
+  control::JointResponse Tick(int64_t k, double t_s) {
+    const control::JointResponse now = replica_.Sense();
+    if (now.dq.cwiseAbs().maxCoeff() > c_.safety.velocity_limit_radps) Hold("velocity limit", t_s, now.q);
+    const bool step_now = k == next_step_;
+    if (step_now) next_step_ = std::llround(static_cast<double>(++step_) * step_ticks_);
+    if (step_now && !r_.held) {
+      double response[data::kResponseFeatures], prediction[data::kResponseFeatures];
+      ResponseValues(now, response);
+      source_.Step(response, t_s, prediction);
+      ++r_.model_steps;
+      if (o_.inject_at_s >= 0.0 && t_s >= o_.inject_at_s)
+        for (double& v : prediction) v += o_.inject_value;
+      if (const char* refused = CheckCommand(source_, prediction, robots_.truth, floor_m_, command_))
+        Hold(refused, t_s, now.q);
+    }
+    const Vec3 tau_ref =
+        control::ReplicaTorqueReference(replica_.controller().nominal().inertia_kgm2, gains_, command_, now);
+    int saturated_joints = 0;
+    replica_.Actuate(tau_ref, &saturated_joints);
+    device_->Advance(t_s);
+    Vec3 tip_m, contact_force_N;
+    device_->ReadPen(tip_m, contact_force_N);
+    saturated_run_ = saturated_joints > 0 ? saturated_run_ + 1 : 0;
+    if (saturated_run_ >= saturation_limit_) Hold("torque limit", t_s, now.q);
+    LogTick(r_.log, k, t_s + period_s_, now, tau_ref, command_, tip_m, contact_force_N, saturated_joints > 0);
+    return now;
+  }
+
+  // In real-time mode: the tick's lateness, a missed deadline, and the hold past deadline_overrun_periods.
+  void CheckDeadline(std::chrono::steady_clock::time_point deadline, double t_s, const Vec3& q) {
+    const double late_us =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - deadline).count();
+    latencies_us_.push_back(late_us);
+    if (late_us > period_s_ * 1e6) ++r_.realtime.missed_deadlines;
+    if (late_us > c_.safety.deadline_overrun_periods * period_s_ * 1e6) Hold("deadline overrun", t_s, q);
+  }
+
+  CommandSource& source_;
+  const double step_ticks_;
+  const RunConfig& c_;
+  const RolloutOptions& o_;
+  const sim::SimConfig sim_;
+  const TrialRobot robots_;
+  const std::shared_ptr<const LoopFiles> files_;
+  const Vec3 q0_;
+  const std::unique_ptr<device::LinkedDevice> device_;
+  control::ControlledArm replica_;
+  const control::BilateralGains& gains_;
+  const double period_s_, floor_m_;
+  const int64_t saturation_limit_;
+  int64_t ticks_ = 0, next_step_ = 0, step_ = 0, saturated_run_ = 0;
+  control::JointResponse command_;
+  std::vector<double> latencies_us_;
+  RolloutResult r_;
+};
 
 }  // namespace
 
@@ -334,7 +376,7 @@ RolloutResult Rollout(const model::ModelArtifact& m, const std::string& model_fi
   // A time map (model/artifact.h) changes what the model is told, never what the trial is judged against.
   const double model_T = model::ModelCommand(m, task, T);
   ModelSource source(m, model_T, task_index, c.safety.output_margin, c.chunk_ensemble_m);
-  RolloutResult r = RunLoop(source, ModelStepTicks(m, model_file, control_hz, model_T), c, task, T, o);
+  RolloutResult r = Loop(source, ModelStepTicks(m, model_file, control_hz, model_T), c, task, T, o).Run();
   r.model_command_s = model_T;
   return r;
 }
@@ -359,7 +401,7 @@ RolloutResult RolloutBaseline(const data::Recording& rec, const std::string& fil
   const int control_hz = c.record.sim.rates.control_hz;
   const ModelRates rates;  // the paper's model rate: the baseline's command is held as long as a model's
   PlaybackSource source(d, d.commanded_time_s / T);
-  return RunLoop(source, control_hz / rates.model_hz, c, task, T, o);
+  return Loop(source, control_hz / rates.model_hz, c, task, T, o).Run();
 }
 
 nlohmann::json RolloutSummary(const RolloutResult& r) {
