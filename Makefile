@@ -8,7 +8,7 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 OUT ?= out
 BIN = $(BUILD)/apps
 
-.PHONY: all setup build test test-sanitize fuzz demo reproduce reproduce-paper study study-status bench bench-train clean
+.PHONY: all setup build test test-sanitize lint fuzz demo reproduce reproduce-paper study study-status bench bench-train clean
 
 all: build
 
@@ -30,6 +30,12 @@ test-sanitize: setup
 	  -DTEMPO_PYTHON=$(PYTHON)
 	cmake --build $(BUILD)-asan -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir $(BUILD)-asan -j $(JOBS) --output-on-failure
+
+# clang-tidy (Debian's) over lib/ and apps/ with the checks of .clang-tidy (parameter names as declared,
+# narrowing, use after move); every finding an error.
+lint: build
+	@scripts/setup.sh clang-tidy
+	run-clang-tidy -p $(BUILD) -quiet -j $(JOBS) "$(CURDIR)/(lib|apps)/"
 
 # libFuzzer on the config loaders, the CSV import and the UDP device packets (fuzz/), under ASan and UBSan,
 # FUZZ_SECONDS per target, in a clang build of its own without libtorch. Seeds: the shipped and the bad

@@ -13,8 +13,11 @@ endfunction()
 tempo_test(test_core SOURCES test_json_reader.cpp test_atomic_file.cpp test_progress.cpp DEPS tempo_core)
 tempo_test(test_configs SOURCES test_configs.cpp DEPS tempo_record tempo_prepare tempo_train tempo_run tempo_grid)
 
-# Every shipped config validates against its schema, and the schemas reject the bad configs too.
 set(TEMPO_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's python3 with jsonschema, h5py, matplotlib, torch")
+# lib/'s folders are layers: none includes a header of a folder above it (tests/test_layers.py).
+add_test(NAME LibFoldersIncludeOnlyTheLayersBelowThem COMMAND ${TEMPO_PYTHON} tests/test_layers.py
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+# Every shipped config validates against its schema, and the schemas reject the bad configs too.
 add_test(NAME SchemasValidateShippedConfigsAndRejectBadOnes COMMAND ${TEMPO_PYTHON} tests/test_schemas.py
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 tempo_test(test_hdf5 SOURCES test_hdf5.cpp test_recording.cpp DEPS tempo_data)

@@ -360,7 +360,9 @@ void Judge::Diagnose(const PenTrace& tr, const std::vector<Stroke>& strokes, con
   v.progress_end = drawn / tmpl.length_mm;
 }
 
-Verdict Judge::Evaluate(const PenTrace& tr, const std::string& task, double T) const {
+Verdict Judge::Evaluate(const PenTrace& trace, const std::string& task, double commanded_time_s) const {
+  const PenTrace& tr = trace;
+  const double T = commanded_time_s;
   const JudgeConfig& c = config_;
   Verdict v;
   const auto it = letters_.find(task);
@@ -396,12 +398,12 @@ Verdict Judge::Evaluate(const PenTrace& tr, const std::string& task, double T) c
   v.contact_force_mean_N = force_sum / static_cast<double>(force_n);
   const double limit = c.time_limit_factor * T + c.time_limit_margin_s;
 
-  const Normalised trace = Normalise(paper);
-  v.size_ratio = trace.size_mm / tmpl.size_mm;
+  const Normalised written = Normalise(paper);
+  v.size_ratio = written.size_mm / tmpl.size_mm;
   const bool size_ok = v.size_ratio >= c.size_ratio_min && v.size_ratio <= c.size_ratio_max;
   v.nearest_distance = std::numeric_limits<double>::infinity();
   for (const auto& [letter, t] : letters_) {
-    const double d = LetterDistance(trace.strokes, t.strokes);
+    const double d = LetterDistance(written.strokes, t.strokes);
     if (letter == task) v.shape_distance = d;
     if (d < v.nearest_distance) {
       v.nearest_distance = d;
@@ -411,9 +413,9 @@ Verdict Judge::Evaluate(const PenTrace& tr, const std::string& task, double T) c
   const bool other_letter = v.nearest_letter != task && v.nearest_distance < c.shape_tolerance;
   v.recognisable = size_ok && v.nearest_letter == task && v.shape_distance <= c.shape_tolerance;
 
-  const OrderCheck order = CheckOrder(trace, tmpl);
+  const OrderCheck order = CheckOrder(written, tmpl);
   v.in_order = order.in_order;
-  const size_t n = trace.strokes.size(), m = tmpl.strokes.size();
+  const size_t n = written.strokes.size(), m = tmpl.strokes.size();
   const double last_length = writing::PolylineLength(paper.back());
   const double last_template = tmpl.stroke_length_mm.back() * v.size_ratio;
 
@@ -432,10 +434,10 @@ Verdict Judge::Evaluate(const PenTrace& tr, const std::string& task, double T) c
     return fail("unfinished", "the last stroke ends " + Fmt(v.completion_time_s) +
                                   " s after onset, past the limit of " + Fmt(limit) + " s");
   if (!size_ok)
-    return fail("not recognisable", "the letter is " + Fmt(trace.size_mm) + " mm, the template " +
+    return fail("not recognisable", "the letter is " + Fmt(written.size_mm) + " mm, the template " +
                                         Fmt(tmpl.size_mm) + " mm (ratio " + Fmt(v.size_ratio) + ")");
   if (other_letter)
-    return fail("wrong letter", "the trace is nearest to " + v.nearest_letter + " (" +
+    return fail("wrong letter", "the written is nearest to " + v.nearest_letter + " (" +
                                     Fmt(v.nearest_distance) + " vs " + Fmt(v.shape_distance) + " to " + task +
                                     ")");
   if (n == m && !order.in_order && order.recognisable_strokes) return fail("wrong order", order.detail);

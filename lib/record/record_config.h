@@ -37,6 +37,6 @@ RecordConfig ReadRecordConfig(JsonReader reader);
 RecordConfig LoadRecordConfig(const std::string& file);
 nlohmann::json RecordConfigToJson(const RecordConfig& c);
 writing::OperatorConfig ReadOperatorConfig(JsonReader reader);
-nlohmann::json OperatorConfigToJson(const writing::OperatorConfig& c);
+nlohmann::json OperatorConfigToJson(const writing::OperatorConfig& o);
 
 }  // namespace tempo::record

@@ -368,7 +368,8 @@ double ModelStepTicks(const model::ModelArtifact& m, const std::string& model_fi
 }
 
 RolloutResult Rollout(const model::ModelArtifact& m, const std::string& model_file, const RunConfig& c,
-                      const std::string& task, double T, const RolloutOptions& o) {
+                      const std::string& task, double commanded_time_s, const RolloutOptions& o) {
+  const double T = commanded_time_s;
   CheckModelTask(m, model_file, task);
   CheckModelFitsLoop(m, model_file, c);
   const int task_index = static_cast<int>(std::find(m.tasks.begin(), m.tasks.end(), task) - m.tasks.begin());
@@ -382,7 +383,8 @@ RolloutResult Rollout(const model::ModelArtifact& m, const std::string& model_fi
 }
 
 const data::Demonstration& BaselineDemonstration(const data::Recording& rec, const std::string& file,
-                                                 const std::string& task, double T, int trial) {
+                                                 const std::string& task, double commanded_time_s, int trial) {
+  const double T = commanded_time_s;
   double nearest = std::numeric_limits<double>::infinity();
   for (const auto& d : rec.demos)
     if (d.task == task && std::abs(d.commanded_time_s - T) < std::abs(nearest - T))
@@ -396,7 +398,9 @@ const data::Demonstration& BaselineDemonstration(const data::Recording& rec, con
 }
 
 RolloutResult RolloutBaseline(const data::Recording& rec, const std::string& file, const RunConfig& c,
-                              const std::string& task, double T, int trial, const RolloutOptions& o) {
+                              const std::string& task, double commanded_time_s, int trial,
+                              const RolloutOptions& o) {
+  const double T = commanded_time_s;
   const data::Demonstration& d = BaselineDemonstration(rec, file, task, T, trial);
   const int control_hz = c.record.sim.rates.control_hz;
   const ModelRates rates;  // the paper's model rate: the baseline's command is held as long as a model's

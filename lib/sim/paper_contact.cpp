@@ -4,8 +4,10 @@
 
 namespace tempo::sim {
 
-Eigen::Vector3d PaperContactForce(const PaperParameters& paper, PaperContactState& s,
-                                  const Eigen::Vector3d& tip, const Eigen::Vector3d& v) {
+Eigen::Vector3d PaperContactForce(const PaperParameters& paper, PaperContactState& state,
+                                  const Eigen::Vector3d& tip, const Eigen::Vector3d& tip_velocity_mps) {
+  PaperContactState& s = state;
+  const Eigen::Vector3d& v = tip_velocity_mps;
   const double depth = paper.height_m - tip.z();
   if (depth <= 0.0) {
     s.in_contact = false;

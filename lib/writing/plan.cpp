@@ -55,8 +55,9 @@ Point2 BaseToPaper(const Vec3& p, const std::array<double, 2>& center) {
   return Point2(-(p.y() - center[1]) * 1e3, (p.x() - center[0]) * 1e3);
 }
 
-WritingPlan PlanLetter(const LetterTemplate& letter, double T, const OperatorConfig& op, double paper_z,
-                       const Vec3& start_tip, std::mt19937_64& rng) {
+WritingPlan PlanLetter(const LetterTemplate& letter, double completion_time_s, const OperatorConfig& op,
+                       double paper_height_m, const Vec3& start_tip, std::mt19937_64& rng) {
+  const double T = completion_time_s, paper_z = paper_height_m;
   assert(T > 0.0 && !letter.strokes.empty());
   std::normal_distribution<double> normal(0.0, 1.0);
   const Variability& var = op.variability;
