@@ -360,8 +360,47 @@ void Judge::Diagnose(const PenTrace& tr, const std::vector<Stroke>& strokes, con
   v.progress_end = drawn / tmpl.length_mm;
 }
 
+namespace {
+
+// The pen-down strokes on the paper (mm), and the mean normal force over them.
+std::vector<writing::Polyline> OnPaper(const PenTrace& tr, const std::vector<Stroke>& strokes,
+                                       double& force_mean_N) {
+  double force_sum = 0.0;
+  size_t force_n = 0;
+  std::vector<writing::Polyline> paper;
+  for (const Stroke& s : strokes) {
+    writing::Polyline p;
+    for (size_t k = s.begin; k < s.end; ++k) {
+      p.push_back(writing::BaseToPaper(tr.tip_m[k], {0.0, 0.0}));
+      force_sum += tr.normal_force_N[k];
+      ++force_n;
+    }
+    paper.push_back(std::move(p));
+  }
+  force_mean_N = force_sum / static_cast<double>(force_n);
+  return paper;
+}
+
+}  // namespace
+
+void Judge::MeasureShape(const Normalised& written, const std::string& task, const Normalised& tmpl,
+                         Verdict& v) const {
+  const JudgeConfig& c = config_;
+  v.size_ratio = written.size_mm / tmpl.size_mm;
+  v.nearest_distance = std::numeric_limits<double>::infinity();
+  for (const auto& [letter, t] : letters_) {
+    const double d = LetterDistance(written.strokes, t.strokes);
+    if (letter == task) v.shape_distance = d;
+    if (d < v.nearest_distance) {
+      v.nearest_distance = d;
+      v.nearest_letter = letter;
+    }
+  }
+  const bool size_ok = v.size_ratio >= c.size_ratio_min && v.size_ratio <= c.size_ratio_max;
+  v.recognisable = size_ok && v.nearest_letter == task && v.shape_distance <= c.shape_tolerance;
+}
+
 Verdict Judge::Evaluate(const PenTrace& trace, const std::string& task, double commanded_time_s) const {
-  const PenTrace& tr = trace;
   const double T = commanded_time_s;
   const JudgeConfig& c = config_;
   Verdict v;
@@ -374,87 +413,72 @@ Verdict Judge::Evaluate(const PenTrace& trace, const std::string& task, double c
   const Normalised& tmpl = it->second;
 
   // Measure everything first (each of the three questions on its own), then give the first failing reason.
-  const std::vector<Stroke> strokes = SegmentStrokes(tr, c);
+  const std::vector<Stroke> strokes = SegmentStrokes(trace, c);
   v.strokes = static_cast<int>(strokes.size());
-  v.completion_time_s = MeasureCompletionTime(tr, strokes, c);
-  Diagnose(tr, strokes, tmpl, T, v);
+  v.completion_time_s = MeasureCompletionTime(trace, strokes, c);
+  Diagnose(trace, strokes, tmpl, T, v);
   if (strokes.empty()) {
     v.reason = "unfinished";
     v.detail = "no pen-down stroke";
     return v;
   }
-  double force_sum = 0.0;
-  size_t force_n = 0;
-  std::vector<Polyline> paper;
-  for (const Stroke& s : strokes) {
-    Polyline p;
-    for (size_t k = s.begin; k < s.end; ++k) {
-      p.push_back(writing::BaseToPaper(tr.tip_m[k], {0.0, 0.0}));
-      force_sum += tr.normal_force_N[k];
-      ++force_n;
-    }
-    paper.push_back(std::move(p));
-  }
-  v.contact_force_mean_N = force_sum / static_cast<double>(force_n);
-  const double limit = c.time_limit_factor * T + c.time_limit_margin_s;
-
+  const std::vector<writing::Polyline> paper = OnPaper(trace, strokes, v.contact_force_mean_N);
   const Normalised written = Normalise(paper);
-  v.size_ratio = written.size_mm / tmpl.size_mm;
-  const bool size_ok = v.size_ratio >= c.size_ratio_min && v.size_ratio <= c.size_ratio_max;
-  v.nearest_distance = std::numeric_limits<double>::infinity();
-  for (const auto& [letter, t] : letters_) {
-    const double d = LetterDistance(written.strokes, t.strokes);
-    if (letter == task) v.shape_distance = d;
-    if (d < v.nearest_distance) {
-      v.nearest_distance = d;
-      v.nearest_letter = letter;
-    }
-  }
-  const bool other_letter = v.nearest_letter != task && v.nearest_distance < c.shape_tolerance;
-  v.recognisable = size_ok && v.nearest_letter == task && v.shape_distance <= c.shape_tolerance;
+  MeasureShape(written, task, tmpl, v);
+  Evidence e;
+  e.task = task;
+  e.limit_s = c.time_limit_factor * T + c.time_limit_margin_s;
+  e.size_mm = written.size_mm;
+  e.template_mm = tmpl.size_mm;
+  e.size_ok = v.size_ratio >= c.size_ratio_min && v.size_ratio <= c.size_ratio_max;
+  e.other_letter = v.nearest_letter != task && v.nearest_distance < c.shape_tolerance;
+  e.order = CheckOrder(written, tmpl);
+  v.in_order = e.order.in_order;
+  e.strokes = written.strokes.size();
+  e.template_strokes = tmpl.strokes.size();
+  e.last_mm = writing::PolylineLength(paper.back());
+  e.last_template_mm = tmpl.stroke_length_mm.back() * v.size_ratio;
+  e.slow_mm_per_s = StallThreshold(c, tmpl.length_mm, T);
+  e.allowed_slow_s = std::max(c.stall_min_s, c.stall_fraction_of_time * T);
+  v.longest_slow_s = LongestSlow(trace, strokes, e.slow_mm_per_s);
+  v.stopped = v.longest_slow_s > e.allowed_slow_s;
+  return FirstFailure(std::move(v), e);
+}
 
-  const OrderCheck order = CheckOrder(written, tmpl);
-  v.in_order = order.in_order;
-  const size_t n = written.strokes.size(), m = tmpl.strokes.size();
-  const double last_length = writing::PolylineLength(paper.back());
-  const double last_template = tmpl.stroke_length_mm.back() * v.size_ratio;
-
-  const double threshold = StallThreshold(c, tmpl.length_mm, T);
-  const double allowed = std::max(c.stall_min_s, c.stall_fraction_of_time * T);
-  v.longest_slow_s = LongestSlow(tr, strokes, threshold);
-  v.stopped = v.longest_slow_s > allowed;
-
+Verdict Judge::FirstFailure(Verdict v, const Evidence& e) const {
+  const JudgeConfig& c = config_;
   const auto fail = [&](const char* reason, const std::string& detail) {
     v.success = false;
     v.reason = reason;
     v.detail = detail;
     return v;
   };
-  if (v.completion_time_s > limit)
+  const size_t n = e.strokes, m = e.template_strokes;
+  if (v.completion_time_s > e.limit_s)
     return fail("unfinished", "the last stroke ends " + Fmt(v.completion_time_s) +
-                                  " s after onset, past the limit of " + Fmt(limit) + " s");
-  if (!size_ok)
-    return fail("not recognisable", "the letter is " + Fmt(written.size_mm) + " mm, the template " +
-                                        Fmt(tmpl.size_mm) + " mm (ratio " + Fmt(v.size_ratio) + ")");
-  if (other_letter)
-    return fail("wrong letter", "the written is nearest to " + v.nearest_letter + " (" +
-                                    Fmt(v.nearest_distance) + " vs " + Fmt(v.shape_distance) + " to " + task +
-                                    ")");
-  if (n == m && !order.in_order && order.recognisable_strokes) return fail("wrong order", order.detail);
+                                  " s after onset, past the limit of " + Fmt(e.limit_s) + " s");
+  if (!e.size_ok)
+    return fail("not recognisable", "the letter is " + Fmt(e.size_mm) + " mm, the template " +
+                                        Fmt(e.template_mm) + " mm (ratio " + Fmt(v.size_ratio) + ")");
+  if (e.other_letter)
+    return fail("wrong letter", "the trace is nearest to " + v.nearest_letter + " (" +
+                                    Fmt(v.nearest_distance) + " vs " + Fmt(v.shape_distance) + " to " +
+                                    e.task + ")");
+  if (n == m && !e.order.in_order && e.order.recognisable_strokes) return fail("wrong order", e.order.detail);
   if (n > m) return fail("wrong order", std::to_string(n) + " strokes, the letter has " + std::to_string(m));
-  if (n < m && order.prefix)
+  if (n < m && e.order.prefix)
     return fail("unfinished", std::to_string(n) + " of " + std::to_string(m) + " strokes written");
   if (n < m)
     return fail("not recognisable",
                 std::to_string(n) + " strokes that do not match the letter's first strokes");
-  if (last_length < c.last_stroke_min_fraction * last_template)
+  if (e.last_mm < c.last_stroke_min_fraction * e.last_template_mm)
     return fail("unfinished",
-                "the last stroke is " + Fmt(last_length) + " mm of " + Fmt(last_template) + " mm");
+                "the last stroke is " + Fmt(e.last_mm) + " mm of " + Fmt(e.last_template_mm) + " mm");
   if (v.stopped)
-    return fail("stall", "inside a stroke the tip moved slower than " + Fmt(threshold) + " mm/s for " +
-                             Fmt(v.longest_slow_s) + " s (allowed " + Fmt(allowed) + " s)");
+    return fail("stall", "inside a stroke the tip moved slower than " + Fmt(e.slow_mm_per_s) + " mm/s for " +
+                             Fmt(v.longest_slow_s) + " s (allowed " + Fmt(e.allowed_slow_s) + " s)");
   if (v.shape_distance > c.shape_tolerance)
-    return fail("not recognisable", "distance to " + task + " is " + Fmt(v.shape_distance) +
+    return fail("not recognisable", "distance to " + e.task + " is " + Fmt(v.shape_distance) +
                                         " letter sizes (" + c.shape_measure + ", tolerance " +
                                         Fmt(c.shape_tolerance) + ")");
   v.success = true;

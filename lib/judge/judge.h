@@ -139,6 +139,24 @@ class Judge {
   double LongestSlow(const PenTrace& trace, const std::vector<Stroke>& strokes, double threshold) const;
   void Diagnose(const PenTrace& trace, const std::vector<Stroke>& strokes, const Normalised& tmpl, double T,
                 Verdict& v) const;
+  // The written letter's size against the template's and its distance to each template: v's size_ratio,
+  // shape_distance, nearest_letter, nearest_distance and recognisable.
+  void MeasureShape(const Normalised& written, const std::string& task, const Normalised& tmpl,
+                    Verdict& v) const;
+  // What Evaluate measured, for the reasons in their order of precedence.
+  struct Evidence {
+    std::string task;
+    double limit_s = 0.0;  // the time limit
+    double size_mm = 0.0, template_mm = 0.0;
+    bool size_ok = false, other_letter = false;
+    size_t strokes = 0, template_strokes = 0;
+    OrderCheck order;
+    double last_mm = 0.0, last_template_mm = 0.0;  // the last stroke's length, the template's (scaled)
+    double slow_mm_per_s = 0.0, allowed_slow_s = 0.0;
+  };
+  // v with the first failing reason of `e` (unfinished, not recognisable, wrong letter, wrong order, stall),
+  // or success.
+  Verdict FirstFailure(Verdict v, const Evidence& e) const;
 
   JudgeConfig config_;
   std::map<std::string, Normalised> letters_;
