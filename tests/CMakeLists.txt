@@ -70,6 +70,7 @@ add_test(NAME TempoRunToolWritesARolloutAndRejectsBadInput
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tempo_run.sh $<TARGET_FILE_DIR:tempo-run> ${TEMPO_PYTHON}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 tempo_test(test_grid SOURCES test_grid.cpp DEPS tempo_grid)
+tempo_test(test_stages SOURCES test_stages.cpp DEPS tempo_grid tempo_prepare)
 add_test(NAME TempoEvaluateGridShardsMergeAndRejectsBadInput
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_tempo_evaluate.sh $<TARGET_FILE_DIR:tempo-evaluate> ${TEMPO_PYTHON}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
