@@ -132,13 +132,11 @@ class Udp : public LinkedDevice {
       : name_(link.Name()), truth_(*t.truth), timeout_s_(link.timeout_ms * 1e-3), socket_(Connected(link)) {
     udp::Packet open;
     open.kind = udp::Kind::kOpen;
+    open.text = OpenConfig(link, t).dump();
     std::vector<uint8_t> bytes;
     try {
-      bytes = udp::Encode([&] {
-        open.text = OpenConfig(link, t).dump();
-        return open;
-      }());
-    } catch (const std::length_error& e) {
+      bytes = udp::Encode(open);
+    } catch (const std::length_error& e) {  // an open config larger than a datagram
       throw DataError(name_, "/", std::string("the device did not open: ") + e.what());
     }
     for (int attempt = 0; attempt < 3; ++attempt) {
