@@ -300,71 +300,30 @@ class Trainer {
   }
 
   TrainResult Loop() {
-    const auto t0 = std::chrono::steady_clock::now();
+    run_start_ = std::chrono::steady_clock::now();
     const int64_t first_step = state_.step;
     Progress progress("tempo-train " + model::VariantName(config_.variant), config_.iterations,
                       options_.quiet, first_step);
     TrainResult r;
     double last_validation = state_.log.empty() ? std::nan("") : state_.log.back().validation_loss;
-    auto elapsed = [&] {
-      return state_.elapsed_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    };
-    // A log row: validation, the mean train loss since the last row, the best weights so far.
-    auto log_row = [&] {
-      last_validation = EvaluateLoss(Written(), validation_, config_.batch_size);
-      // A non-finite validation loss would never be the best, and the model at the end would have no best
-      // weights to be written from.
-      if (!std::isfinite(last_validation))
-        throw RuntimeFault("tempo-train " + model::VariantName(config_.variant) +
-                           ": the validation loss is " + (std::isnan(last_validation) ? "nan" : "inf") +
-                           " at iteration " + std::to_string(state_.step) + "; " + Path(kCheckpointLast) +
-                           " holds the last state before it. Check the dataset's validation split");
-      state_.log.push_back({state_.step,
-                            state_.interval_count > 0
-                                ? state_.interval_sum / static_cast<double>(state_.interval_count)
-                                : std::nan(""),
-                            last_validation, elapsed()});
-      state_.interval_sum = 0.0;
-      state_.interval_count = 0;
-      WriteLog();
-      if (last_validation < state_.best_validation) {
-        state_.best_validation = last_validation;
-        state_.best_iteration = state_.step;
-        WriteCheckpoint(Path(kCheckpointBest), elapsed());
-      }
-    };
     // The first iteration of a run is timed apart: it grows the heap to the working set (page faults).
     double iteration_seconds = 0.0, first_iteration_seconds = 0.0;
     while (state_.step < config_.iterations) {
       const auto i0 = std::chrono::steady_clock::now();
       const double loss = Iteration();
-      // A diverged training stops here, before a checkpoint holds non-finite weights: the last one on disk
-      // is the state of a finite loss.
-      if (!std::isfinite(loss))
-        throw RuntimeFault("tempo-train " + model::VariantName(config_.variant) + ": the train loss is " +
-                           (std::isnan(loss) ? "nan" : "inf") + " at iteration " +
-                           std::to_string(state_.step + 1) + " (diverged); " + Path(kCheckpointLast) +
-                           " holds the last finite state. Check the dataset, or lower learning_rate");
+      CheckTrainLoss(loss);
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - i0).count();
       (state_.step == first_step ? first_iteration_seconds : iteration_seconds) += seconds;
       ++state_.step;
       state_.interval_sum += loss;
       ++state_.interval_count;
       const bool last = state_.step == config_.iterations;
-      if (state_.step % config_.validation_every == 0 || last) log_row();
-      std::ostringstream note;
-      note.precision(3);
-      note << "loss " << loss << ", validation ";
-      if (std::isnan(last_validation)) {
-        note << "(at iteration " << config_.validation_every << ")";
-      } else {
-        note << last_validation;
-      }
-      progress.Update(static_cast<long>(state_.step), note.str());
+      if (state_.step % config_.validation_every == 0 || last) last_validation = ValidateAndLog();
+      progress.Update(static_cast<long>(state_.step), ProgressNote(loss, last_validation));
       const bool stop = StopRequested() || (options_.stop_after > 0 && state_.step >= options_.stop_after);
       if (config_.snapshot_every > 0 && state_.step % config_.snapshot_every == 0) WriteSnapshot();
       if (state_.step % config_.checkpoint_every == 0 || last || stop)
-        WriteCheckpoint(Path(kCheckpointLast), elapsed());
+        WriteCheckpoint(Path(kCheckpointLast), Elapsed());
       if (stop && !last) {
         r.interrupted = StopRequested();
         break;
@@ -374,10 +333,74 @@ class Trainer {
     // with a row at its last iteration.
     if (state_.step == config_.iterations &&
         (state_.log.empty() || state_.log.back().iteration != state_.step)) {
-      log_row();
-      WriteCheckpoint(Path(kCheckpointLast), elapsed());
+      ValidateAndLog();
+      WriteCheckpoint(Path(kCheckpointLast), Elapsed());
     }
     progress.Finish(static_cast<long>(state_.step));
+    Summarise(r, state_.step - first_step, first_iteration_seconds, iteration_seconds);
+    if (r.finished) WriteModels(r);
+    return r;
+  }
+
+  // Seconds of training over every run of it (resumed runs add theirs).
+  double Elapsed() const {
+    return state_.elapsed_s +
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start_).count();
+  }
+
+  // A diverged training stops here, before a checkpoint holds non-finite weights: the last one on disk is
+  // the state of a finite loss.
+  void CheckTrainLoss(double loss) const {
+    if (!std::isfinite(loss))
+      throw RuntimeFault("tempo-train " + model::VariantName(config_.variant) + ": the train loss is " +
+                         (std::isnan(loss) ? "nan" : "inf") + " at iteration " +
+                         std::to_string(state_.step + 1) + " (diverged); " + Path(kCheckpointLast) +
+                         " holds the last finite state. Check the dataset, or lower learning_rate");
+  }
+
+  // A log row: validation, the mean train loss since the last row, the best weights so far. Returns the
+  // validation loss.
+  double ValidateAndLog() {
+    const double validation = EvaluateLoss(Written(), validation_, config_.batch_size);
+    // A non-finite validation loss would never be the best, and the model at the end would have no best
+    // weights to be written from.
+    if (!std::isfinite(validation))
+      throw RuntimeFault("tempo-train " + model::VariantName(config_.variant) + ": the validation loss is " +
+                         (std::isnan(validation) ? "nan" : "inf") + " at iteration " +
+                         std::to_string(state_.step) + "; " + Path(kCheckpointLast) +
+                         " holds the last state before it. Check the dataset's validation split");
+    state_.log.push_back({state_.step,
+                          state_.interval_count > 0
+                              ? state_.interval_sum / static_cast<double>(state_.interval_count)
+                              : std::nan(""),
+                          validation, Elapsed()});
+    state_.interval_sum = 0.0;
+    state_.interval_count = 0;
+    WriteLog();
+    if (validation < state_.best_validation) {
+      state_.best_validation = validation;
+      state_.best_iteration = state_.step;
+      WriteCheckpoint(Path(kCheckpointBest), Elapsed());
+    }
+    return validation;
+  }
+
+  std::string ProgressNote(double loss, double last_validation) const {
+    std::ostringstream note;
+    note.precision(3);
+    note << "loss " << loss << ", validation ";
+    if (std::isnan(last_validation)) {
+      note << "(at iteration " << config_.validation_every << ")";
+    } else {
+      note << last_validation;
+    }
+    return note.str();
+  }
+
+  // The result: where the run ended, the last and the best losses, the iterations' timing (`timed`: the
+  // iterations this run ran, the first of them timed apart).
+  void Summarise(TrainResult& r, int64_t timed, double first_iteration_seconds,
+                 double iteration_seconds) const {
     r.iteration = state_.step;
     r.finished = state_.step == config_.iterations;
     if (!state_.log.empty()) {
@@ -386,25 +409,25 @@ class Trainer {
     }
     r.best_validation_loss = state_.best_validation;
     r.best_iteration = state_.best_iteration;
-    const int64_t timed = state_.step - first_step;
     r.first_iteration_seconds = first_iteration_seconds;
     r.seconds_per_iteration =
         timed > 1 ? iteration_seconds / static_cast<double>(timed - 1) : first_iteration_seconds;
-    if (r.finished) {
-      // The best weights, from their checkpoint, are read before either model is written.
-      VariantLstm best(spec_);
-      TakeBestWeights(best);
-      r.model_file = Path(kModel);
-      model::WriteModel(r.model_file, Artifact(r));
-      model::ModelArtifact a = Artifact(r);
-      a.weights = ExportWeights(best);
-      nlohmann::json training = nlohmann::json::parse(a.training_json);
-      training["weights"] = "best";
-      training["weights_iteration"] = r.best_iteration;
-      a.training_json = training.dump();
-      model::WriteModel(Path(kModelBest), a);
-    }
-    return r;
+  }
+
+  // model.h5 (the last weights) and model_best.h5 (the best, from their checkpoint, read before either is
+  // written).
+  void WriteModels(TrainResult& r) {
+    VariantLstm best(spec_);
+    TakeBestWeights(best);
+    r.model_file = Path(kModel);
+    model::WriteModel(r.model_file, Artifact(r));
+    model::ModelArtifact a = Artifact(r);
+    a.weights = ExportWeights(best);
+    nlohmann::json training = nlohmann::json::parse(a.training_json);
+    training["weights"] = "best";
+    training["weights_iteration"] = r.best_iteration;
+    a.training_json = training.dump();
+    model::WriteModel(Path(kModelBest), a);
   }
 
   double Iteration() {
@@ -651,6 +674,7 @@ class Trainer {
   std::vector<Normalised> train_, validation_;
   std::vector<double> noise_sd_;  // per response feature, normalised units; empty = no noise
   State state_;
+  std::chrono::steady_clock::time_point run_start_;  // this run's (Loop), for Elapsed
 };
 
 }  // namespace
