@@ -278,7 +278,8 @@ Trial RunTrial(const EvaluateConfig& c, const std::vector<ModelEntry>& models, c
   run::RolloutResult r =
       m.baseline ? run::RolloutBaseline(*m.baseline, m.file, c.run, t.task, t.commanded_time_s, t.trial, o)
                  : run::Rollout(m.artifact, m.file, c.run, t.task, t.commanded_time_s, o);
-  if (r.EndedEarly()) throw device::DeviceLost(r.ended_early.detail);  // the grid stops; its saved trials stay
+  if (r.EndedEarly())
+    throw device::DeviceLost(r.ended_early.detail);  // the grid stops; its saved trials stay
   Trial trial;
   trial.index = t.index;
   trial.model = m.label;
@@ -417,8 +418,11 @@ std::string RateWithInterval(int successes, int trials) {
 
 }  // namespace
 
-nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models,
-                         const std::vector<Trial>& trials, const std::string& where) {
+namespace {
+
+// The trials in the grid's order, each checked to be the trial its index names, none missing or twice.
+std::vector<const Trial*> TrialsInGridOrder(const EvaluateConfig& c, const nlohmann::json& models,
+                                            const std::vector<Trial>& trials, const std::string& where) {
   const std::vector<TrialSpec> grid = ExpandTrials(c, models.size());
   const size_t expected = grid.size();
   std::vector<const Trial*> by_index(expected, nullptr);
@@ -446,86 +450,99 @@ nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models,
     if (!by_index[i])
       throw DataError(where, "/trials",
                       "trial " + std::to_string(i) + " of " + std::to_string(expected) + " is missing");
+  return by_index;
+}
 
-  nlohmann::json out{{"config", EvaluateConfigToJson(c)}, {"models", nlohmann::json::array()}};
-  const std::vector<double> times = AllTimes(c);
-  for (const auto& m : models) {
-    const std::string label = m.at("label");
-    nlohmann::json cells = nlohmann::json::array();
-    int grid_ok = 0, grid_n = 0, extra_ok = 0, extra_n = 0;
-    std::map<std::string, std::pair<int, int>> by_kind;
-    std::map<std::pair<std::string, std::string>, std::vector<double>> errors,
-        ok_errors;  // (task, kind) -> relative errors
-    for (const std::string& task : c.tasks)
-      for (double t : times) {
-        int ok = 0, n = 0;
-        std::string kind;
-        bool extrapolated = false;
-        for (const Trial* trial : by_index) {
-          if (trial->model != label || trial->task != task || trial->commanded_time_s != t) continue;
-          ++n;
-          ok += trial->success;
-          kind = KindName(trial->kind);
-          extrapolated = trial->kind == CommandKind::kExtrapolated;
-          if (trial->relative_error) {
-            errors[{task, kind}].push_back(*trial->relative_error);
-            if (trial->success) ok_errors[{task, kind}].push_back(*trial->relative_error);
-          }
-        }
-        cells.push_back(
-            {{"task", task}, {"commanded_time_s", t}, {"kind", kind}, {"successes", ok}, {"trials", n}});
-        by_kind[kind].first += ok;
-        by_kind[kind].second += n;
-        if (extrapolated) {
-          extra_ok += ok;
-          extra_n += n;
-        } else {
-          grid_ok += ok;
-          grid_n += n;
-        }
-      }
-    auto stats = [](const std::vector<double>& e) {
-      double sum = 0.0, worst = 0.0;
-      for (double x : e) {
-        sum += std::abs(x);
-        worst = std::max(worst, std::abs(x));
-      }
-      return e.empty()
-                 ? std::make_pair(nlohmann::json(), nlohmann::json())
-                 : std::make_pair(nlohmann::json(sum / static_cast<double>(e.size())), nlohmann::json(worst));
-    };
-    nlohmann::json completion = nlohmann::json::array();
-    for (const auto& [key, e] : errors) {
-      const auto [mean, worst] = stats(e);
-      const std::vector<double>& ok = ok_errors[key];
-      const auto [ok_mean, ok_worst] = stats(ok);
-      completion.push_back({{"task", key.first},
-                            {"kind", key.second},
-                            {"trials_timed", e.size()},
-                            {"mean_abs_relative_error", mean},
-                            {"worst_relative_error", worst},
-                            {"successful_trials", ok.size()},
-                            {"successful_mean_abs_relative_error", ok_mean},
-                            {"successful_worst_relative_error", ok_worst}});
-    }
-    nlohmann::json kinds;
-    for (const auto& [kind, v] : by_kind)
-      kinds[kind] = {
-          {"successes", v.first}, {"trials", v.second}, {"wilson95", WilsonJson(v.first, v.second)}};
-    out["models"].push_back({{"label", label},
-                             {"file", m.at("file")},
-                             {"variant", m.at("variant")},
-                             {"grid_successes", grid_ok},
-                             {"grid_trials", grid_n},
-                             {"grid_success_rate", grid_n ? static_cast<double>(grid_ok) / grid_n : 0.0},
-                             {"grid_success_wilson95", WilsonJson(grid_ok, grid_n)},
-                             {"extrapolation_successes", extra_ok},
-                             {"extrapolation_trials", extra_n},
-                             {"extrapolation_success_wilson95", WilsonJson(extra_ok, extra_n)},
-                             {"by_kind", kinds},
-                             {"cells", cells},
-                             {"completion_time", completion}});
+// The mean and the worst of the absolute relative errors; nulls without any.
+std::pair<nlohmann::json, nlohmann::json> ErrorStats(const std::vector<double>& e) {
+  double sum = 0.0, worst = 0.0;
+  for (double x : e) {
+    sum += std::abs(x);
+    worst = std::max(worst, std::abs(x));
   }
+  if (e.empty()) return {nlohmann::json(), nlohmann::json()};
+  return {nlohmann::json(sum / static_cast<double>(e.size())), nlohmann::json(worst)};
+}
+
+using ErrorsByTaskAndKind = std::map<std::pair<std::string, std::string>, std::vector<double>>;
+
+// Completion time against command per task and kind, over the timed trials and the successful ones.
+nlohmann::json CompletionTable(const ErrorsByTaskAndKind& errors, const ErrorsByTaskAndKind& ok_errors) {
+  nlohmann::json completion = nlohmann::json::array();
+  for (const auto& [key, e] : errors) {
+    const auto [mean, worst] = ErrorStats(e);
+    const auto found = ok_errors.find(key);
+    const std::vector<double> ok = found == ok_errors.end() ? std::vector<double>{} : found->second;
+    const auto [ok_mean, ok_worst] = ErrorStats(ok);
+    completion.push_back({{"task", key.first},
+                          {"kind", key.second},
+                          {"trials_timed", e.size()},
+                          {"mean_abs_relative_error", mean},
+                          {"worst_relative_error", worst},
+                          {"successful_trials", ok.size()},
+                          {"successful_mean_abs_relative_error", ok_mean},
+                          {"successful_worst_relative_error", ok_worst}});
+  }
+  return completion;
+}
+
+// One model's row: its cells (task x command), the grid's and the extrapolation's successes with their
+// Wilson intervals, by kind, and the completion-time table.
+nlohmann::json ModelAggregate(const EvaluateConfig& c, const nlohmann::json& m,
+                              const std::vector<const Trial*>& by_index) {
+  const std::string label = m.at("label");
+  nlohmann::json cells = nlohmann::json::array();
+  int grid_ok = 0, grid_n = 0, extra_ok = 0, extra_n = 0;
+  std::map<std::string, std::pair<int, int>> by_kind;
+  ErrorsByTaskAndKind errors, ok_errors;  // (task, kind) -> relative errors
+  for (const std::string& task : c.tasks)
+    for (double t : AllTimes(c)) {
+      int ok = 0, n = 0;
+      std::string kind;
+      bool extrapolated = false;
+      for (const Trial* trial : by_index) {
+        if (trial->model != label || trial->task != task || trial->commanded_time_s != t) continue;
+        ++n;
+        ok += trial->success;
+        kind = KindName(trial->kind);
+        extrapolated = trial->kind == CommandKind::kExtrapolated;
+        if (trial->relative_error) {
+          errors[{task, kind}].push_back(*trial->relative_error);
+          if (trial->success) ok_errors[{task, kind}].push_back(*trial->relative_error);
+        }
+      }
+      cells.push_back(
+          {{"task", task}, {"commanded_time_s", t}, {"kind", kind}, {"successes", ok}, {"trials", n}});
+      by_kind[kind].first += ok;
+      by_kind[kind].second += n;
+      (extrapolated ? extra_ok : grid_ok) += ok;
+      (extrapolated ? extra_n : grid_n) += n;
+    }
+  nlohmann::json kinds;
+  for (const auto& [kind, v] : by_kind)
+    kinds[kind] = {{"successes", v.first}, {"trials", v.second}, {"wilson95", WilsonJson(v.first, v.second)}};
+  return {{"label", label},
+          {"file", m.at("file")},
+          {"variant", m.at("variant")},
+          {"grid_successes", grid_ok},
+          {"grid_trials", grid_n},
+          {"grid_success_rate", grid_n ? static_cast<double>(grid_ok) / grid_n : 0.0},
+          {"grid_success_wilson95", WilsonJson(grid_ok, grid_n)},
+          {"extrapolation_successes", extra_ok},
+          {"extrapolation_trials", extra_n},
+          {"extrapolation_success_wilson95", WilsonJson(extra_ok, extra_n)},
+          {"by_kind", kinds},
+          {"cells", cells},
+          {"completion_time", CompletionTable(errors, ok_errors)}};
+}
+
+}  // namespace
+
+nlohmann::json Aggregate(const EvaluateConfig& c, const nlohmann::json& models,
+                         const std::vector<Trial>& trials, const std::string& where) {
+  const std::vector<const Trial*> by_index = TrialsInGridOrder(c, models, trials, where);
+  nlohmann::json out{{"config", EvaluateConfigToJson(c)}, {"models", nlohmann::json::array()}};
+  for (const auto& m : models) out["models"].push_back(ModelAggregate(c, m, by_index));
   return out;
 }
 
