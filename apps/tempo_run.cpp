@@ -12,7 +12,7 @@
 
 int main(int argc, char** argv) {
   std::string config_file = tempo::DataDir() + "/configs/run.json", model_file, task, out;
-  double time_s = 0.0;
+  double commanded_time_s = 0.0;
   tempo::run::RolloutOptions options;
   CLI::App* playback = nullptr;
   std::string demos_file;
@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
                        "model artifact (model.h5 from tempo-train) or a manifest (.json, schemas/model.md: "
                        "an ensemble, a time map); required");
         app.add_option("--task", task, "letter to write; required")->check(CLI::IsMember({"A", "B", "C"}));
-        app.add_option("--time", time_s,
+        app.add_option("--time", commanded_time_s,
                        "completion-time command, s (judged at it; a time map tells the model the command "
                        "that writes it); required")
             ->check(tempo::FiniteRange(0.1, 60.0));
@@ -124,14 +124,15 @@ int main(int argc, char** argv) {
         } else {
           for (const auto& [name, missing] :
                {std::pair{"--model", model_file.empty()}, std::pair{"--task", task.empty()},
-                std::pair{"--time", time_s == 0.0}, std::pair{"--out", out.empty()}})
+                std::pair{"--time", commanded_time_s == 0.0}, std::pair{"--out", out.empty()}})
             if (missing) {
               std::cerr << "tempo-run: " << name << " is required (see tempo-run --help)\n";
               return static_cast<int>(tempo::ExitCode::kUsage);
             }
           // A rollout that ended early prints its summary before its error (the file is written).
           try {
-            summary = tempo::run::RunRolloutStage({config_file, model_file, task, time_s, out, options});
+            summary =
+                tempo::run::RunRolloutStage({config_file, model_file, task, commanded_time_s, out, options});
           } catch (const tempo::run::RolloutEndedEarly& e) {
             std::cout << e.summary.dump(2) << "\n";
             throw;

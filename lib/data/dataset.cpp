@@ -162,6 +162,8 @@ void WriteDataset(const std::string& path, const Dataset& d) {
   w.Commit();
 }
 
+// Long but linear: the file's fields one after another, each checked where it is read, so that an error
+// names the field it is in.
 Dataset ReadDataset(const std::string& path) {
   const h5::Reader r = h5::Reader::Open(path);
   h5::CheckHeader(r, kDatasetKind, kDatasetSchemaVersion);

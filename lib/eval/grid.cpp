@@ -111,10 +111,10 @@ std::vector<TrialSpec> ExpandTrials(const EvaluateConfig& c, size_t models) {
   return out;
 }
 
-run::Perturbation TrialPerturbation(const EvaluateConfig& c, const std::string& task, double time_s,
+run::Perturbation TrialPerturbation(const EvaluateConfig& c, const std::string& task, double commanded_time_s,
                                     int trial) {
-  return run::DrawPerturbation(c.perturbation,
-                               static_cast<uint64_t>(record::DemoSeed(c.seed, task, time_s, trial)));
+  return run::DrawPerturbation(
+      c.perturbation, static_cast<uint64_t>(record::DemoSeed(c.seed, task, commanded_time_s, trial)));
 }
 
 const char* KindName(CommandKind kind) {
@@ -130,7 +130,8 @@ const char* KindName(CommandKind kind) {
 }
 
 CommandKind KindOf(const EvaluateConfig& c, const model::ModelArtifact& m, const std::string& task,
-                   double t) {
+                   double commanded_time_s) {
+  const double t = commanded_time_s;
   if (std::find(c.extrapolation_times_s.begin(), c.extrapolation_times_s.end(), t) !=
       c.extrapolation_times_s.end())
     return CommandKind::kExtrapolated;
@@ -173,6 +174,8 @@ nlohmann::json TrialToJson(const Trial& t) {
         {"encoder_noise_rad", t.encoder_noise_rad}}}};
 }
 
+// Long but linear: the trial's keys one after another, each checked where it is read, so that an error
+// names the key it is in.
 Trial ReadTrial(const nlohmann::json& j, const std::string& file, const std::string& where) {
   if (!j.is_object() || !j.contains("index") || !j["index"].is_number_unsigned())
     throw DataError(file, where, "expected a trial with its index, got " + Excerpt(j));

@@ -54,12 +54,12 @@ struct TrialSpec {
 
 // The full grid in order: models, tasks, commands (grid then extrapolation), trials.
 std::vector<TrialSpec> ExpandTrials(const EvaluateConfig& c, size_t models);
-run::Perturbation TrialPerturbation(const EvaluateConfig& c, const std::string& task, double time_s,
+run::Perturbation TrialPerturbation(const EvaluateConfig& c, const std::string& task, double commanded_time_s,
                                     int trial);
 enum class CommandKind { kTrained, kUntrained, kExtrapolated };
 const char* KindName(CommandKind kind);  // "trained", "untrained", "extrapolated"
 CommandKind KindOf(const EvaluateConfig& c, const model::ModelArtifact& m, const std::string& task,
-                   double time_s);
+                   double commanded_time_s);
 
 // One trial, as trials.json holds it (TrialToJson, ReadTrial).
 struct Trial {

@@ -87,6 +87,8 @@ bool EndsWith(const std::string& s, const std::string& tail) {
   return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
 }
 
+// Long but linear: the file's fields one after another, each checked where it is read, so that an error
+// names the field it is in.
 ModelArtifact ReadModelFile(const std::string& path) {
   const h5::Reader r = h5::Reader::Open(path);
   h5::CheckHeader(r, kModelKind, kModelSchemaVersion);

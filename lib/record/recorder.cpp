@@ -37,10 +37,10 @@ void LogPairTick(data::Demonstration& d, int64_t k, double t_end_s, const contro
 
 }  // namespace
 
-int64_t DemoSeed(int64_t base, const std::string& task, double time_s, int64_t trial) {
-  uint64_t h = SplitMix64(static_cast<uint64_t>(base));
+int64_t DemoSeed(int64_t base_seed, const std::string& task, double commanded_time_s, int64_t trial) {
+  uint64_t h = SplitMix64(static_cast<uint64_t>(base_seed));
   for (char ch : task) h = SplitMix64(h ^ static_cast<unsigned char>(ch));
-  h = SplitMix64(h ^ static_cast<uint64_t>(std::llround(time_s * 1000.0)));
+  h = SplitMix64(h ^ static_cast<uint64_t>(std::llround(commanded_time_s * 1000.0)));
   h = SplitMix64(h ^ static_cast<uint64_t>(trial));
   return static_cast<int64_t>(h >> 11);  // 53 bits: exact in JSON and HDF5 doubles alike
 }

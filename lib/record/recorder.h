@@ -25,7 +25,7 @@ struct DemoSpec {
 std::vector<DemoSpec> ExpandGrid(const RecordConfig& c);
 
 // Seed of one demonstration, reproducible from the config's seed and the condition alone.
-int64_t DemoSeed(int64_t base_seed, const std::string& task, double time_s, int64_t trial);
+int64_t DemoSeed(int64_t base_seed, const std::string& task, double commanded_time_s, int64_t trial);
 
 // The pose a letter starts from, at rest: the stylus hovering (lift height + 6 mm) above the first point of
 // the letter's first stroke, placed as the operator config says. Throws ConfigError when it is out of reach.

@@ -5,11 +5,11 @@
 
 namespace tempo::run {
 
-ModelSource::ModelSource(const model::ModelArtifact& m, double T, int task_index, double margin,
+ModelSource::ModelSource(const model::ModelArtifact& m, double model_command_s, int task_index, double margin,
                          double ensemble_m)
     : member_out_(static_cast<size_t>(m.spec.fc_outputs())),
       norm_(m.normalisation),
-      T_(T),
+      model_command_s_(model_command_s),
       task_(task_index),
       ensemble_(m.spec.chunk_steps, m.spec.output_features, ensemble_m) {
   if (m.members.empty()) engines_.emplace_back(m);
@@ -20,11 +20,11 @@ ModelSource::ModelSource(const model::ModelArtifact& m, double T, int task_index
 
 void ModelSource::Step(const double* response, double, double* out) {
   double* chunk = ensemble_.NextChunk();
-  engines_.front().Step(response, T_, task_, chunk);
+  engines_.front().Step(response, model_command_s_, task_, chunk);
   if (engines_.size() > 1) {
     const size_t n = member_out_.size();
     for (size_t e = 1; e < engines_.size(); ++e) {
-      engines_[e].Step(response, T_, task_, member_out_.data());
+      engines_[e].Step(response, model_command_s_, task_, member_out_.data());
       for (size_t i = 0; i < n; ++i) chunk[i] += member_out_[i];
     }
     const double members = static_cast<double>(engines_.size());

@@ -28,15 +28,16 @@ class CommandSource {
 // ensemble). `margin`: how far beyond the training range (a fraction of it) a command is in range.
 class ModelSource : public CommandSource {
  public:
-  ModelSource(const model::ModelArtifact& m, double T, int task_index, double margin, double ensemble_m);
+  ModelSource(const model::ModelArtifact& m, double model_command_s, int task_index, double margin,
+              double ensemble_m);
   void Step(const double* response, double t_s, double* out) override;
   bool InRange(const double* out) const override;
 
  private:
   std::vector<model::LstmEngine> engines_;  // one per member (one for a single model)
-  std::vector<double> member_out_;           // a member's chunk, before the mean
+  std::vector<double> member_out_;          // a member's chunk, before the mean
   data::Normalisation norm_;
-  double T_;
+  double model_command_s_;  // what the model is told (a time map's, or the trial's command)
   int task_;
   TemporalEnsemble ensemble_;
   double lo_ = 0.0, hi_ = 1.0;

@@ -19,7 +19,7 @@ nlohmann::json RunRolloutStage(const RolloutJob& job) {
   RolloutResult r;
   {
     const StopSignals stop_signals;  // SIGINT/SIGTERM: the replica held at the next tick, the rollout written
-    r = Rollout(model, job.model_file, config, job.task, job.time_s, job.options);
+    r = Rollout(model, job.model_file, config, job.task, job.commanded_time_s, job.options);
   }
   nlohmann::json summary = RolloutSummary(r);
   summary["out"] = job.out;
@@ -33,7 +33,7 @@ nlohmann::json RunRolloutStage(const RolloutJob& job) {
                                 {"config", RunConfigToJson(config)},
                                 {"record_config", record::RecordConfigToJson(config.record)},
                                 {"task", job.task},
-                                {"time_s", job.time_s},
+                                {"time_s", job.commanded_time_s},
                                 {"seed", job.options.perturbation.seed},
                                 {"realtime", job.options.realtime},
                                 {"summary", summary}});

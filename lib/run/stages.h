@@ -17,7 +17,7 @@ struct RolloutJob {
   std::string config_file;  // the run config
   std::string model_file;   // a model.h5 or a manifest (an ensemble, a time map)
   std::string task;
-  double time_s = 0.0;  // judged at it; a time map tells the model the command that writes it
+  double commanded_time_s = 0.0;  // judged at it; a time map tells the model the command that writes it
   std::string out;
   RolloutOptions options;
 };
