@@ -239,6 +239,58 @@ void ExpectKeysAsSchema(const nlohmann::json& written, const nlohmann::json& sch
       ADD_FAILURE() << where << "/" << key << ": in the schema but never written back";
 }
 
+// A config described once (core/config_fields.h): each described key is the schema's, of the schema's type,
+// with the schema's bounds (minimum, maximum, exclusiveMinimum; an array's on its items) and choices (enum),
+// so that the range a reader enforces is the one the docs state.
+void ExpectFieldsAsSchema(const FieldList& fields, const nlohmann::json& schema, const std::string& where) {
+  for (const FieldSpec& f : fields.specs()) {
+    nlohmann::json node = SchemaNode(schema);
+    std::string rest = f.path.substr(1);
+    for (size_t slash; (slash = rest.find('/')) != std::string::npos; rest = rest.substr(slash + 1))
+      node = SchemaNode(node["properties"][rest.substr(0, slash)]);
+    ASSERT_TRUE(node["properties"].contains(rest)) << where << f.path << ": described but not in the schema";
+    nlohmann::json key = node["properties"][rest];
+    if (!(f.type == "string" && key.contains("enum") && !key.contains("type")))  // an enum needs no type
+      EXPECT_EQ(key.value("type", ""), f.type) << where << f.path;
+    if (f.type == "array") key = key["items"];
+    const bool bounded_low = std::isfinite(f.range.lo), bounded_high = std::isfinite(f.range.hi);
+    EXPECT_EQ(key.contains(f.range.open_low ? "exclusiveMinimum" : "minimum"), bounded_low)
+        << where << f.path;
+    if (bounded_low)
+      EXPECT_EQ(key.value(f.range.open_low ? "exclusiveMinimum" : "minimum", 0.0), f.range.lo)
+          << where << f.path;
+    EXPECT_EQ(key.contains("maximum"), bounded_high) << where << f.path;
+    if (bounded_high) EXPECT_EQ(key.value("maximum", 0.0), f.range.hi) << where << f.path;
+    if (!f.choices.empty()) EXPECT_EQ(key["enum"], nlohmann::json(f.choices)) << where << f.path;
+  }
+}
+
+TEST(ConfigFields, DescribedKeysHaveTheSchemasTypesBoundsAndChoices) {
+  auto schema = [](const std::string& kind) {
+    return JsonReader::ParseFile(std::string(TEMPO_SOURCE_DIR) + "/schemas/" + kind + ".schema.json");
+  };
+  FieldList prepare;
+  prepare::PrepareConfig p;
+  prepare::DescribePrepareConfig(prepare, p);
+  EXPECT_EQ(prepare.specs().size(), 10u);
+  ExpectFieldsAsSchema(prepare, schema("prepare"), "prepare");
+  FieldList train;
+  train::TrainConfig t;
+  train::DescribeTrainConfig(train, t);
+  EXPECT_EQ(train.specs().size(), 19u);
+  ExpectFieldsAsSchema(train, schema("train"), "train");
+  FieldList run;
+  run::SafetyConfig safety;
+  run.Object("safety", [&](Fields& f) { run::DescribeSafetyConfig(f, safety); });
+  EXPECT_EQ(run.specs().size(), 5u);
+  ExpectFieldsAsSchema(run, schema("run"), "run");
+  FieldList evaluate;
+  eval::EvaluateConfig e;
+  eval::DescribeEvaluateConfig(evaluate, e);
+  EXPECT_EQ(evaluate.specs().size(), 6u);
+  ExpectFieldsAsSchema(evaluate, schema("evaluate"), "evaluate");
+}
+
 TEST(ConfigKeys, WrittenBackAreTheSchemasForEveryConfig) {
   auto schema = [](const std::string& kind) {
     return JsonReader::ParseFile(std::string(TEMPO_SOURCE_DIR) + "/schemas/" + kind + ".schema.json");

@@ -42,6 +42,19 @@ std::vector<double> ReadTimes(JsonReader& r, const char* key, std::vector<double
 
 }  // namespace
 
+void DescribeEvaluateConfig(Fields& f, EvaluateConfig& c) {
+  f.Integer("trials", c.trials, Range::Closed(1, 1000));
+  int seed = static_cast<int>(c.seed);
+  f.Integer("seed", seed, Range::Closed(0, 2147483647));
+  c.seed = seed;
+  f.Object("perturbation", [&](Fields& p) {
+    p.Number("start_pose_rad", c.perturbation.start_pose_rad, Range::Closed(0.0, 0.2));
+    p.Number("friction_fraction", c.perturbation.friction_fraction, Range::Closed(0.0, 0.9));
+    p.Number("encoder_noise_rad", c.perturbation.encoder_noise_rad, Range::Closed(0.0, 0.01));
+  });
+  f.Boolean("keep_rollouts", c.keep_rollouts);
+}
+
 EvaluateConfig ReadEvaluateConfig(JsonReader r) {
   EvaluateConfig c;
   const std::string source = r.FileOrInline(
@@ -69,16 +82,8 @@ EvaluateConfig ReadEvaluateConfig(JsonReader r) {
   for (double t : c.extrapolation_times_s)
     if (std::find(c.completion_times_s.begin(), c.completion_times_s.end(), t) != c.completion_times_s.end())
       r.Fail("extrapolation_times_s", "command " + TimeLabel(t) + " s is in completion_times_s too");
-  r.Read("trials", c.trials, Need::kOptional, Range::Closed(1, 1000));
-  int seed = static_cast<int>(c.seed);
-  r.Read("seed", seed, Need::kOptional, Range::Closed(0, 2147483647));
-  c.seed = seed;
-  JsonReader p = r.Object("perturbation", Need::kOptional);
-  p.Read("start_pose_rad", c.perturbation.start_pose_rad, Need::kOptional, Range::Closed(0.0, 0.2));
-  p.Read("friction_fraction", c.perturbation.friction_fraction, Need::kOptional, Range::Closed(0.0, 0.9));
-  p.Read("encoder_noise_rad", c.perturbation.encoder_noise_rad, Need::kOptional, Range::Closed(0.0, 0.01));
-  p.Finish();
-  r.Read("keep_rollouts", c.keep_rollouts, Need::kOptional);
+  FieldReader fields(r);
+  DescribeEvaluateConfig(fields, c);
   r.Finish();
   return c;
 }
@@ -89,17 +94,15 @@ EvaluateConfig LoadEvaluateConfig(const std::string& file) {
 }
 
 nlohmann::json EvaluateConfigToJson(const EvaluateConfig& c) {
-  return {{"run", c.run_source == "inline" ? run::RunConfigToJson(c.run) : nlohmann::json(c.run_source)},
-          {"tasks", c.tasks},
-          {"completion_times_s", c.completion_times_s},
-          {"extrapolation_times_s", c.extrapolation_times_s},
-          {"trials", c.trials},
-          {"seed", c.seed},
-          {"perturbation",
-           {{"start_pose_rad", c.perturbation.start_pose_rad},
-            {"friction_fraction", c.perturbation.friction_fraction},
-            {"encoder_noise_rad", c.perturbation.encoder_noise_rad}}},
-          {"keep_rollouts", c.keep_rollouts}};
+  nlohmann::json j{
+      {"run", c.run_source == "inline" ? run::RunConfigToJson(c.run) : nlohmann::json(c.run_source)},
+      {"tasks", c.tasks},
+      {"completion_times_s", c.completion_times_s},
+      {"extrapolation_times_s", c.extrapolation_times_s}};
+  FieldWriter fields(j);
+  EvaluateConfig copy = c;
+  DescribeEvaluateConfig(fields, copy);
+  return j;
 }
 
 std::vector<TrialSpec> ExpandTrials(const EvaluateConfig& c, size_t models) {

@@ -40,6 +40,9 @@ struct EvaluateConfig {
   bool keep_rollouts = true;  // the first trial of every condition, as rollouts/<model>/<task>_<T>s.h5
 };
 
+// The config's keys described once (core/config_fields.h); `run` (a file or inline), `tasks` and the two
+// lists of commands (checked against each other) are read and written beside it.
+void DescribeEvaluateConfig(Fields& fields, EvaluateConfig& c);
 EvaluateConfig ReadEvaluateConfig(JsonReader reader);
 EvaluateConfig LoadEvaluateConfig(const std::string& file);
 nlohmann::json EvaluateConfigToJson(const EvaluateConfig& c);

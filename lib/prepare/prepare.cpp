@@ -43,20 +43,25 @@ std::string ConditionName(const std::string& task, double time_s) {
 
 }  // namespace
 
+void DescribePrepareConfig(Fields& f, PrepareConfig& c) {
+  f.Integer("model_hz", c.model_hz, Range::Closed(1, 1000));
+  f.Integer("lookahead_steps", c.lookahead_steps, Range::Closed(1, 100));
+  f.Integer("phase_offsets", c.phase_offsets, Range::Closed(1, 1000));
+  f.Number("rate_reference_s", c.rate_reference_s, Range::Closed(0.0, 60.0));
+  f.Number("motion_threshold_rad", c.motion_threshold_rad, Range{0.0, 0.5, true});
+  f.Number("lead_s", c.lead_s, Range::Closed(0.0, 10.0));
+  f.Number("tail_s", c.tail_s, Range::Closed(0.0, 30.0));
+  f.Number("validation_fraction", c.validation_fraction, Range{0.0, 0.5, true});
+  int seed = static_cast<int>(c.seed);
+  f.Integer("seed", seed, Range::Closed(0, 2147483647));
+  c.seed = seed;
+  f.Numbers("normalised_range", c.normalised_range, Range::Closed(-10.0, 10.0), 2);
+}
+
 PrepareConfig ReadPrepareConfig(JsonReader r) {
   PrepareConfig c;
-  r.Read("model_hz", c.model_hz, Need::kOptional, Range::Closed(1, 1000));
-  r.Read("lookahead_steps", c.lookahead_steps, Need::kOptional, Range::Closed(1, 100));
-  r.Read("phase_offsets", c.phase_offsets, Need::kOptional, Range::Closed(1, 1000));
-  r.Read("rate_reference_s", c.rate_reference_s, Need::kOptional, Range::Closed(0.0, 60.0));
-  r.Read("motion_threshold_rad", c.motion_threshold_rad, Need::kOptional, Range{0.0, 0.5, true});
-  r.Read("lead_s", c.lead_s, Need::kOptional, Range::Closed(0.0, 10.0));
-  r.Read("tail_s", c.tail_s, Need::kOptional, Range::Closed(0.0, 30.0));
-  r.Read("validation_fraction", c.validation_fraction, Need::kOptional, Range{0.0, 0.5, true});
-  int seed = static_cast<int>(c.seed);
-  r.Read("seed", seed, Need::kOptional, Range::Closed(0, 2147483647));
-  c.seed = seed;
-  r.Read("normalised_range", c.normalised_range, Need::kOptional, Range::Closed(-10.0, 10.0), 2);
+  FieldReader fields(r);
+  DescribePrepareConfig(fields, c);
   if (c.normalised_range.size() != 2)
     r.Fail("normalised_range",
            "expected [lo, hi], got " + std::to_string(c.normalised_range.size()) + " values");
@@ -85,17 +90,12 @@ PrepareConfig LoadPrepareConfig(const std::string& file) {
 }
 
 nlohmann::json PrepareConfigToJson(const PrepareConfig& c) {
-  return {{"model_hz", c.model_hz},
-          {"lookahead_steps", c.lookahead_steps},
-          {"phase_offsets", c.phase_offsets},
-          {"rate_reference_s", c.rate_reference_s},
-          {"motion_threshold_rad", c.motion_threshold_rad},
-          {"lead_s", c.lead_s},
-          {"tail_s", c.tail_s},
-          {"validation_fraction", c.validation_fraction},
-          {"seed", c.seed},
-          {"normalised_range", c.normalised_range},
-          {"tasks", c.tasks}};
+  nlohmann::json j = nlohmann::json::object();
+  FieldWriter fields(j);
+  PrepareConfig copy = c;
+  DescribePrepareConfig(fields, copy);
+  j["tasks"] = c.tasks;
+  return j;
 }
 
 data::Dataset Prepare(const data::Recording& rec, const PrepareConfig& c, const std::string& file) {

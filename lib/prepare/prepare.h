@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "core/config_fields.h"
 #include "core/json_reader.h"
 #include "core/rates.h"
 #include "data/dataset.h"
@@ -45,6 +46,9 @@ struct PrepareConfig {
   std::vector<std::string> tasks{"A", "B", "C"};
 };
 
+// The config's keys described once (core/config_fields.h): the reader, the writer and the schema test use it.
+// `tasks` (an array of names, each once) is read and written beside it.
+void DescribePrepareConfig(Fields& fields, PrepareConfig& c);
 PrepareConfig ReadPrepareConfig(JsonReader reader);
 PrepareConfig LoadPrepareConfig(const std::string& file);
 nlohmann::json PrepareConfigToJson(const PrepareConfig& c);

@@ -22,6 +22,14 @@ namespace tempo::run {
 
 using Vec3 = Eigen::Vector3d;
 
+void DescribeSafetyConfig(Fields& f, SafetyConfig& c) {
+  f.Number("output_margin", c.output_margin, Range::Closed(0.0, 100.0));
+  f.Number("below_paper_m", c.below_paper_m, Range::Closed(0.0, 0.2));
+  f.Number("saturation_hold_s", c.saturation_hold_s, Range{0.0, 60.0, true});
+  f.Number("deadline_overrun_periods", c.deadline_overrun_periods, Range{0.0, 1000.0, true});
+  f.Number("velocity_limit_radps", c.velocity_limit_radps, Range{0.0, 1000.0, true});
+}
+
 RunConfig ReadRunConfig(JsonReader r) {
   RunConfig c;
   const std::string source = r.FileOrInline(
@@ -33,14 +41,7 @@ RunConfig ReadRunConfig(JsonReader r) {
   } else {
     c.record_source = source;
   }
-  JsonReader s = r.Object("safety", Need::kOptional);
-  s.Read("output_margin", c.safety.output_margin, Need::kOptional, Range::Closed(0.0, 100.0));
-  s.Read("below_paper_m", c.safety.below_paper_m, Need::kOptional, Range::Closed(0.0, 0.2));
-  s.Read("saturation_hold_s", c.safety.saturation_hold_s, Need::kOptional, Range{0.0, 60.0, true});
-  s.Read("deadline_overrun_periods", c.safety.deadline_overrun_periods, Need::kOptional,
-         Range{0.0, 1000.0, true});
-  s.Read("velocity_limit_radps", c.safety.velocity_limit_radps, Need::kOptional, Range{0.0, 1000.0, true});
-  s.Finish();
+  FieldReader(r).Object("safety", [&](Fields& f) { DescribeSafetyConfig(f, c.safety); });
   r.Read("duration_margin_s", c.duration_margin_s, Need::kOptional, Range::Closed(0.0, 60.0));
   r.Read("chunk_ensemble_m", c.chunk_ensemble_m, Need::kOptional, Range::Closed(-10.0, 10.0));
   if (r.Has("replica_gains")) {  // a key left out keeps the simulator's
@@ -92,14 +93,10 @@ std::vector<std::string> NamedFiles(const RunConfig& c, const std::vector<std::s
 nlohmann::json RunConfigToJson(const RunConfig& c) {
   nlohmann::json j{{"record", c.record_source == "inline" ? record::RecordConfigToJson(c.record)
                                                           : nlohmann::json(c.record_source)},
-                   {"safety",
-                    {{"output_margin", c.safety.output_margin},
-                     {"below_paper_m", c.safety.below_paper_m},
-                     {"saturation_hold_s", c.safety.saturation_hold_s},
-                     {"deadline_overrun_periods", c.safety.deadline_overrun_periods},
-                     {"velocity_limit_radps", c.safety.velocity_limit_radps}}},
                    {"duration_margin_s", c.duration_margin_s},
                    {"chunk_ensemble_m", c.chunk_ensemble_m}};
+  SafetyConfig safety = c.safety;
+  FieldWriter(j).Object("safety", [&](Fields& f) { DescribeSafetyConfig(f, safety); });
   if (const auto& g = c.replica_gains) j["replica_gains"] = {{"kp", g->kp}, {"kd", g->kd}, {"kf", g->kf}};
   if (c.device) j["device"] = device::LinkToJson(*c.device);
   return j;
@@ -383,7 +380,8 @@ RolloutResult Rollout(const model::ModelArtifact& m, const std::string& model_fi
 }
 
 const data::Demonstration& BaselineDemonstration(const data::Recording& rec, const std::string& file,
-                                                 const std::string& task, double commanded_time_s, int trial) {
+                                                 const std::string& task, double commanded_time_s,
+                                                 int trial) {
   const double T = commanded_time_s;
   double nearest = std::numeric_limits<double>::infinity();
   for (const auto& d : rec.demos)

@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "control/bilateral.h"
+#include "core/config_fields.h"
 #include "data/recording.h"
 #include "device/link.h"
 #include "judge/judge.h"
@@ -50,6 +51,9 @@ struct SafetyConfig {
   // Measured joint velocity; the demonstrations' fastest joint moves at about 1.6 rad/s.
   double velocity_limit_radps = 10.0;
 };
+
+// The safety keys described once (core/config_fields.h): the run config's reader, writer and schema test.
+void DescribeSafetyConfig(Fields& fields, SafetyConfig& c);
 
 // The files a rollout reads beside its configs, read once: the letters' templates (A, B, C of the record
 // config's letters_dir) and the judge over them. (The robot file is the sim config's: sim::SimConfig::robot.)

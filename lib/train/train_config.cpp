@@ -2,39 +2,44 @@
 
 namespace tempo::train {
 
+void DescribeTrainConfig(Fields& f, TrainConfig& c) {
+  f.Integer("layers", c.layers, Range::Closed(1, 64));
+  f.Integer("hidden", c.hidden, Range::Closed(1, 4096));
+  f.Integer("iterations", c.iterations, Range::Closed(1, 10000000));
+  f.Integer("batch_size", c.batch_size, Range::Closed(1, 100000));
+  f.Number("learning_rate", c.learning_rate, Range{0.0, 1.0, true});
+  f.Integer("window_steps", c.window_steps, Range::Closed(0, 1000000));
+  f.Choice("window_start", c.window_start, {"beginning", "random"});
+  f.Choice("pad", c.pad, {"hold", "mask"});
+  f.Integer("validation_every", c.validation_every, Range::Closed(1, 10000000));
+  f.Integer("checkpoint_every", c.checkpoint_every, Range::Closed(1, 10000000));
+  f.Integer("snapshot_every", c.snapshot_every, Range::Closed(0, 10000000));
+  int seed = static_cast<int>(c.seed);
+  f.Integer("seed", seed, Range::Closed(0, 2147483647));
+  c.seed = seed;
+  f.Integer("threads", c.threads, Range::Closed(0, 256));
+  f.Choice("lstm", c.lstm, {"fused", "libtorch"});
+  f.Number("first_window_fraction", c.first_window_fraction, Range::Closed(0.0, 1.0));
+  f.Number("input_noise", c.input_noise, Range::Closed(0.0, 1.0));
+  f.Number("ema_decay", c.ema_decay, Range::Closed(0.0, 0.99999));
+  f.Integer("chunk_steps", c.chunk_steps, Range::Closed(1, 100));
+  f.Boolean("phase_input", c.phase_input);
+}
+
 TrainConfig ReadTrainConfig(JsonReader r, std::optional<model::Variant> variant_override) {
   TrainConfig c;
   std::string variant = model::VariantName(c.variant);
   r.ReadChoice("variant", variant, Need::kOptional, model::VariantNames());
   c.variant = variant_override ? *variant_override : *model::ParseVariant(variant);
-  r.Read("layers", c.layers, Need::kOptional, Range::Closed(1, 64));
-  r.Read("hidden", c.hidden, Need::kOptional, Range::Closed(1, 4096));
-  r.Read("iterations", c.iterations, Need::kOptional, Range::Closed(1, 10000000));
-  r.Read("batch_size", c.batch_size, Need::kOptional, Range::Closed(1, 100000));
-  r.Read("learning_rate", c.learning_rate, Need::kOptional, Range{0.0, 1.0, true});
-  r.Read("window_steps", c.window_steps, Need::kOptional, Range::Closed(0, 1000000));
-  r.ReadChoice("window_start", c.window_start, Need::kOptional, {"beginning", "random"});
-  r.ReadChoice("pad", c.pad, Need::kOptional, {"hold", "mask"});
-  r.Read("validation_every", c.validation_every, Need::kOptional, Range::Closed(1, 10000000));
-  r.Read("checkpoint_every", c.checkpoint_every, Need::kOptional, Range::Closed(1, 10000000));
-  r.Read("snapshot_every", c.snapshot_every, Need::kOptional, Range::Closed(0, 10000000));
-  int seed = static_cast<int>(c.seed);
-  r.Read("seed", seed, Need::kOptional, Range::Closed(0, 2147483647));
-  c.seed = seed;
-  r.Read("threads", c.threads, Need::kOptional, Range::Closed(0, 256));
-  r.ReadChoice("lstm", c.lstm, Need::kOptional, {"fused", "libtorch"});
-  r.Read("first_window_fraction", c.first_window_fraction, Need::kOptional, Range::Closed(0.0, 1.0));
-  r.Read("input_noise", c.input_noise, Need::kOptional, Range::Closed(0.0, 1.0));
-  r.Read("ema_decay", c.ema_decay, Need::kOptional, Range::Closed(0.0, 0.99999));
-  {
+  FieldReader fields(r);
+  DescribeTrainConfig(fields, c);
+  {  // written back only where a quantity has its own level (< 0: input_noise's)
     JsonReader by = r.Object("input_noise_by_quantity", Need::kOptional);
     by.Read("q_rad", c.input_noise_q, Need::kOptional, Range::Closed(0.0, 1.0));
     by.Read("dq_radps", c.input_noise_dq, Need::kOptional, Range::Closed(0.0, 1.0));
     by.Read("tau_res_Nm", c.input_noise_tau, Need::kOptional, Range::Closed(0.0, 1.0));
     by.Finish();
   }
-  r.Read("chunk_steps", c.chunk_steps, Need::kOptional, Range::Closed(1, 100));
-  r.Read("phase_input", c.phase_input, Need::kOptional);
   model::ModelSpec spec;
   spec.variant = c.variant;
   spec.layers = c.layers;
@@ -59,27 +64,11 @@ nlohmann::json TrainConfigToJson(const TrainConfig& c) {
   for (const auto& [key, v] : {std::pair{"q_rad", c.input_noise_q}, std::pair{"dq_radps", c.input_noise_dq},
                                std::pair{"tau_res_Nm", c.input_noise_tau}})
     if (v >= 0.0) by[key] = v;
-  return {{"variant", model::VariantName(c.variant)},
-          {"layers", c.layers},
-          {"hidden", c.hidden},
-          {"iterations", c.iterations},
-          {"batch_size", c.batch_size},
-          {"learning_rate", c.learning_rate},
-          {"window_steps", c.window_steps},
-          {"window_start", c.window_start},
-          {"pad", c.pad},
-          {"validation_every", c.validation_every},
-          {"checkpoint_every", c.checkpoint_every},
-          {"snapshot_every", c.snapshot_every},
-          {"seed", c.seed},
-          {"threads", c.threads},
-          {"lstm", c.lstm},
-          {"first_window_fraction", c.first_window_fraction},
-          {"input_noise", c.input_noise},
-          {"input_noise_by_quantity", by},
-          {"chunk_steps", c.chunk_steps},
-          {"phase_input", c.phase_input},
-          {"ema_decay", c.ema_decay}};
+  nlohmann::json j{{"variant", model::VariantName(c.variant)}, {"input_noise_by_quantity", by}};
+  FieldWriter fields(j);
+  TrainConfig copy = c;
+  DescribeTrainConfig(fields, copy);
+  return j;
 }
 
 }  // namespace tempo::train

@@ -28,9 +28,9 @@
 // end its last, the writer at rest), all in the loss. tempo-run executes the chunks with a temporal ensemble
 // (run/ensemble.h).
 //
-// phase_input (off by default) gives the first layer the letter's clock, min(t / T, 1.1) with t the time since
-// the sequence's start (a rollout's start), beside the response (issue "autonomy", remedy 1: where the model
-// stands in the letter). Random windows get the phase of where they start. No noise on it.
+// phase_input (off by default) gives the first layer the letter's clock, min(t / T, 1.1) with t the time
+// since the sequence's start (a rollout's start), beside the response (issue "autonomy", remedy 1: where the
+// model stands in the letter). Random windows get the phase of where they start. No noise on it.
 //
 // lstm picks the implementation of the LSTM stacks: "fused" (train/fused_lstm.h, the default) or "libtorch"
 // (torch::nn::LSTM, the reference). Both compute the same function from the same initial weights.
@@ -41,6 +41,7 @@
 #include <optional>
 #include <string>
 
+#include "core/config_fields.h"
 #include "core/json_reader.h"
 #include "model/model_spec.h"
 
@@ -67,7 +68,8 @@ struct TrainConfig {
   std::string lstm = "fused";          // or "libtorch"
   double first_window_fraction = 0.0;  // of random windows, those from the sequence's first step
   double input_noise = 0.0;  // std of the noise on the response inputs, fraction of the normalised range
-  // Per quantity (angles, velocities, torques of the three joints), in place of input_noise; < 0 = input_noise.
+  // Per quantity (angles, velocities, torques of the three joints), in place of input_noise; < 0 =
+  // input_noise.
   double input_noise_q = -1.0, input_noise_dq = -1.0, input_noise_tau = -1.0;
   int chunk_steps = 1;       // model steps predicted at once (action chunk); 1 = the paper's one step
   bool phase_input = false;  // the letter's clock as an input (model/model_spec.h)
@@ -81,6 +83,10 @@ struct TrainConfig {
 
 // `variant`, when given, overrides the config's (tempo-train --variant) before the layers are checked
 // against it.
+// The config's keys described once (core/config_fields.h): the reader, the writer and the schema test use it.
+// `variant` (a --variant may override it) and `input_noise_by_quantity` (written only where set) are read
+// and written beside it.
+void DescribeTrainConfig(Fields& fields, TrainConfig& c);
 TrainConfig ReadTrainConfig(JsonReader reader, std::optional<model::Variant> variant = std::nullopt);
 TrainConfig LoadTrainConfig(const std::string& file, std::optional<model::Variant> variant = std::nullopt);
 nlohmann::json TrainConfigToJson(const TrainConfig& c);

@@ -1,0 +1,116 @@
+// A config described once. A config's `Describe(Fields&, Config&)` names each of its keys with the struct
+// field that holds it and what it may be (a range, a choice); from that one description come the strict
+// reader (FieldReader over a JsonReader: absent keys keep their defaults, unknown keys are the reader's
+// Finish()'s), the writer (FieldWriter: what outputs record as their provenance) and the list of keys with
+// their ranges (FieldList) that a test holds against the JSON Schema. What a description cannot say (a check
+// across keys, a key written only when set, an array of objects) stays in the config's reader and writer,
+// beside it.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/json_reader.h"
+
+namespace tempo {
+
+// What one key may be: a number in a range, one of a few strings, anything of its type (neither).
+struct FieldSpec {
+  std::string path;                  // JSON pointer below the config's root, "/safety/output_margin"
+  std::string type;                  // "number", "integer", "boolean", "string", "array"
+  Range range;                       // numbers and arrays of numbers
+  std::vector<std::string> choices;  // strings
+};
+
+class Fields {
+ public:
+  virtual ~Fields() = default;
+  virtual void Number(const char* key, double& field, Range range) = 0;
+  virtual void Integer(const char* key, int& field, Range range) = 0;
+  virtual void Boolean(const char* key, bool& field) = 0;
+  virtual void Text(const char* key, std::string& field) = 0;
+  virtual void Choice(const char* key, std::string& field, const std::vector<std::string>& choices) = 0;
+  // An array of numbers of at least `min_size`, each in `range`.
+  virtual void Numbers(const char* key, std::vector<double>& field, Range range, size_t min_size) = 0;
+  // A nested object, described by `describe` (a key left out keeps every default below it).
+  virtual void Object(const char* key, const std::function<void(Fields&)>& describe) = 0;
+};
+
+// Reads every described key that is present (optional, the default kept otherwise) through `r`.
+class FieldReader : public Fields {
+ public:
+  explicit FieldReader(JsonReader& r) : r_(r) {}
+  void Number(const char* key, double& f, Range range) override { r_.Read(key, f, Need::kOptional, range); }
+  void Integer(const char* key, int& f, Range range) override { r_.Read(key, f, Need::kOptional, range); }
+  void Boolean(const char* key, bool& f) override { r_.Read(key, f, Need::kOptional); }
+  void Text(const char* key, std::string& f) override { r_.Read(key, f, Need::kOptional); }
+  void Choice(const char* key, std::string& f, const std::vector<std::string>& choices) override {
+    r_.ReadChoice(key, f, Need::kOptional, choices);
+  }
+  void Numbers(const char* key, std::vector<double>& f, Range range, size_t min_size) override {
+    r_.Read(key, f, Need::kOptional, range, min_size);
+  }
+  void Object(const char* key, const std::function<void(Fields&)>& describe) override {
+    JsonReader nested = r_.Object(key, Need::kOptional);
+    FieldReader reader(nested);
+    describe(reader);
+    nested.Finish();
+  }
+
+ private:
+  JsonReader& r_;
+};
+
+// Writes every described key into `j`.
+class FieldWriter : public Fields {
+ public:
+  explicit FieldWriter(nlohmann::json& j) : j_(j) {}
+  void Number(const char* key, double& f, Range) override { j_[key] = f; }
+  void Integer(const char* key, int& f, Range) override { j_[key] = f; }
+  void Boolean(const char* key, bool& f) override { j_[key] = f; }
+  void Text(const char* key, std::string& f) override { j_[key] = f; }
+  void Choice(const char* key, std::string& f, const std::vector<std::string>&) override { j_[key] = f; }
+  void Numbers(const char* key, std::vector<double>& f, Range, size_t) override { j_[key] = f; }
+  void Object(const char* key, const std::function<void(Fields&)>& describe) override {
+    nlohmann::json nested = nlohmann::json::object();
+    FieldWriter writer(nested);
+    describe(writer);
+    j_[key] = nested;
+  }
+
+ private:
+  nlohmann::json& j_;
+};
+
+// Lists every described key with what it may be.
+class FieldList : public Fields {
+ public:
+  explicit FieldList(std::string prefix = "") : prefix_(std::move(prefix)) {}
+  void Number(const char* key, double&, Range range) override { Add(key, "number", range); }
+  void Integer(const char* key, int&, Range range) override { Add(key, "integer", range); }
+  void Boolean(const char* key, bool&) override { Add(key, "boolean", Range::Any()); }
+  void Text(const char* key, std::string&) override { Add(key, "string", Range::Any()); }
+  void Choice(const char* key, std::string&, const std::vector<std::string>& choices) override {
+    Add(key, "string", Range::Any());
+    specs_.back().choices = choices;
+  }
+  void Numbers(const char* key, std::vector<double>&, Range range, size_t) override {
+    Add(key, "array", range);
+  }
+  void Object(const char* key, const std::function<void(Fields&)>& describe) override {
+    FieldList nested(prefix_ + "/" + key);
+    describe(nested);
+    specs_.insert(specs_.end(), nested.specs_.begin(), nested.specs_.end());
+  }
+  const std::vector<FieldSpec>& specs() const { return specs_; }
+
+ private:
+  void Add(const char* key, const char* type, Range range) {
+    specs_.push_back({prefix_ + "/" + key, type, range, {}});
+  }
+  std::string prefix_;
+  std::vector<FieldSpec> specs_;
+};
+
+}  // namespace tempo
