@@ -250,6 +250,8 @@ void ExpectFieldsAsSchema(const FieldList& fields, const nlohmann::json& schema,
       node = SchemaNode(node["properties"][rest.substr(0, slash)]);
     ASSERT_TRUE(node["properties"].contains(rest)) << where << f.path << ": described but not in the schema";
     nlohmann::json key = node["properties"][rest];
+    if (key.contains("$ref") && key["$ref"].get<std::string>().rfind("#/", 0) == 0)  // within the schema
+      key = schema.at(nlohmann::json::json_pointer(key["$ref"].get<std::string>().substr(1)));
     if (!(f.type == "string" && key.contains("enum") && !key.contains("type")))  // an enum needs no type
       EXPECT_EQ(key.value("type", ""), f.type) << where << f.path;
     if (f.type == "array") key = key["items"];
@@ -284,6 +286,16 @@ TEST(ConfigFields, DescribedKeysHaveTheSchemasTypesBoundsAndChoices) {
   run.Object("safety", [&](Fields& f) { run::DescribeSafetyConfig(f, safety); });
   EXPECT_EQ(run.specs().size(), 5u);
   ExpectFieldsAsSchema(run, schema("run"), "run");
+  FieldList sim;
+  sim::SimConfig s;
+  sim::DescribeSimConfig(sim, s);
+  EXPECT_EQ(sim.specs().size(), 20u);
+  ExpectFieldsAsSchema(sim, schema("sim"), "sim");
+  FieldList record;
+  writing::OperatorConfig op;
+  record.Object("operator", [&](Fields& f) { record::DescribeOperatorConfig(f, op); });
+  EXPECT_EQ(record.specs().size(), 20u);
+  ExpectFieldsAsSchema(record, schema("record"), "record");
   FieldList evaluate;
   eval::EvaluateConfig e;
   eval::DescribeEvaluateConfig(evaluate, e);

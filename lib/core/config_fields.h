@@ -7,6 +7,8 @@
 // beside it.
 #pragma once
 
+#include <array>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -31,10 +33,18 @@ class Fields {
   virtual void Boolean(const char* key, bool& field) = 0;
   virtual void Text(const char* key, std::string& field) = 0;
   virtual void Choice(const char* key, std::string& field, const std::vector<std::string>& choices) = 0;
-  // An array of numbers of at least `min_size`, each in `range`.
+  // An array of numbers of at least `min_size`, each in `range`; exactly three.
   virtual void Numbers(const char* key, std::vector<double>& field, Range range, size_t min_size) = 0;
+  virtual void Triple(const char* key, std::array<double, 3>& field, Range range) = 0;
+  virtual void Pair(const char* key, std::array<double, 2>& field, Range range) = 0;
   // A nested object, described by `describe` (a key left out keeps every default below it).
   virtual void Object(const char* key, const std::function<void(Fields&)>& describe) = 0;
+  // A check across keys, made where the values were read: the reader fails at `key` with `what`.
+  virtual void Require(bool ok, const char* key, const std::string& what) {
+    (void)ok;
+    (void)key;
+    (void)what;
+  }
 };
 
 // Reads every described key that is present (optional, the default kept otherwise) through `r`.
@@ -50,6 +60,15 @@ class FieldReader : public Fields {
   }
   void Numbers(const char* key, std::vector<double>& f, Range range, size_t min_size) override {
     r_.Read(key, f, Need::kOptional, range, min_size);
+  }
+  void Triple(const char* key, std::array<double, 3>& f, Range range) override {
+    r_.Read(key, f, Need::kOptional, range);
+  }
+  void Pair(const char* key, std::array<double, 2>& f, Range range) override {
+    r_.Read(key, f, Need::kOptional, range);
+  }
+  void Require(bool ok, const char* key, const std::string& what) override {
+    if (!ok) r_.Fail(key, what);
   }
   void Object(const char* key, const std::function<void(Fields&)>& describe) override {
     JsonReader nested = r_.Object(key, Need::kOptional);
@@ -72,6 +91,8 @@ class FieldWriter : public Fields {
   void Text(const char* key, std::string& f) override { j_[key] = f; }
   void Choice(const char* key, std::string& f, const std::vector<std::string>&) override { j_[key] = f; }
   void Numbers(const char* key, std::vector<double>& f, Range, size_t) override { j_[key] = f; }
+  void Triple(const char* key, std::array<double, 3>& f, Range) override { j_[key] = f; }
+  void Pair(const char* key, std::array<double, 2>& f, Range) override { j_[key] = f; }
   void Object(const char* key, const std::function<void(Fields&)>& describe) override {
     nlohmann::json nested = nlohmann::json::object();
     FieldWriter writer(nested);
@@ -98,6 +119,8 @@ class FieldList : public Fields {
   void Numbers(const char* key, std::vector<double>&, Range range, size_t) override {
     Add(key, "array", range);
   }
+  void Triple(const char* key, std::array<double, 3>&, Range range) override { Add(key, "array", range); }
+  void Pair(const char* key, std::array<double, 2>&, Range range) override { Add(key, "array", range); }
   void Object(const char* key, const std::function<void(Fields&)>& describe) override {
     FieldList nested(prefix_ + "/" + key);
     describe(nested);

@@ -22,6 +22,7 @@
 #include "core/json_reader.h"
 #include "data/recording.h"
 #include "model/artifact.h"
+#include "core/config_fields.h"
 #include "run/rollout.h"
 
 namespace tempo::eval {

@@ -4,67 +4,53 @@
 
 namespace tempo::record {
 
+void DescribeOperatorConfig(Fields& f, writing::OperatorConfig& o) {
+  f.Number("hand_stiffness_Npm", o.hand_stiffness_Npm, Range::Positive());
+  f.Number("hand_damping_Nspm", o.hand_damping_Nspm, Range::NonNegative());
+  f.Number("lag_correction_s", o.lag_correction_s, Range::Closed(0.0, 10.0));
+  f.Number("lag_push_max_N", o.lag_push_max_N, Range::Closed(0.0, 5.0));
+  f.Number("press_depth_mm", o.press_depth_mm, Range::Closed(0.0, 20.0));
+  f.Number("lift_height_mm", o.lift_height_mm, Range::Closed(0.5, 50.0));
+  f.Number("segment_overhead_mm", o.segment_overhead_mm, Range::NonNegative());
+  f.Number("idle_before_s", o.idle_before_s, Range::Closed(0.0, 10.0));
+  f.Number("tail_s", o.tail_s, Range::Closed(0.0, 10.0));
+  f.Pair("letter_center_m", o.letter_center_m, Range::Closed(-0.5, 0.5));
+  f.Object("variability", [&](Fields& v) {
+    auto& var = o.variability;
+    v.Number("completion_time_fraction", var.completion_time_fraction, Range::Closed(0.0, 0.3));
+    v.Number("segment_time_fraction", var.segment_time_fraction, Range::Closed(0.0, 0.3));
+    v.Number("placement_mm", var.placement_mm, Range::Closed(0.0, 10.0));
+    v.Number("scale_fraction", var.scale_fraction, Range::Closed(0.0, 0.3));
+    v.Number("stroke_offset_mm", var.stroke_offset_mm, Range::Closed(0.0, 5.0));
+    v.Number("press_depth_fraction", var.press_depth_fraction, Range::Closed(0.0, 0.5));
+    v.Number("start_pose_rad", var.start_pose_rad, Range::Closed(0.0, 0.1));
+  });
+  f.Object("disturbance", [&](Fields& d) {
+    d.Number("force_N", o.disturbance.force_N, Range::Closed(0.0, 5.0));
+    d.Number("pulse_s", o.disturbance.pulse_s, Range::Closed(0.01, 2.0));
+    d.Number("interval_s", o.disturbance.interval_s, Range::Closed(0.05, 60.0));
+    d.Require(o.disturbance.pulse_s <= o.disturbance.interval_s, "pulse_s",
+              "a pulse must fit in its interval (pulse_s <= interval_s)");
+  });
+}
+
 writing::OperatorConfig ReadOperatorConfig(JsonReader r) {
   writing::OperatorConfig o;
-  r.Read("hand_stiffness_Npm", o.hand_stiffness_Npm, Need::kOptional, Range::Positive());
-  r.Read("hand_damping_Nspm", o.hand_damping_Nspm, Need::kOptional, Range::NonNegative());
-  r.Read("lag_correction_s", o.lag_correction_s, Need::kOptional, Range::Closed(0.0, 10.0));
-  r.Read("lag_push_max_N", o.lag_push_max_N, Need::kOptional, Range::Closed(0.0, 5.0));
+  FieldReader fields(r);
+  DescribeOperatorConfig(fields, o);
   std::string time_law = o.time_law == writing::TimeLaw::kSteady ? "steady" : "minimum_jerk";
   r.ReadChoice("time_law", time_law, Need::kOptional, {"minimum_jerk", "steady"});
   o.time_law = time_law == "steady" ? writing::TimeLaw::kSteady : writing::TimeLaw::kMinimumJerk;
   r.Read("start_stop_s", o.start_stop_s, Need::kOptional, Range::Closed(0.01, 5.0));
-  r.Read("press_depth_mm", o.press_depth_mm, Need::kOptional, Range::Closed(0.0, 20.0));
-  r.Read("lift_height_mm", o.lift_height_mm, Need::kOptional, Range::Closed(0.5, 50.0));
-  r.Read("segment_overhead_mm", o.segment_overhead_mm, Need::kOptional, Range::NonNegative());
-  r.Read("idle_before_s", o.idle_before_s, Need::kOptional, Range::Closed(0.0, 10.0));
-  r.Read("tail_s", o.tail_s, Need::kOptional, Range::Closed(0.0, 10.0));
-  r.Read("letter_center_m", o.letter_center_m, Need::kOptional, Range::Closed(-0.5, 0.5));
-  JsonReader v = r.Object("variability", Need::kOptional);
-  auto& var = o.variability;
-  v.Read("completion_time_fraction", var.completion_time_fraction, Need::kOptional, Range::Closed(0.0, 0.3));
-  v.Read("segment_time_fraction", var.segment_time_fraction, Need::kOptional, Range::Closed(0.0, 0.3));
-  v.Read("placement_mm", var.placement_mm, Need::kOptional, Range::Closed(0.0, 10.0));
-  v.Read("scale_fraction", var.scale_fraction, Need::kOptional, Range::Closed(0.0, 0.3));
-  v.Read("stroke_offset_mm", var.stroke_offset_mm, Need::kOptional, Range::Closed(0.0, 5.0));
-  v.Read("press_depth_fraction", var.press_depth_fraction, Need::kOptional, Range::Closed(0.0, 0.5));
-  v.Read("start_pose_rad", var.start_pose_rad, Need::kOptional, Range::Closed(0.0, 0.1));
-  v.Finish();
-  JsonReader d = r.Object("disturbance", Need::kOptional);
-  d.Read("force_N", o.disturbance.force_N, Need::kOptional, Range::Closed(0.0, 5.0));
-  d.Read("pulse_s", o.disturbance.pulse_s, Need::kOptional, Range::Closed(0.01, 2.0));
-  d.Read("interval_s", o.disturbance.interval_s, Need::kOptional, Range::Closed(0.05, 60.0));
-  if (o.disturbance.pulse_s > o.disturbance.interval_s)
-    d.Fail("pulse_s", "a pulse must fit in its interval (pulse_s <= interval_s)");
-  d.Finish();
   r.Finish();
   return o;
 }
 
 nlohmann::json OperatorConfigToJson(const writing::OperatorConfig& o) {
-  const auto& v = o.variability;
-  nlohmann::json j{{"hand_stiffness_Npm", o.hand_stiffness_Npm},
-                   {"hand_damping_Nspm", o.hand_damping_Nspm},
-                   {"lag_correction_s", o.lag_correction_s},
-                   {"lag_push_max_N", o.lag_push_max_N},
-                   {"press_depth_mm", o.press_depth_mm},
-                   {"lift_height_mm", o.lift_height_mm},
-                   {"segment_overhead_mm", o.segment_overhead_mm},
-                   {"idle_before_s", o.idle_before_s},
-                   {"tail_s", o.tail_s},
-                   {"letter_center_m", o.letter_center_m},
-                   {"variability",
-                    {{"completion_time_fraction", v.completion_time_fraction},
-                     {"segment_time_fraction", v.segment_time_fraction},
-                     {"placement_mm", v.placement_mm},
-                     {"scale_fraction", v.scale_fraction},
-                     {"stroke_offset_mm", v.stroke_offset_mm},
-                     {"press_depth_fraction", v.press_depth_fraction},
-                     {"start_pose_rad", v.start_pose_rad}}},
-                   {"disturbance",
-                    {{"force_N", o.disturbance.force_N},
-                     {"pulse_s", o.disturbance.pulse_s},
-                     {"interval_s", o.disturbance.interval_s}}}};
+  nlohmann::json j = nlohmann::json::object();
+  FieldWriter fields(j);
+  writing::OperatorConfig copy = o;
+  DescribeOperatorConfig(fields, copy);
   // The steady time law only where it is on: the default operator's config, and so the recordings and
   // grids made with it, read as before the option existed.
   if (o.time_law == writing::TimeLaw::kSteady) {

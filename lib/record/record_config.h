@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "core/config_fields.h"
 #include "device/link.h"
 #include "judge/judge.h"
 #include "sim/sim_config.h"
@@ -36,6 +37,9 @@ struct RecordConfig {
 RecordConfig ReadRecordConfig(JsonReader reader);
 RecordConfig LoadRecordConfig(const std::string& file);
 nlohmann::json RecordConfigToJson(const RecordConfig& c);
+// The operator's keys described once (core/config_fields.h); `time_law` and `start_stop_s` (written only for
+// the steady law) are read and written beside it.
+void DescribeOperatorConfig(Fields& fields, writing::OperatorConfig& o);
 writing::OperatorConfig ReadOperatorConfig(JsonReader reader);
 nlohmann::json OperatorConfigToJson(const writing::OperatorConfig& o);
 

@@ -30,6 +30,42 @@ std::shared_ptr<const robot::RobotParameters> ReadRobot(const JsonReader& r, con
 
 }  // namespace
 
+void DescribeSimConfig(Fields& f, SimConfig& c) {
+  f.Integer("control_rate_hz", c.rates.control_hz, Range::Closed(100, 10000));
+  f.Integer("plant_substeps", c.rates.plant_substeps, Range::Closed(1, 100));
+  f.Object("bilateral", [&](Fields& g) {
+    g.Number("kp", c.gains.kp, Range::NonNegative());
+    g.Number("kd", c.gains.kd, Range::NonNegative());
+    g.Number("kf", c.gains.kf, Range::NonNegative());
+  });
+  f.Object("observers", [&](Fields& o) {
+    o.Number("velocity_cutoff_radps", c.arm.cutoffs.velocity_radps, Range::Closed(1.0, 5000.0));
+    o.Number("dob_cutoff_radps", c.arm.cutoffs.dob_radps, Range::Closed(1.0, 5000.0));
+    o.Number("rfob_cutoff_radps", c.arm.cutoffs.rfob_radps, Range::Closed(1.0, 5000.0));
+  });
+  f.Object("nominal_mismatch", [&](Fields& m) {
+    m.Number("inertia", c.arm.mismatch.inertia, Range::Closed(-0.5, 0.5));
+    m.Number("gravity", c.arm.mismatch.gravity, Range::Closed(-0.5, 0.5));
+    m.Number("friction", c.arm.mismatch.friction, Range::Closed(-1.0, 1.0));
+  });
+  std::array<double, 3> pose = ToArray(c.arm.nominal_pose_rad);
+  f.Triple("nominal_pose_rad", pose, Range::Closed(-3.2, 3.2));
+  c.arm.nominal_pose_rad = Vec3(pose[0], pose[1], pose[2]);
+  f.Number("encoder_noise_rad", c.arm.encoder_noise_rad, Range::Closed(0.0, 0.01));
+  f.Object("paper", [&](Fields& p) {
+    p.Number("height_m", c.paper.height_m, Range::Closed(-0.3, 0.3));
+    p.Number("normal_stiffness_Npm", c.paper.normal_stiffness_Npm, Range::Positive());
+    p.Number("normal_damping_Nspm", c.paper.normal_damping_Nspm, Range::NonNegative());
+    p.Number("friction_static", c.paper.friction_static, Range::Closed(0.0, 2.0));
+    p.Number("friction_kinetic", c.paper.friction_kinetic, Range::Closed(0.0, 2.0));
+    p.Number("tangential_stiffness_Npm", c.paper.tangential_stiffness_Npm, Range::Positive());
+    p.Number("tangential_damping_Nspm", c.paper.tangential_damping_Nspm, Range::NonNegative());
+    p.Require(c.paper.friction_kinetic <= c.paper.friction_static, "friction_kinetic",
+              "expected at most friction_static (" + std::to_string(c.paper.friction_static) + "), got " +
+                  std::to_string(c.paper.friction_kinetic));
+  });
+}
+
 SimConfig ReadSimConfig(JsonReader r) {
   SimConfig c;
   r.Read("robot", c.robot_file, Need::kOptional);
@@ -39,49 +75,8 @@ SimConfig ReadSimConfig(JsonReader r) {
     c.robot_overrides = *o;
   }
   c.robot = ReadRobot(r, c);
-  r.Read("control_rate_hz", c.rates.control_hz, Need::kOptional, Range::Closed(100, 10000));
-  r.Read("plant_substeps", c.rates.plant_substeps, Need::kOptional, Range::Closed(1, 100));
-  {
-    JsonReader g = r.Object("bilateral", Need::kOptional);
-    g.Read("kp", c.gains.kp, Need::kOptional, Range::NonNegative());
-    g.Read("kd", c.gains.kd, Need::kOptional, Range::NonNegative());
-    g.Read("kf", c.gains.kf, Need::kOptional, Range::NonNegative());
-    g.Finish();
-  }
-  {
-    JsonReader o = r.Object("observers", Need::kOptional);
-    o.Read("velocity_cutoff_radps", c.arm.cutoffs.velocity_radps, Need::kOptional,
-           Range::Closed(1.0, 5000.0));
-    o.Read("dob_cutoff_radps", c.arm.cutoffs.dob_radps, Need::kOptional, Range::Closed(1.0, 5000.0));
-    o.Read("rfob_cutoff_radps", c.arm.cutoffs.rfob_radps, Need::kOptional, Range::Closed(1.0, 5000.0));
-    o.Finish();
-  }
-  {
-    JsonReader m = r.Object("nominal_mismatch", Need::kOptional);
-    m.Read("inertia", c.arm.mismatch.inertia, Need::kOptional, Range::Closed(-0.5, 0.5));
-    m.Read("gravity", c.arm.mismatch.gravity, Need::kOptional, Range::Closed(-0.5, 0.5));
-    m.Read("friction", c.arm.mismatch.friction, Need::kOptional, Range::Closed(-1.0, 1.0));
-    m.Finish();
-  }
-  std::array<double, 3> pose = ToArray(c.arm.nominal_pose_rad);
-  r.Read("nominal_pose_rad", pose, Need::kOptional, Range::Closed(-3.2, 3.2));
-  c.arm.nominal_pose_rad = Vec3(pose[0], pose[1], pose[2]);
-  r.Read("encoder_noise_rad", c.arm.encoder_noise_rad, Need::kOptional, Range::Closed(0.0, 0.01));
-  {
-    JsonReader p = r.Object("paper", Need::kOptional);
-    p.Read("height_m", c.paper.height_m, Need::kOptional, Range::Closed(-0.3, 0.3));
-    p.Read("normal_stiffness_Npm", c.paper.normal_stiffness_Npm, Need::kOptional, Range::Positive());
-    p.Read("normal_damping_Nspm", c.paper.normal_damping_Nspm, Need::kOptional, Range::NonNegative());
-    p.Read("friction_static", c.paper.friction_static, Need::kOptional, Range::Closed(0.0, 2.0));
-    p.Read("friction_kinetic", c.paper.friction_kinetic, Need::kOptional, Range::Closed(0.0, 2.0));
-    p.Read("tangential_stiffness_Npm", c.paper.tangential_stiffness_Npm, Need::kOptional, Range::Positive());
-    p.Read("tangential_damping_Nspm", c.paper.tangential_damping_Nspm, Need::kOptional, Range::NonNegative());
-    if (c.paper.friction_kinetic > c.paper.friction_static)
-      p.Fail("friction_kinetic", "expected at most friction_static (" +
-                                     std::to_string(c.paper.friction_static) + "), got " +
-                                     std::to_string(c.paper.friction_kinetic));
-    p.Finish();
-  }
+  FieldReader fields(r);
+  DescribeSimConfig(fields, c);
   r.Finish();
   return c;
 }
@@ -92,29 +87,11 @@ SimConfig LoadSimConfig(const std::string& file) {
 }
 
 nlohmann::json SimConfigToJson(const SimConfig& c) {
-  return {{"robot", c.robot_file},
-          {"robot_overrides", c.robot_overrides},
-          {"control_rate_hz", c.rates.control_hz},
-          {"plant_substeps", c.rates.plant_substeps},
-          {"bilateral", {{"kp", c.gains.kp}, {"kd", c.gains.kd}, {"kf", c.gains.kf}}},
-          {"observers",
-           {{"velocity_cutoff_radps", c.arm.cutoffs.velocity_radps},
-            {"dob_cutoff_radps", c.arm.cutoffs.dob_radps},
-            {"rfob_cutoff_radps", c.arm.cutoffs.rfob_radps}}},
-          {"nominal_mismatch",
-           {{"inertia", c.arm.mismatch.inertia},
-            {"gravity", c.arm.mismatch.gravity},
-            {"friction", c.arm.mismatch.friction}}},
-          {"nominal_pose_rad", ToArray(c.arm.nominal_pose_rad)},
-          {"encoder_noise_rad", c.arm.encoder_noise_rad},
-          {"paper",
-           {{"height_m", c.paper.height_m},
-            {"normal_stiffness_Npm", c.paper.normal_stiffness_Npm},
-            {"normal_damping_Nspm", c.paper.normal_damping_Nspm},
-            {"friction_static", c.paper.friction_static},
-            {"friction_kinetic", c.paper.friction_kinetic},
-            {"tangential_stiffness_Npm", c.paper.tangential_stiffness_Npm},
-            {"tangential_damping_Nspm", c.paper.tangential_damping_Nspm}}}};
+  nlohmann::json j{{"robot", c.robot_file}, {"robot_overrides", c.robot_overrides}};
+  FieldWriter fields(j);
+  SimConfig copy = c;
+  DescribeSimConfig(fields, copy);
+  return j;
 }
 
 robot::RobotParameters LoadRobotOf(const SimConfig& c) {

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "control/bilateral.h"
+#include "core/config_fields.h"
 #include "core/json_reader.h"
 #include "core/rates.h"
 #include "sim/arm.h"
@@ -28,6 +29,9 @@ struct SimConfig {
 };
 
 // Strict read of a sim config object (every key optional, defaults as above).
+// The config's keys described once (core/config_fields.h); `robot` and `robot_overrides` (a merge patch on
+// the robot file, read with it) are read and written beside it.
+void DescribeSimConfig(Fields& fields, SimConfig& c);
 SimConfig ReadSimConfig(JsonReader reader);
 SimConfig LoadSimConfig(const std::string& file);
 nlohmann::json SimConfigToJson(const SimConfig& c);
