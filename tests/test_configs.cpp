@@ -268,39 +268,36 @@ void ExpectFieldsAsSchema(const FieldList& fields, const nlohmann::json& schema,
 }
 
 TEST(ConfigFields, DescribedKeysHaveTheSchemasTypesBoundsAndChoices) {
-  auto schema = [](const std::string& kind) {
-    return JsonReader::ParseFile(std::string(TEMPO_SOURCE_DIR) + "/schemas/" + kind + ".schema.json");
+  // `kind`'s schema against what `describe` lists, `keys` of them (a description that lost keys fails too).
+  auto expect = [](const std::string& kind, const std::function<void(Fields&)>& describe, size_t keys) {
+    FieldList fields;
+    describe(fields);
+    EXPECT_EQ(fields.specs().size(), keys) << kind;
+    ExpectFieldsAsSchema(
+        fields, JsonReader::ParseFile(std::string(TEMPO_SOURCE_DIR) + "/schemas/" + kind + ".schema.json"),
+        kind);
   };
-  FieldList prepare;
-  prepare::PrepareConfig p;
-  prepare::DescribePrepareConfig(prepare, p);
-  EXPECT_EQ(prepare.specs().size(), 10u);
-  ExpectFieldsAsSchema(prepare, schema("prepare"), "prepare");
-  FieldList train;
-  train::TrainConfig t;
-  train::DescribeTrainConfig(train, t);
-  EXPECT_EQ(train.specs().size(), 19u);
-  ExpectFieldsAsSchema(train, schema("train"), "train");
-  FieldList run;
-  run::SafetyConfig safety;
-  run.Object("safety", [&](Fields& f) { run::DescribeSafetyConfig(f, safety); });
-  EXPECT_EQ(run.specs().size(), 5u);
-  ExpectFieldsAsSchema(run, schema("run"), "run");
-  FieldList sim;
-  sim::SimConfig s;
-  sim::DescribeSimConfig(sim, s);
-  EXPECT_EQ(sim.specs().size(), 20u);
-  ExpectFieldsAsSchema(sim, schema("sim"), "sim");
-  FieldList record;
+  prepare::PrepareConfig prepare;
+  expect(
+      "prepare", [&](Fields& f) { prepare::DescribePrepareConfig(f, prepare); }, 10);
+  train::TrainConfig train;
+  expect(
+      "train", [&](Fields& f) { train::DescribeTrainConfig(f, train); }, 19);
+  sim::SimConfig sim;
+  expect(
+      "sim", [&](Fields& f) { sim::DescribeSimConfig(f, sim); }, 20);
+  eval::EvaluateConfig evaluate;
+  expect(
+      "evaluate", [&](Fields& f) { eval::DescribeEvaluateConfig(f, evaluate); }, 6);
   writing::OperatorConfig op;
-  record.Object("operator", [&](Fields& f) { record::DescribeOperatorConfig(f, op); });
-  EXPECT_EQ(record.specs().size(), 20u);
-  ExpectFieldsAsSchema(record, schema("record"), "record");
-  FieldList evaluate;
-  eval::EvaluateConfig e;
-  eval::DescribeEvaluateConfig(evaluate, e);
-  EXPECT_EQ(evaluate.specs().size(), 6u);
-  ExpectFieldsAsSchema(evaluate, schema("evaluate"), "evaluate");
+  expect(
+      "record",
+      [&](Fields& f) { f.Object("operator", [&](Fields& o) { record::DescribeOperatorConfig(o, op); }); },
+      20);
+  run::SafetyConfig safety;
+  expect(
+      "run", [&](Fields& f) { f.Object("safety", [&](Fields& s) { run::DescribeSafetyConfig(s, safety); }); },
+      5);
 }
 
 TEST(ConfigKeys, WrittenBackAreTheSchemasForEveryConfig) {
