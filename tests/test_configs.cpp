@@ -294,6 +294,9 @@ TEST(ConfigFields, DescribedKeysHaveTheSchemasTypesBoundsAndChoices) {
       "record",
       [&](Fields& f) { f.Object("operator", [&](Fields& o) { record::DescribeOperatorConfig(o, op); }); },
       20);
+  judge::JudgeConfig judge;
+  expect(
+      "judge", [&](Fields& f) { judge::DescribeJudgeConfig(f, judge); }, 20);
   run::SafetyConfig safety;
   expect(
       "run", [&](Fields& f) { f.Object("safety", [&](Fields& s) { run::DescribeSafetyConfig(s, safety); }); },

@@ -73,60 +73,50 @@ double ClosestPointPercentile(const Polyline& from, const Polyline& to, double p
 
 }  // namespace
 
-JudgeConfig ReadJudgeConfig(JsonReader r) {
-  JudgeConfig c;
-  r.Read("contact_force_N", c.contact_force_N, Need::kOptional, Range::Positive());
-  r.Read("merge_gap_s", c.merge_gap_s, Need::kOptional, Range::Closed(0.0, 1.0));
-  r.Read("min_stroke_s", c.min_stroke_s, Need::kOptional, Range::Closed(0.0, 5.0));
-  r.Read("min_stroke_mm", c.min_stroke_mm, Need::kOptional, Range::Closed(0.0, 50.0));
-  r.Read("onset_displacement_mm", c.onset_displacement_mm, Need::kOptional, Range::Positive());
-  r.Read("resample_points", c.resample_points, Need::kOptional, Range::Closed(8, 10000));
-  r.Read("shape_measure", c.shape_measure, Need::kOptional);
-  if (c.shape_measure != "closest_points" && c.shape_measure != "arc_length")
-    r.Fail("shape_measure", "expected \"closest_points\" or \"arc_length\", got \"" + c.shape_measure + "\"");
-  r.Read("shape_percentile", c.shape_percentile, Need::kOptional, Range::Closed(0.0, 100.0));
-  r.Read("shape_tolerance", c.shape_tolerance, Need::kOptional, Range::Positive());
-  r.Read("stroke_tolerance", c.stroke_tolerance, Need::kOptional, Range::Positive());
-  r.Read("size_ratio_min", c.size_ratio_min, Need::kOptional, Range::Positive());
-  r.Read("size_ratio_max", c.size_ratio_max, Need::kOptional, Range::Positive());
-  r.Read("last_stroke_min_fraction", c.last_stroke_min_fraction, Need::kOptional, Range::Closed(0.0, 1.0));
-  r.Read("stall_speed_fraction", c.stall_speed_fraction, Need::kOptional, Range::Closed(0.0, 1.0));
-  r.Read("stall_speed_floor_mm_s", c.stall_speed_floor_mm_s, Need::kOptional, Range::NonNegative());
-  r.Read("stall_min_s", c.stall_min_s, Need::kOptional, Range::Positive());
-  r.Read("stall_fraction_of_time", c.stall_fraction_of_time, Need::kOptional, Range::Closed(0.0, 1.0));
-  r.Read("stall_edge_fraction", c.stall_edge_fraction, Need::kOptional, Range::Closed(0.0, 0.45));
-  r.Read("time_limit_factor", c.time_limit_factor, Need::kOptional, Range::Closed(1.0, 100.0));
-  r.Read("time_limit_margin_s", c.time_limit_margin_s, Need::kOptional, Range::NonNegative());
+void DescribeJudgeConfig(Fields& f, JudgeConfig& c) {
+  f.Number("contact_force_N", c.contact_force_N, Range::Positive());
+  f.Number("merge_gap_s", c.merge_gap_s, Range::Closed(0.0, 1.0));
+  f.Number("min_stroke_s", c.min_stroke_s, Range::Closed(0.0, 5.0));
+  f.Number("min_stroke_mm", c.min_stroke_mm, Range::Closed(0.0, 50.0));
+  f.Number("onset_displacement_mm", c.onset_displacement_mm, Range::Positive());
+  f.Integer("resample_points", c.resample_points, Range::Closed(8, 10000));
+  f.Text("shape_measure", c.shape_measure);
+  f.Require(c.shape_measure == "closest_points" || c.shape_measure == "arc_length", "shape_measure",
+            "expected \"closest_points\" or \"arc_length\", got \"" + c.shape_measure + "\"");
+  f.Number("shape_percentile", c.shape_percentile, Range::Closed(0.0, 100.0));
+  f.Number("shape_tolerance", c.shape_tolerance, Range::Positive());
+  f.Number("stroke_tolerance", c.stroke_tolerance, Range::Positive());
+  f.Number("size_ratio_min", c.size_ratio_min, Range::Positive());
+  f.Number("size_ratio_max", c.size_ratio_max, Range::Positive());
+  f.Number("last_stroke_min_fraction", c.last_stroke_min_fraction, Range::Closed(0.0, 1.0));
+  f.Number("stall_speed_fraction", c.stall_speed_fraction, Range::Closed(0.0, 1.0));
+  f.Number("stall_speed_floor_mm_s", c.stall_speed_floor_mm_s, Range::NonNegative());
+  f.Number("stall_min_s", c.stall_min_s, Range::Positive());
+  f.Number("stall_fraction_of_time", c.stall_fraction_of_time, Range::Closed(0.0, 1.0));
+  f.Number("stall_edge_fraction", c.stall_edge_fraction, Range::Closed(0.0, 0.45));
+  f.Number("time_limit_factor", c.time_limit_factor, Range::Closed(1.0, 100.0));
+  f.Number("time_limit_margin_s", c.time_limit_margin_s, Range::NonNegative());
   // letters_dir is the record config's (record_config.cpp): one set of templates for the operator and the
   // judge, so a judge's own would be overwritten.
-  if (c.size_ratio_min >= c.size_ratio_max)
-    r.Fail("size_ratio_max",
-           "expected more than size_ratio_min (" + Fmt(c.size_ratio_min) + "), got " + Fmt(c.size_ratio_max));
+  f.Require(
+      c.size_ratio_min < c.size_ratio_max, "size_ratio_max",
+      "expected more than size_ratio_min (" + Fmt(c.size_ratio_min) + "), got " + Fmt(c.size_ratio_max));
+}
+
+JudgeConfig ReadJudgeConfig(JsonReader r) {
+  JudgeConfig c;
+  FieldReader fields(r);
+  DescribeJudgeConfig(fields, c);
   r.Finish();
   return c;
 }
 
 nlohmann::json JudgeConfigToJson(const JudgeConfig& c) {
-  return {{"contact_force_N", c.contact_force_N},
-          {"merge_gap_s", c.merge_gap_s},
-          {"min_stroke_s", c.min_stroke_s},
-          {"min_stroke_mm", c.min_stroke_mm},
-          {"onset_displacement_mm", c.onset_displacement_mm},
-          {"resample_points", c.resample_points},
-          {"shape_measure", c.shape_measure},
-          {"shape_percentile", c.shape_percentile},
-          {"shape_tolerance", c.shape_tolerance},
-          {"stroke_tolerance", c.stroke_tolerance},
-          {"size_ratio_min", c.size_ratio_min},
-          {"size_ratio_max", c.size_ratio_max},
-          {"last_stroke_min_fraction", c.last_stroke_min_fraction},
-          {"stall_speed_fraction", c.stall_speed_fraction},
-          {"stall_speed_floor_mm_s", c.stall_speed_floor_mm_s},
-          {"stall_min_s", c.stall_min_s},
-          {"stall_fraction_of_time", c.stall_fraction_of_time},
-          {"stall_edge_fraction", c.stall_edge_fraction},
-          {"time_limit_factor", c.time_limit_factor},
-          {"time_limit_margin_s", c.time_limit_margin_s}};
+  nlohmann::json j = nlohmann::json::object();
+  FieldWriter fields(j);
+  JudgeConfig copy = c;
+  DescribeJudgeConfig(fields, copy);
+  return j;
 }
 
 nlohmann::json VerdictToJson(const Verdict& v) {

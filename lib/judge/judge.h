@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "core/config_fields.h"
 #include "core/json_reader.h"
 #include "writing/letters.h"
 
@@ -60,6 +61,8 @@ struct JudgeConfig {
   std::string letters_dir = "letters";
 };
 
+// The config's keys described once (core/config_fields.h): the reader, the writer and the schema test.
+void DescribeJudgeConfig(Fields& fields, JudgeConfig& c);
 JudgeConfig ReadJudgeConfig(JsonReader reader);
 nlohmann::json JudgeConfigToJson(const JudgeConfig& c);
 
