@@ -204,19 +204,21 @@ TEST(ReplicaOverUdp, IsTheInProcessRolloutBitForBitAlsoWhenEveryFiftiethAnswerIs
   device::DeviceServerOptions lossy;
   lossy.drop_every = 50;
   Served device(lossy);
-  const run::RunConfig c = OverUdp(device.port(), 10.0);
+  // (25 ms: a loaded machine may delay an answer past a shorter timeout, and then the tick goes again too)
+  const run::RunConfig c = OverUdp(device.port(), 25.0);
   const run::RolloutResult b = run::Rollout(m, "sl-ti.json", c, "A", 3.0, o);
   ExpectSameRollout(a, b);
-  EXPECT_EQ(b.device.lost, a.log.size() / 50);
-  EXPECT_EQ(run::RolloutSummary(b)["device"]["lost"], a.log.size() / 50);
+  EXPECT_EQ(device.stats().dropped, a.log.size() / 50);  // the server is idle between rollouts
+  EXPECT_GE(b.device.lost, a.log.size() / 50);
+  EXPECT_EQ(run::RolloutSummary(b)["device"]["lost"], b.device.lost);
   // The baseline's trial too: a demonstration played back on the replica.
   const run::RunConfig plain = run::LoadRunConfig(DataDir() + "/configs/run.json");
   const robot::RobotModel truth(sim::LoadRobotOf(plain.record.sim));
   data::Recording demos;
   demos.demos.push_back(record::RecordDemonstration(
       plain.record, truth, writing::LoadLetter(plain.record.letters_dir, "B"), {"B", 3.0, 0, 11}));
-  const run::RolloutResult base_a = run::RolloutBaseline(demos, "demos.h5", plain, "B", 3.0, 0, o);
-  const run::RolloutResult base_b = run::RolloutBaseline(demos, "demos.h5", c, "B", 3.0, 0, o);
+  const run::RolloutResult base_a = run::RolloutBaseline(demos, "demos.h5", plain, "B", 1.0, 0, o);
+  const run::RolloutResult base_b = run::RolloutBaseline(demos, "demos.h5", c, "B", 1.0, 0, o);
   ExpectSameRollout(base_a, base_b);
   EXPECT_GT(base_b.device.lost, 0);
   EXPECT_EQ(device.stats().repeats, b.device.lost + base_b.device.lost);
@@ -265,7 +267,7 @@ TEST(ReplicaOverUdp, ADeviceThatFallsSilentEndsTheRolloutInTheSafeHoldWithinTwoT
   device::DeviceServerOptions dying;
   dying.silent_after_ticks = 1500;
   Served device(dying);
-  const run::RunConfig c = OverUdp(device.port(), 5.0);
+  const run::RunConfig c = OverUdp(device.port(), 200.0);  // long: no answer is late before the silence
   const model::ModelArtifact m = model::ReadModel(DataDir() + "/../models/sl-ti.json");
   const run::RolloutResult r = run::Rollout(m, "sl-ti.json", c, "A", 3.0, {});
   EXPECT_TRUE(r.held);

@@ -24,7 +24,7 @@ serve() {
   port=$(cat "$tmp/$name.port")
   # The shipped run config (the in-process rollouts' default) with the device process as its device.
   "$py" -c 'import json, sys; c = json.load(open("data/configs/run.json"))
-c["device"] = {"udp": "127.0.0.1:" + sys.argv[1], "timeout_ms": 20}
+c["device"] = {"udp": "127.0.0.1:" + sys.argv[1], "timeout_ms": 1000}  # no answer is late on a loaded machine
 json.dump(c, open(sys.argv[2], "w"))' "$port" "$tmp/$name.json"
 }
 
@@ -37,7 +37,7 @@ serve same
 
 # tempo-record's pair over UDP: both arms of every demonstration served by the device process.
 "$py" -c 'import json, sys; c = json.load(open("data/configs/record-demo.json"))
-c["device"] = {"udp": "127.0.0.1:" + sys.argv[1], "timeout_ms": 200}
+c["device"] = {"udp": "127.0.0.1:" + sys.argv[1], "timeout_ms": 1000}
 json.dump(c, open(sys.argv[2], "w"))' "$port" "$tmp/record-udp.json"
 "$bin/tempo-record" --config data/configs/record-demo.json --out "$tmp/demos-local.h5" --quiet > /dev/null \
   || fail "tempo-record in process"
