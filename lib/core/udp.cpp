@@ -116,7 +116,8 @@ bool UdpSocket::SendTo(const std::vector<uint8_t>& bytes, const UdpPeer& to) {
                 to.size) == static_cast<ssize_t>(bytes.size());
 }
 
-UdpSocket::Receive UdpSocket::Wait(std::vector<uint8_t>& bytes, double timeout_s, UdpPeer* from) {
+UdpSocket::Receive UdpSocket::Wait(std::vector<uint8_t>& buffer, size_t& length, double timeout_s,
+                                   UdpPeer* from) {
   using Clock = std::chrono::steady_clock;
   const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                       std::chrono::duration<double>(std::max(timeout_s, 0.0)));
@@ -131,17 +132,17 @@ UdpSocket::Receive UdpSocket::Wait(std::vector<uint8_t>& bytes, double timeout_s
       continue;
     }
     if (ready <= 0) return Receive::kTimeout;
-    bytes.resize(65536);
+    if (buffer.size() < 65536) buffer.resize(65536);
     UdpPeer peer;
     peer.size = sizeof peer.address;
-    const ssize_t n =
-        recvfrom(fd_, bytes.data(), bytes.size(), 0, reinterpret_cast<sockaddr*>(&peer.address), &peer.size);
+    const ssize_t n = recvfrom(fd_, buffer.data(), buffer.size(), 0,
+                               reinterpret_cast<sockaddr*>(&peer.address), &peer.size);
     if (n < 0) {
       if (errno == ECONNREFUSED) return Receive::kRefused;
       if (errno == EINTR || errno == EAGAIN) continue;
       return Receive::kTimeout;
     }
-    bytes.resize(static_cast<size_t>(n));
+    length = static_cast<size_t>(n);
     if (from) *from = peer;
     return Receive::kData;
   }

@@ -40,9 +40,10 @@ class UdpSocket {
   // To the connected peer; false when the datagram could not be sent (the peer refused an earlier one).
   bool Send(const std::vector<uint8_t>& bytes);
   bool SendTo(const std::vector<uint8_t>& bytes, const UdpPeer& to);
-  // Waits up to timeout_s for one datagram into `bytes` (resized to it). kRefused: a connected socket's
-  // peer has no socket there (ICMP port unreachable: the process is gone).
-  Receive Wait(std::vector<uint8_t>& bytes, double timeout_s, UdpPeer* from = nullptr);
+  // Waits up to timeout_s for one datagram: its bytes are the first `length` of `buffer` (grown once to the
+  // largest datagram and kept, so that a tick's receive writes no more than the datagram). kRefused: a
+  // connected socket's peer has no socket there (ICMP port unreachable: the process is gone).
+  Receive Wait(std::vector<uint8_t>& buffer, size_t& length, double timeout_s, UdpPeer* from = nullptr);
 
  private:
   explicit UdpSocket(int fd) : fd_(fd) {}

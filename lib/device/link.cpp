@@ -10,6 +10,7 @@
 #include "control/tempo_device.h"
 #include "core/error.h"
 #include "core/udp.h"
+#include "device/simulated.h"
 #include "sim/arm.h"
 
 namespace tempo::device {
@@ -18,25 +19,17 @@ namespace {
 
 class InProcess : public LinkedDevice {
  public:
-  explicit InProcess(const Trial& t)
-      : device_(*t.truth, t.sim->arm, t.sim->rates,
-                t.arm == Arm::kReplica ? std::optional(t.sim->paper) : std::nullopt, t.seed),
-        external_(!t.forces                ? nullptr
-                  : t.arm == Arm::kPrimary ? writing::Hand(*t.forces)
-                                           : writing::Pushes(*t.forces)) {
-    device_.Reset(t.q0);
-  }
-  Vec3 ReadAngles() override { return device_.ReadAngles(); }
-  void WriteTorques(const Vec3& tau) override { device_.WriteTorques(tau); }
-  void Advance(double t_s) override { device_.Advance(t_s, external_.get()); }
+  explicit InProcess(const Trial& t) : arm_(t) {}
+  Vec3 ReadAngles() override { return arm_.device().ReadAngles(); }
+  void WriteTorques(const Vec3& tau) override { arm_.device().WriteTorques(tau); }
+  void Advance(double t_s) override { arm_.Advance(t_s); }
   void ReadPen(Vec3& tip, Vec3& force) override {
-    tip = device_.tip_m();
-    force = device_.contact_force_N();
+    tip = arm_.device().tip_m();
+    force = arm_.device().contact_force_N();
   }
 
  private:
-  sim::SimulatedDevice device_;
-  std::unique_ptr<sim::StylusForce> external_;  // the operator's hand on the primary, pushes on the replica
+  SimulatedArmDevice arm_;
 };
 
 // A loaded library and its table of calls; closes it when the last user goes.
@@ -214,7 +207,8 @@ class Udp : public LinkedDevice {
     for (;;) {
       const double left_s = std::chrono::duration<double>(end - std::chrono::steady_clock::now()).count();
       if (left_s <= 0.0) return std::nullopt;
-      switch (socket_.Wait(buffer_, left_s)) {
+      size_t length = 0;
+      switch (socket_.Wait(buffer_, length, left_s)) {
         case UdpSocket::Receive::kTimeout:
           return std::nullopt;
         case UdpSocket::Receive::kRefused:
@@ -223,7 +217,7 @@ class Udp : public LinkedDevice {
         case UdpSocket::Receive::kData:
           break;
       }
-      std::optional<udp::Packet> p = udp::Decode(buffer_.data(), buffer_.size(), nullptr);
+      std::optional<udp::Packet> p = udp::Decode(buffer_.data(), length, nullptr);
       if (!p) {
         ++corrupt_;
         continue;
@@ -261,10 +255,12 @@ void CheckLink(const DeviceLink& link) {
   if (link.transport == DeviceLink::Transport::kPlugin) Load(link);
 }
 
+std::string DeviceLink::Address() const {
+  return (host.find(':') != std::string::npos ? "[" + host + "]" : host) + ":" + std::to_string(port);
+}
+
 std::string DeviceLink::Name() const {
-  if (transport == Transport::kPlugin) return plugin;
-  return "udp://" + (host.find(':') != std::string::npos ? "[" + host + "]" : host) + ":" +
-         std::to_string(port);
+  return transport == Transport::kPlugin ? plugin : "udp://" + Address();
 }
 
 nlohmann::json OpenConfig(const DeviceLink& link, const Trial& t) {
@@ -311,7 +307,7 @@ std::optional<DeviceLink> ReadLink(JsonReader& r, const char* key) {
 nlohmann::json LinkToJson(const DeviceLink& link) {
   if (link.transport == DeviceLink::Transport::kPlugin)
     return {{"plugin", link.plugin}, {"config", link.config}};
-  return {{"udp", link.Name().substr(6)}, {"timeout_ms", link.timeout_ms}, {"config", link.config}};
+  return {{"udp", link.Address()}, {"timeout_ms", link.timeout_ms}, {"config", link.config}};
 }
 
 }  // namespace tempo::device

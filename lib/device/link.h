@@ -55,7 +55,8 @@ struct DeviceLink {
   // kUdp: how long an answer may take before the tick is sent again (once; a second miss loses the device).
   double timeout_ms = 1.0;
   nlohmann::json config = nlohmann::json::object();  // the device's own settings: open()'s "config"
-  std::string Name() const;                          // the library's file, or "udp://HOST:PORT"
+  std::string Address() const;  // kUdp: "HOST:PORT" ("[V6]:PORT"), as the config writes it
+  std::string Name() const;     // the library's file, or "udp://HOST:PORT"
 };
 
 // A config's "device" key: absent or "sim" (in process: nullopt), {"plugin": FILE, "config": {...}} or

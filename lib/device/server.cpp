@@ -16,10 +16,12 @@ DeviceServer::DeviceServer(const DeviceServerOptions& options)
     : options_(options), socket_(UdpSocket::Bind(options.host, options.port)) {}
 
 bool DeviceServer::Serve(const std::function<bool()>& stop) {
-  std::vector<uint8_t> bytes;
+  std::vector<uint8_t> buffer;
+  size_t length = 0;
   UdpPeer from;
   while (!stop() && !silent_)
-    if (socket_.Wait(bytes, 0.02, &from) == UdpSocket::Receive::kData) Handle(bytes, from);
+    if (socket_.Wait(buffer, length, 0.02, &from) == UdpSocket::Receive::kData)
+      Handle(buffer.data(), length, from);
   return silent_;
 }
 
@@ -32,9 +34,9 @@ void DeviceServer::Refuse(const UdpPeer& to, uint32_t seq, const std::string& wh
   Answer(udp::Encode(p), to);
 }
 
-void DeviceServer::Handle(const std::vector<uint8_t>& bytes, const UdpPeer& from) {
+void DeviceServer::Handle(const uint8_t* bytes, size_t length, const UdpPeer& from) {
   std::string why;
-  const std::optional<udp::Packet> in = udp::Decode(bytes.data(), bytes.size(), &why);
+  const std::optional<udp::Packet> in = udp::Decode(bytes, length, &why);
   if (!in) {  // not ours, or damaged on the way: the client repeats what it misses
     ++stats_.malformed;
     return;

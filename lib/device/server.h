@@ -46,7 +46,7 @@ class DeviceServer {
     uint32_t last_seq = 0;
     std::vector<uint8_t> last_answer;
   };
-  void Handle(const std::vector<uint8_t>& bytes, const UdpPeer& from);
+  void Handle(const uint8_t* bytes, size_t length, const UdpPeer& from);
   void HandleOpen(const control::udp::Packet& in, const UdpPeer& from);
   void HandleTick(const control::udp::Packet& in, const UdpPeer& from);
   void Answer(const std::vector<uint8_t>& bytes, const UdpPeer& to) { socket_.SendTo(bytes, to); }

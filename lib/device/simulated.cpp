@@ -9,6 +9,15 @@
 
 namespace tempo::device {
 
+SimulatedArmDevice::SimulatedArmDevice(const Trial& t)
+    : device_(*t.truth, t.sim->arm, t.sim->rates,
+              t.arm == Arm::kReplica ? std::optional(t.sim->paper) : std::nullopt, t.seed),
+      external_(!t.forces                ? nullptr
+                : t.arm == Arm::kPrimary ? writing::Hand(*t.forces)
+                                         : writing::Pushes(*t.forces)) {
+  device_.Reset(t.q0);
+}
+
 OpenedDevice::OpenedDevice(const std::string& config_json, const std::string& where) {
   const nlohmann::json j = JsonReader::Parse(config_json, where);
   JsonReader r(j, where);
@@ -29,13 +38,11 @@ OpenedDevice::OpenedDevice(const std::string& config_json, const std::string& wh
         writing::OperatorForcesFromJson(t.Object("operator", Need::kRequired)));
   t.Finish();
   if (!seed->is_number_unsigned()) t.Fail("seed", "expected an unsigned integer, got " + Excerpt(*seed));
-  const sim::SimConfig sim = sim::ReadSimConfig(JsonReader(*sim_json, where, "/trial/sim"));
+  sim_ = std::make_unique<sim::SimConfig>(sim::ReadSimConfig(JsonReader(*sim_json, where, "/trial/sim")));
   truth_ = std::make_unique<robot::RobotModel>(robot::RobotParametersFromJson(*robot, where));
-  const bool primary = arm == "primary";
-  device_ = std::make_unique<sim::SimulatedDevice>(
-      *truth_, sim.arm, sim.rates, primary ? std::nullopt : std::optional(sim.paper), seed->get<uint64_t>());
-  device_->Reset(Eigen::Vector3d(q0[0], q0[1], q0[2]));
-  if (forces_) external_ = primary ? writing::Hand(*forces_) : writing::Pushes(*forces_);
+  arm_ = std::make_unique<SimulatedArmDevice>(
+      Trial{truth_.get(), sim_.get(), seed->get<uint64_t>(), Eigen::Vector3d(q0[0], q0[1], q0[2]),
+            arm == "primary" ? Arm::kPrimary : Arm::kReplica, forces_.get()});
 }
 
 }  // namespace tempo::device

@@ -4,38 +4,17 @@
 #include <map>
 #include <optional>
 #include <random>
-#include <tuple>
 
 #include "core/error.h"
 #include "core/random.h"
 #include "device/link.h"
 #include "sim/arm.h"
+#include "sim/pair_log.h"
 #include "writing/operator_forces.h"
 
 namespace tempo::record {
 
 using robot::Vec3;
-
-namespace {
-
-// Row k of a demonstration: both arms as measured with their torque references, the replica's pen.
-void LogPairTick(data::Demonstration& d, int64_t k, double t_end_s, const control::JointResponse& p,
-                 const Vec3& tau_p, const control::JointResponse& r, const Vec3& tau_r, const Vec3& tip_m,
-                 const Vec3& force_N, bool saturated) {
-  d.t_s[static_cast<size_t>(k)] = t_end_s;
-  for (const auto& [trace, response, tau_ref] :
-       {std::tuple{&d.primary, &p, &tau_p}, std::tuple{&d.replica, &r, &tau_r}}) {
-    trace->q_rad.row(k) = response->q.transpose();
-    trace->dq_radps.row(k) = response->dq.transpose();
-    trace->tau_res_Nm.row(k) = response->tau.transpose();
-    trace->tau_ref_Nm.row(k) = tau_ref->transpose();
-  }
-  d.pen_tip_m.row(k) = tip_m.transpose();
-  d.contact_force_N.row(k) = force_N.transpose();
-  d.saturation_ticks += saturated;
-}
-
-}  // namespace
 
 int64_t DemoSeed(int64_t base_seed, const std::string& task, double commanded_time_s, int64_t trial) {
   uint64_t h = SplitMix64(static_cast<uint64_t>(base_seed));
@@ -112,25 +91,27 @@ data::Demonstration RecordDemonstration(const RecordConfig& c, const robot::Robo
   d.trial = spec.trial;
   d.seed = spec.seed;
   d.Resize(ticks);
-  Vec3 tip_m, force_N;
+  sim::PairSample s;  // what both arms did each tick, in the recording layout (sim/pair_log.h)
   for (int64_t k = 0; k < ticks; ++k) {
     const double t0 = c.sim.rates.TickToSeconds(k);
-    const control::JointResponse p = primary.Sense();
-    const control::JointResponse r = replica.Sense();
-    const Vec3 tau_p = control::PrimaryTorqueReference(Jp, gains, p, r);
-    const Vec3 tau_r = control::ReplicaTorqueReference(
+    s.primary.response = primary.Sense();
+    s.replica.response = replica.Sense();
+    const control::JointResponse &p = s.primary.response, &r = s.replica.response;
+    s.primary.tau_ref = control::PrimaryTorqueReference(Jp, gains, p, r);
+    s.replica.tau_ref = control::ReplicaTorqueReference(
         Jr, gains, replica_command ? replica_command->Command(k, p, r) : p, r);
-    int saturated_p = 0, saturated_r = 0;
-    primary.Actuate(tau_p, &saturated_p);
-    replica.Actuate(tau_r, &saturated_r);
+    s.primary.tau_motor = primary.Actuate(s.primary.tau_ref, &s.primary.saturated_joints);
+    s.replica.tau_motor = replica.Actuate(s.replica.tau_ref, &s.replica.saturated_joints);
     primary_device->Advance(t0);
     replica_device->Advance(t0);
-    replica_device->ReadPen(tip_m, force_N);
-    LogPairTick(d, k, c.sim.rates.TickToSeconds(k + 1), p, tau_p, r, tau_r, tip_m, force_N,
-                saturated_p + saturated_r > 0);
+    replica_device->ReadPen(s.replica.tip_m, s.replica.contact_force_N);
+    s.tick = k + 1;
+    s.t_s = c.sim.rates.TickToSeconds(k + 1);
+    sim::LogPairSample(s, k, d);
     // Contact lost (the paper pushes the pen no more) while the plan holds the pen down, past the first
     // 100 ms of a stroke (touch-down).
-    if (plan.PenDownAt(t0) && plan.PenDownAt(t0 - 0.1) && !(force_N.z() > 0.0)) ++d.contact_lost_ticks;
+    if (plan.PenDownAt(t0) && plan.PenDownAt(t0 - 0.1) && !(s.replica.contact_force_N.z() > 0.0))
+      ++d.contact_lost_ticks;
   }
   d.measured_time_s = MeasuredTime(d, c.judge);
   return d;
