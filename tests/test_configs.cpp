@@ -13,6 +13,7 @@
 #include "eval/grid.h"
 #include "prepare/prepare.h"
 #include "record/record_config.h"
+#include "robot/touch_model.h"
 #include "run/rollout.h"
 #include "sim/sim_config.h"
 #include "train/train_config.h"
@@ -209,34 +210,49 @@ TEST(SimConfig, NamesTheFileOfAMissingOrMalformedConfig) {
 // by level, so a key added to one of the three and not the others is found here: written but undocumented,
 // or documented but never written back. `only_when_set`: the JSON paths of keys written only when a config
 // sets them.
-nlohmann::json SchemaNode(const nlohmann::json& node) {
-  if (node.contains("$ref") && node["$ref"].get<std::string>().rfind("#", 0) != 0)
-    return JsonReader::ParseFile(std::string(TEMPO_SOURCE_DIR) + "/schemas/" +
-                                 node["$ref"].get<std::string>());
+// A schema node with its references followed, and the file it is in (whose definitions its own references
+// name).
+struct SchemaAt {
+  nlohmann::json node;
+  nlohmann::json file;
+};
+
+SchemaAt SchemaNode(const nlohmann::json& node, const nlohmann::json& file) {
+  if (node.contains("$ref")) {
+    const std::string ref = node["$ref"].get<std::string>();
+    if (ref.rfind("#/", 0) == 0) return SchemaNode(file.at(nlohmann::json::json_pointer(ref.substr(1))), file);
+    const nlohmann::json other = JsonReader::ParseFile(std::string(TEMPO_SOURCE_DIR) + "/schemas/" + ref);
+    return SchemaNode(other, other);
+  }
   for (const char* alternatives : {"oneOf", "anyOf"})
     if (node.contains(alternatives))
       for (const auto& a : node[alternatives]) {
-        const nlohmann::json resolved = SchemaNode(a);
-        if (resolved.contains("properties")) return resolved;
+        SchemaAt resolved = SchemaNode(a, file);
+        if (resolved.node.contains("properties")) return resolved;
       }
-  return node;
+  return {node, file};
 }
 
-void ExpectKeysAsSchema(const nlohmann::json& written, const nlohmann::json& schema_node,
-                        const std::string& where, const std::set<std::string>& only_when_set) {
-  const nlohmann::json schema = SchemaNode(schema_node);
-  if (!written.is_object() || !schema.contains("properties")) return;
-  const nlohmann::json& properties = schema["properties"];
+void ExpectKeysAsSchema(const nlohmann::json& written, const SchemaAt& at, const std::string& where,
+                        const std::set<std::string>& only_when_set) {
+  const SchemaAt schema = SchemaNode(at.node, at.file);
+  if (!written.is_object() || !schema.node.contains("properties")) return;
+  const nlohmann::json& properties = schema.node["properties"];
   for (const auto& [key, value] : written.items()) {
     if (!properties.contains(key)) {
       ADD_FAILURE() << where << "/" << key << ": written back but not in the schema";
       continue;
     }
-    ExpectKeysAsSchema(value, properties[key], where + "/" + key, only_when_set);
+    ExpectKeysAsSchema(value, {properties[key], schema.file}, where + "/" + key, only_when_set);
   }
   for (const auto& [key, value] : properties.items())
     if (!written.contains(key) && !only_when_set.count(where + "/" + key))
       ADD_FAILURE() << where << "/" << key << ": in the schema but never written back";
+}
+
+void ExpectKeysAsSchema(const nlohmann::json& written, const nlohmann::json& schema, const std::string& where,
+                        const std::set<std::string>& only_when_set) {
+  ExpectKeysAsSchema(written, SchemaAt{schema, schema}, where, only_when_set);
 }
 
 // A config described once (core/config_fields.h): each described key is the schema's, of the schema's type,
@@ -244,26 +260,32 @@ void ExpectKeysAsSchema(const nlohmann::json& written, const nlohmann::json& sch
 // so that the range a reader enforces is the one the docs state.
 void ExpectFieldsAsSchema(const FieldList& fields, const nlohmann::json& schema, const std::string& where) {
   for (const FieldSpec& f : fields.specs()) {
-    nlohmann::json node = SchemaNode(schema);
+    SchemaAt at = SchemaNode(schema, schema);
     std::string rest = f.path.substr(1);
     for (size_t slash; (slash = rest.find('/')) != std::string::npos; rest = rest.substr(slash + 1))
-      node = SchemaNode(node["properties"][rest.substr(0, slash)]);
-    ASSERT_TRUE(node["properties"].contains(rest)) << where << f.path << ": described but not in the schema";
-    nlohmann::json key = node["properties"][rest];
+      at = SchemaNode(at.node["properties"][rest.substr(0, slash)], at.file);
+    ASSERT_TRUE(at.node["properties"].contains(rest)) << where << f.path << ": described but not in the schema";
+    nlohmann::json key = at.node["properties"][rest];
     if (key.contains("$ref") && key["$ref"].get<std::string>().rfind("#/", 0) == 0)  // within the schema
-      key = schema.at(nlohmann::json::json_pointer(key["$ref"].get<std::string>().substr(1)));
-    if (!(f.type == "string" && key.contains("enum") && !key.contains("type")))  // an enum needs no type
+      key = at.file.at(nlohmann::json::json_pointer(key["$ref"].get<std::string>().substr(1)));
+    if (!(f.type == "string" && key.contains("enum") && !key.contains("type"))) {  // an enum needs no type
       EXPECT_EQ(key.value("type", ""), f.type) << where << f.path;
+    }
     if (f.type == "array") key = key["items"];
     const bool bounded_low = std::isfinite(f.range.lo), bounded_high = std::isfinite(f.range.hi);
     EXPECT_EQ(key.contains(f.range.open_low ? "exclusiveMinimum" : "minimum"), bounded_low)
         << where << f.path;
-    if (bounded_low)
+    if (bounded_low) {
       EXPECT_EQ(key.value(f.range.open_low ? "exclusiveMinimum" : "minimum", 0.0), f.range.lo)
           << where << f.path;
+    }
     EXPECT_EQ(key.contains("maximum"), bounded_high) << where << f.path;
-    if (bounded_high) EXPECT_EQ(key.value("maximum", 0.0), f.range.hi) << where << f.path;
-    if (!f.choices.empty()) EXPECT_EQ(key["enum"], nlohmann::json(f.choices)) << where << f.path;
+    if (bounded_high) {
+      EXPECT_EQ(key.value("maximum", 0.0), f.range.hi) << where << f.path;
+    }
+    if (!f.choices.empty()) {
+      EXPECT_EQ(key["enum"], nlohmann::json(f.choices)) << where << f.path;
+    }
   }
 }
 
@@ -289,18 +311,23 @@ TEST(ConfigFields, DescribedKeysHaveTheSchemasTypesBoundsAndChoices) {
   eval::EvaluateConfig evaluate;
   expect(
       "evaluate", [&](Fields& f) { eval::DescribeEvaluateConfig(f, evaluate); }, 6);
-  writing::OperatorConfig op;
+  record::RecordConfig record;
   expect(
       "record",
-      [&](Fields& f) { f.Object("operator", [&](Fields& o) { record::DescribeOperatorConfig(o, op); }); },
-      20);
+      [&](Fields& f) {
+        record::DescribeRecordConfig(f, record);
+        f.Object("operator", [&](Fields& o) { record::DescribeOperatorConfig(o, record.op); });
+      },
+      23);
   judge::JudgeConfig judge;
   expect(
       "judge", [&](Fields& f) { judge::DescribeJudgeConfig(f, judge); }, 20);
-  run::SafetyConfig safety;
+  run::RunConfig run;
   expect(
-      "run", [&](Fields& f) { f.Object("safety", [&](Fields& s) { run::DescribeSafetyConfig(s, safety); }); },
-      5);
+      "run", [&](Fields& f) { run::DescribeRunConfig(f, run); }, 7);
+  robot::RobotParameters robot;
+  expect(
+      "robot", [&](Fields& f) { robot::DescribeRobotParameters(f, robot); }, 25);
 }
 
 TEST(ConfigKeys, WrittenBackAreTheSchemasForEveryConfig) {
@@ -320,6 +347,7 @@ TEST(ConfigKeys, WrittenBackAreTheSchemasForEveryConfig) {
   ExpectKeysAsSchema(run::RunConfigToJson(run::LoadRunConfig(DataDir() + "/configs/run-paper.json")),
                      schema("run"), "run", {"run/replica_gains", "run/device"});
   ExpectKeysAsSchema(eval::EvaluateConfigToJson(eval::EvaluateConfig{}), schema("evaluate"), "evaluate", {});
+  ExpectKeysAsSchema(robot::RobotParametersToJson(robot::RobotParameters{}), schema("robot"), "robot", {});
 }
 
 }  // namespace

@@ -194,7 +194,7 @@ TEST(Train, NoiseByQuantityChangesTheWeightsAndResumesBitForBit) {
 TEST(Train, FirstWindowsChangeTheWeightsAndResumeBitForBit) {
   train::TrainConfig random = TinyConfig();
   random.window_steps = 4;
-  random.window_start = "random";
+  random.window_start = train::WindowStart::kRandom;
   train::TrainConfig first = random;
   first.first_window_fraction = 0.5;
   ExpectRemedyChangesWeightsAndResumes(random, first, "first");
@@ -397,8 +397,8 @@ TEST(Train, WindowsAndPaddingAreConfigChoices) {
   train::TrainConfig c = TinyConfig();
   c.iterations = 30;
   c.window_steps = 20;
-  c.window_start = "random";
-  c.pad = "mask";
+  c.window_start = train::WindowStart::kRandom;
+  c.pad = train::Pad::kMask;
   const train::TrainResult r = train::Train(c, d, Options(FreshDir("windows")));
   EXPECT_TRUE(r.finished);
   EXPECT_TRUE(std::isfinite(r.validation_loss));

@@ -8,9 +8,12 @@
 #pragma once
 
 #include <array>
+#include <cmath>
+#include <cstdint>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/json_reader.h"
@@ -30,6 +33,8 @@ class Fields {
   virtual ~Fields() = default;
   virtual void Number(const char* key, double& field, Range range) = 0;
   virtual void Integer(const char* key, int& field, Range range) = 0;
+  // An integer beyond int's range (a seed), exact in a JSON number up to 2^53.
+  virtual void Integer64(const char* key, int64_t& field, Range range) = 0;
   virtual void Boolean(const char* key, bool& field) = 0;
   virtual void Text(const char* key, std::string& field) = 0;
   virtual void Choice(const char* key, std::string& field, const std::vector<std::string>& choices) = 0;
@@ -47,38 +52,42 @@ class Fields {
   }
 };
 
-// Reads every described key that is present (optional, the default kept otherwise) through `r`.
+// Reads every described key through `r`: a config's keys are optional (the default kept where one is absent);
+// a file that must say everything (the robot file) reads them with Need::kRequired, nested objects too.
 class FieldReader : public Fields {
  public:
-  explicit FieldReader(JsonReader& r) : r_(r) {}
-  void Number(const char* key, double& f, Range range) override { r_.Read(key, f, Need::kOptional, range); }
-  void Integer(const char* key, int& f, Range range) override { r_.Read(key, f, Need::kOptional, range); }
-  void Boolean(const char* key, bool& f) override { r_.Read(key, f, Need::kOptional); }
-  void Text(const char* key, std::string& f) override { r_.Read(key, f, Need::kOptional); }
+  explicit FieldReader(JsonReader& r, Need need = Need::kOptional) : r_(r), need_(need) {}
+  void Number(const char* key, double& f, Range range) override { r_.Read(key, f, need_, range); }
+  void Integer(const char* key, int& f, Range range) override { r_.Read(key, f, need_, range); }
+  void Integer64(const char* key, int64_t& f, Range range) override {
+    double v = static_cast<double>(f);
+    r_.Read(key, v, need_, range);
+    if (v != std::floor(v)) r_.Fail(key, "expected an integer, got " + std::to_string(v));
+    f = static_cast<int64_t>(v);
+  }
+  void Boolean(const char* key, bool& f) override { r_.Read(key, f, need_); }
+  void Text(const char* key, std::string& f) override { r_.Read(key, f, need_); }
   void Choice(const char* key, std::string& f, const std::vector<std::string>& choices) override {
-    r_.ReadChoice(key, f, Need::kOptional, choices);
+    r_.ReadChoice(key, f, need_, choices);
   }
   void Numbers(const char* key, std::vector<double>& f, Range range, size_t min_size) override {
-    r_.Read(key, f, Need::kOptional, range, min_size);
+    r_.Read(key, f, need_, range, min_size);
   }
-  void Triple(const char* key, std::array<double, 3>& f, Range range) override {
-    r_.Read(key, f, Need::kOptional, range);
-  }
-  void Pair(const char* key, std::array<double, 2>& f, Range range) override {
-    r_.Read(key, f, Need::kOptional, range);
-  }
+  void Triple(const char* key, std::array<double, 3>& f, Range range) override { r_.Read(key, f, need_, range); }
+  void Pair(const char* key, std::array<double, 2>& f, Range range) override { r_.Read(key, f, need_, range); }
   void Require(bool ok, const char* key, const std::string& what) override {
     if (!ok) r_.Fail(key, what);
   }
   void Object(const char* key, const std::function<void(Fields&)>& describe) override {
-    JsonReader nested = r_.Object(key, Need::kOptional);
-    FieldReader reader(nested);
+    JsonReader nested = r_.Object(key, need_);
+    FieldReader reader(nested, need_);
     describe(reader);
     nested.Finish();
   }
 
  private:
   JsonReader& r_;
+  Need need_;
 };
 
 // Writes every described key into `j`.
@@ -87,6 +96,7 @@ class FieldWriter : public Fields {
   explicit FieldWriter(nlohmann::json& j) : j_(j) {}
   void Number(const char* key, double& f, Range) override { j_[key] = f; }
   void Integer(const char* key, int& f, Range) override { j_[key] = f; }
+  void Integer64(const char* key, int64_t& f, Range) override { j_[key] = f; }
   void Boolean(const char* key, bool& f) override { j_[key] = f; }
   void Text(const char* key, std::string& f) override { j_[key] = f; }
   void Choice(const char* key, std::string& f, const std::vector<std::string>&) override { j_[key] = f; }
@@ -110,6 +120,7 @@ class FieldList : public Fields {
   explicit FieldList(std::string prefix = "") : prefix_(std::move(prefix)) {}
   void Number(const char* key, double&, Range range) override { Add(key, "number", range); }
   void Integer(const char* key, int&, Range range) override { Add(key, "integer", range); }
+  void Integer64(const char* key, int64_t&, Range range) override { Add(key, "integer", range); }
   void Boolean(const char* key, bool&) override { Add(key, "boolean", Range::Any()); }
   void Text(const char* key, std::string&) override { Add(key, "string", Range::Any()); }
   void Choice(const char* key, std::string&, const std::vector<std::string>& choices) override {
@@ -135,5 +146,20 @@ class FieldList : public Fields {
   std::string prefix_;
   std::vector<FieldSpec> specs_;
 };
+
+// A choice held as an enum: `names` spells each value as its JSON string. The field's value must be one of
+// them (the default is).
+template <class Enum>
+void EnumChoice(Fields& f, const char* key, Enum& field, const std::vector<std::pair<const char*, Enum>>& names) {
+  std::vector<std::string> choices;
+  std::string text;
+  for (const auto& [name, value] : names) {
+    choices.emplace_back(name);
+    if (value == field) text = name;
+  }
+  f.Choice(key, text, choices);
+  for (const auto& [name, value] : names)
+    if (text == name) field = value;
+}
 
 }  // namespace tempo

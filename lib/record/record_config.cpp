@@ -38,9 +38,7 @@ writing::OperatorConfig ReadOperatorConfig(JsonReader r) {
   writing::OperatorConfig o;
   FieldReader fields(r);
   DescribeOperatorConfig(fields, o);
-  std::string time_law = o.time_law == writing::TimeLaw::kSteady ? "steady" : "minimum_jerk";
-  r.ReadChoice("time_law", time_law, Need::kOptional, {"minimum_jerk", "steady"});
-  o.time_law = time_law == "steady" ? writing::TimeLaw::kSteady : writing::TimeLaw::kMinimumJerk;
+  EnumChoice(fields, "time_law", o.time_law, writing::TimeLawNames());
   r.Read("start_stop_s", o.start_stop_s, Need::kOptional, Range::Closed(0.01, 5.0));
   r.Finish();
   return o;
@@ -54,10 +52,16 @@ nlohmann::json OperatorConfigToJson(const writing::OperatorConfig& o) {
   // The steady time law only where it is on: the default operator's config, and so the recordings and
   // grids made with it, read as before the option existed.
   if (o.time_law == writing::TimeLaw::kSteady) {
-    j["time_law"] = "steady";
+    j["time_law"] = writing::TimeLawName(o.time_law);
     j["start_stop_s"] = o.start_stop_s;
   }
   return j;
+}
+
+void DescribeRecordConfig(Fields& f, RecordConfig& c) {
+  f.Text("letters_dir", c.letters_dir);
+  f.Integer("repetitions", c.repetitions, Range::Closed(1, 10000));
+  f.Integer64("seed", c.seed, Range::Closed(0.0, 9.0e15));
 }
 
 RecordConfig ReadRecordConfig(JsonReader r) {
@@ -68,7 +72,8 @@ RecordConfig ReadRecordConfig(JsonReader r) {
   if (!sim_source.empty()) c.sim_source = sim_source;
   c.op = ReadOperatorConfig(r.Object("operator", Need::kOptional));
   c.judge = judge::ReadJudgeConfig(r.Object("judge", Need::kOptional));
-  r.Read("letters_dir", c.letters_dir, Need::kOptional);
+  FieldReader fields(r);
+  DescribeRecordConfig(fields, c);
   c.judge.letters_dir = c.letters_dir;
   if (const nlohmann::json* g = r.Raw("grid", Need::kOptional)) {
     if (!g->is_array() || g->empty())
@@ -83,12 +88,6 @@ RecordConfig ReadRecordConfig(JsonReader r) {
       c.grid.push_back(std::move(entry));
     }
   }
-  r.Read("repetitions", c.repetitions, Need::kOptional, Range::Closed(1, 10000));
-  double seed = static_cast<double>(c.seed);
-  r.Read("seed", seed, Need::kOptional, Range::Closed(0.0, 9.0e15));
-  if (seed != std::floor(seed))
-    r.Fail("seed", "expected a non-negative integer, got " + std::to_string(seed));
-  c.seed = static_cast<int64_t>(seed);
   c.device = device::ReadLink(r, "device");
   r.Finish();
   return c;
@@ -106,10 +105,10 @@ nlohmann::json RecordConfigToJson(const RecordConfig& c) {
   nlohmann::json j{{"sim", sim::SimConfigToJson(c.sim)},
                    {"operator", OperatorConfigToJson(c.op)},
                    {"judge", judge::JudgeConfigToJson(c.judge)},
-                   {"letters_dir", c.letters_dir},
-                   {"grid", grid},
-                   {"repetitions", c.repetitions},
-                   {"seed", c.seed}};
+                   {"grid", grid}};
+  FieldWriter fields(j);
+  RecordConfig copy = c;
+  DescribeRecordConfig(fields, copy);
   if (c.device) j["device"] = device::LinkToJson(*c.device);
   return j;
 }

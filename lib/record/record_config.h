@@ -34,6 +34,10 @@ struct RecordConfig {
   std::optional<device::DeviceLink> device;
 };
 
+// The record config's own keys described once (core/config_fields.h): letters_dir, repetitions, seed. `sim`
+// (a file or inline), `operator` and `judge` (described in their own), `grid` (an array of objects) and
+// `device` are read and written beside them.
+void DescribeRecordConfig(Fields& fields, RecordConfig& c);
 RecordConfig ReadRecordConfig(JsonReader reader);
 RecordConfig LoadRecordConfig(const std::string& file);
 nlohmann::json RecordConfigToJson(const RecordConfig& c);

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "core/config_fields.h"
 #include "core/json_reader.h"
 
 namespace tempo::robot {
@@ -12,26 +13,25 @@ namespace {
 Vec3 ToVec3(const std::array<double, 3>& a) { return Vec3(a[0], a[1], a[2]); }
 std::array<double, 3> ToArray(const Vec3& v) { return {v[0], v[1], v[2]}; }
 
-void ReadLink(JsonReader r, LinkParameters& l) {
-  r.Read("mass_kg", l.mass_kg, Need::kRequired, Range::NonNegative());
-  r.Read("com_fraction", l.com_fraction, Need::kRequired, Range::Closed(0.0, 1.0));
-  r.Read("inertia_perp_kgm2", l.inertia_perp_kgm2, Need::kRequired, Range::NonNegative());
-  r.Read("inertia_axial_kgm2", l.inertia_axial_kgm2, Need::kRequired, Range::NonNegative());
-  r.Finish();
+void DescribeLink(Fields& f, LinkParameters& l) {
+  f.Number("mass_kg", l.mass_kg, Range::NonNegative());
+  f.Number("com_fraction", l.com_fraction, Range::Closed(0.0, 1.0));
+  f.Number("inertia_perp_kgm2", l.inertia_perp_kgm2, Range::NonNegative());
+  f.Number("inertia_axial_kgm2", l.inertia_axial_kgm2, Range::NonNegative());
 }
 
-void ReadInterval(JsonReader& r, const char* key, std::array<double, 2>& out) {
-  r.Read(key, out, Need::kRequired, Range::Closed(-3.2, 3.2));
-  if (!(out[0] < out[1]))
-    r.Fail(key, "expected [low, high] with low < high, got [" + std::to_string(out[0]) + ", " +
-                    std::to_string(out[1]) + "]");
+void Interval(Fields& f, const char* key, std::array<double, 2>& interval) {
+  f.Pair(key, interval, Range::Closed(-3.2, 3.2));
+  f.Require(interval[0] < interval[1], key,
+            "expected [low, high] with low < high, got [" + std::to_string(interval[0]) + ", " +
+                std::to_string(interval[1]) + "]");
 }
 
-nlohmann::json LinkJson(const LinkParameters& l) {
-  return {{"mass_kg", l.mass_kg},
-          {"com_fraction", l.com_fraction},
-          {"inertia_perp_kgm2", l.inertia_perp_kgm2},
-          {"inertia_axial_kgm2", l.inertia_axial_kgm2}};
+// A joint-space vector as the file's array of three.
+void Vector(Fields& f, const char* key, Vec3& v, Range range) {
+  std::array<double, 3> a = ToArray(v);
+  f.Triple(key, a, range);
+  v = ToVec3(a);
 }
 
 // One-sided penalty: pushes back only while the coordinate is beyond the bound and not already leaving.
@@ -43,63 +43,48 @@ double EndStop(double x, double dx, double lo, double hi, double k, double d) {
 
 }  // namespace
 
+void DescribeRobotParameters(Fields& f, RobotParameters& p) {
+  f.Text("name", p.name);
+  f.Object("kinematics", [&](Fields& k) {
+    k.Number("l1_m", p.l1_m, Range::Closed(0.01, 1.0));
+    k.Number("l2_m", p.l2_m, Range::Closed(0.01, 1.0));
+  });
+  f.Object("joint_limits", [&](Fields& l) {
+    Interval(l, "q1_rad", p.limits.q1_rad);
+    Interval(l, "q2_rad", p.limits.q2_rad);
+    Interval(l, "q3_minus_q2_rad", p.limits.q3_minus_q2_rad);
+    l.Number("stiffness_Nm_per_rad", p.limits.stiffness_Nm_per_rad, Range::NonNegative());
+    l.Number("damping_Nms_per_rad", p.limits.damping_Nms_per_rad, Range::NonNegative());
+  });
+  f.Object("inertia", [&](Fields& in) {
+    in.Number("turret_kgm2", p.turret_inertia_kgm2, Range::NonNegative());
+    in.Object("link1", [&](Fields& l) { DescribeLink(l, p.link1); });
+    in.Object("link2", [&](Fields& l) { DescribeLink(l, p.link2); });
+    Vector(in, "rotor_kgm2", p.rotor_inertia_kgm2, Range::NonNegative());
+    // The inertia must stay positive definite for every pose: the rotor and link terms guarantee it only if
+    // the diagonal constants are positive.
+    in.Require(p.turret_inertia_kgm2 + p.rotor_inertia_kgm2[0] > 0.0, "turret_kgm2",
+               "turret plus rotor inertia must be positive");
+  });
+  f.Number("gravity_mps2", p.gravity_mps2, Range::Closed(0.0, 100.0));
+  f.Object("friction", [&](Fields& fr) {
+    Vector(fr, "coulomb_Nm", p.friction.coulomb_Nm, Range::NonNegative());
+    fr.Number("static_over_coulomb", p.friction.static_over_coulomb, Range::Closed(1.0, 10.0));
+    fr.Number("stribeck_velocity_radps", p.friction.stribeck_velocity_radps, Range::Positive());
+    Vector(fr, "viscous_Nms_per_rad", p.friction.viscous_Nms_per_rad, Range::NonNegative());
+  });
+  f.Object("actuator", [&](Fields& a) { a.Number("torque_limit_Nm", p.torque_limit_Nm, Range::Positive()); });
+  f.Object("encoder",
+           [&](Fields& e) { e.Number("resolution_rad", p.encoder_resolution_rad, Range::NonNegative()); });
+}
+
 RobotParameters RobotParametersFromJson(const nlohmann::json& j, const std::string& file) {
   RobotParameters p;
   JsonReader r(j, file);
-  r.Read("name", p.name, Need::kRequired);
+  FieldReader fields(r, Need::kRequired);
+  DescribeRobotParameters(fields, p);
   r.Read("description", p.description, Need::kOptional);
-  {
-    JsonReader k = r.Object("kinematics", Need::kRequired);
-    k.Read("l1_m", p.l1_m, Need::kRequired, Range::Closed(0.01, 1.0));
-    k.Read("l2_m", p.l2_m, Need::kRequired, Range::Closed(0.01, 1.0));
-    k.Finish();
-  }
-  {
-    JsonReader l = r.Object("joint_limits", Need::kRequired);
-    ReadInterval(l, "q1_rad", p.limits.q1_rad);
-    ReadInterval(l, "q2_rad", p.limits.q2_rad);
-    ReadInterval(l, "q3_minus_q2_rad", p.limits.q3_minus_q2_rad);
-    l.Read("stiffness_Nm_per_rad", p.limits.stiffness_Nm_per_rad, Need::kRequired, Range::NonNegative());
-    l.Read("damping_Nms_per_rad", p.limits.damping_Nms_per_rad, Need::kRequired, Range::NonNegative());
-    l.Finish();
-  }
-  {
-    JsonReader in = r.Object("inertia", Need::kRequired);
-    in.Read("turret_kgm2", p.turret_inertia_kgm2, Need::kRequired, Range::NonNegative());
-    ReadLink(in.Object("link1", Need::kRequired), p.link1);
-    ReadLink(in.Object("link2", Need::kRequired), p.link2);
-    std::array<double, 3> rotor{};
-    in.Read("rotor_kgm2", rotor, Need::kRequired, Range::NonNegative());
-    p.rotor_inertia_kgm2 = ToVec3(rotor);
-    in.Finish();
-  }
-  r.Read("gravity_mps2", p.gravity_mps2, Need::kRequired, Range::Closed(0.0, 100.0));
-  {
-    JsonReader f = r.Object("friction", Need::kRequired);
-    std::array<double, 3> coulomb{}, viscous{};
-    f.Read("coulomb_Nm", coulomb, Need::kRequired, Range::NonNegative());
-    f.Read("static_over_coulomb", p.friction.static_over_coulomb, Need::kRequired, Range::Closed(1.0, 10.0));
-    f.Read("stribeck_velocity_radps", p.friction.stribeck_velocity_radps, Need::kRequired, Range::Positive());
-    f.Read("viscous_Nms_per_rad", viscous, Need::kRequired, Range::NonNegative());
-    p.friction.coulomb_Nm = ToVec3(coulomb);
-    p.friction.viscous_Nms_per_rad = ToVec3(viscous);
-    f.Finish();
-  }
-  {
-    JsonReader a = r.Object("actuator", Need::kRequired);
-    a.Read("torque_limit_Nm", p.torque_limit_Nm, Need::kRequired, Range::Positive());
-    a.Finish();
-  }
-  {
-    JsonReader e = r.Object("encoder", Need::kRequired);
-    e.Read("resolution_rad", p.encoder_resolution_rad, Need::kRequired, Range::NonNegative());
-    e.Finish();
-  }
   r.Finish();
-  // The inertia must stay positive definite for every pose: the rotor and link terms guarantee it only if
-  // the diagonal constants are positive.
-  if (p.turret_inertia_kgm2 + p.rotor_inertia_kgm2[0] <= 0.0)
-    throw ConfigError(file, "/inertia/turret_kgm2", "turret plus rotor inertia must be positive");
   return p;
 }
 
@@ -110,28 +95,11 @@ RobotParameters LoadRobotParameters(const std::string& file, const nlohmann::jso
 }
 
 nlohmann::json RobotParametersToJson(const RobotParameters& p) {
-  return {{"name", p.name},
-          {"description", p.description},
-          {"kinematics", {{"l1_m", p.l1_m}, {"l2_m", p.l2_m}}},
-          {"joint_limits",
-           {{"q1_rad", p.limits.q1_rad},
-            {"q2_rad", p.limits.q2_rad},
-            {"q3_minus_q2_rad", p.limits.q3_minus_q2_rad},
-            {"stiffness_Nm_per_rad", p.limits.stiffness_Nm_per_rad},
-            {"damping_Nms_per_rad", p.limits.damping_Nms_per_rad}}},
-          {"inertia",
-           {{"turret_kgm2", p.turret_inertia_kgm2},
-            {"link1", LinkJson(p.link1)},
-            {"link2", LinkJson(p.link2)},
-            {"rotor_kgm2", ToArray(p.rotor_inertia_kgm2)}}},
-          {"gravity_mps2", p.gravity_mps2},
-          {"friction",
-           {{"coulomb_Nm", ToArray(p.friction.coulomb_Nm)},
-            {"static_over_coulomb", p.friction.static_over_coulomb},
-            {"stribeck_velocity_radps", p.friction.stribeck_velocity_radps},
-            {"viscous_Nms_per_rad", ToArray(p.friction.viscous_Nms_per_rad)}}},
-          {"actuator", {{"torque_limit_Nm", p.torque_limit_Nm}}},
-          {"encoder", {{"resolution_rad", p.encoder_resolution_rad}}}};
+  nlohmann::json j{{"description", p.description}};
+  FieldWriter fields(j);
+  RobotParameters copy = p;
+  DescribeRobotParameters(fields, copy);
+  return j;
 }
 
 ArmTrig::ArmTrig(const Vec3& q)

@@ -15,6 +15,10 @@
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 
+namespace tempo {
+class Fields;
+}
+
 namespace tempo::robot {
 
 constexpr int kDof = 3;
@@ -62,6 +66,9 @@ struct RobotParameters {
 // Loads a parameter file, applying `overrides` (a JSON merge patch, RFC 7386) before the strict read, so that
 // a config can change single values. Throws ConfigError naming the file and JSON path.
 RobotParameters LoadRobotParameters(const std::string& file, const nlohmann::json* overrides = nullptr);
+// The robot file's keys described once (core/config_fields.h; every key required): the reader, the writer and
+// the schema test use it. `description` (optional) is read and written beside it.
+void DescribeRobotParameters(Fields& fields, RobotParameters& p);
 // Strict read of the JSON object; `file` names the source in errors.
 RobotParameters RobotParametersFromJson(const nlohmann::json& j, const std::string& file);
 nlohmann::json RobotParametersToJson(const RobotParameters& p);

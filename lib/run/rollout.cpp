@@ -30,6 +30,12 @@ void DescribeSafetyConfig(Fields& f, SafetyConfig& c) {
   f.Number("velocity_limit_radps", c.velocity_limit_radps, Range{0.0, 1000.0, true});
 }
 
+void DescribeRunConfig(Fields& f, RunConfig& c) {
+  f.Number("duration_margin_s", c.duration_margin_s, Range::Closed(0.0, 60.0));
+  f.Number("chunk_ensemble_m", c.chunk_ensemble_m, Range::Closed(-10.0, 10.0));
+  f.Object("safety", [&](Fields& s) { DescribeSafetyConfig(s, c.safety); });
+}
+
 RunConfig ReadRunConfig(JsonReader r) {
   RunConfig c;
   const std::string source = r.FileOrInline(
@@ -41,9 +47,8 @@ RunConfig ReadRunConfig(JsonReader r) {
   } else {
     c.record_source = source;
   }
-  FieldReader(r).Object("safety", [&](Fields& f) { DescribeSafetyConfig(f, c.safety); });
-  r.Read("duration_margin_s", c.duration_margin_s, Need::kOptional, Range::Closed(0.0, 60.0));
-  r.Read("chunk_ensemble_m", c.chunk_ensemble_m, Need::kOptional, Range::Closed(-10.0, 10.0));
+  FieldReader fields(r);
+  DescribeRunConfig(fields, c);
   if (r.Has("replica_gains")) {  // a key left out keeps the simulator's
     control::BilateralGains gains = c.record.sim.gains;
     JsonReader g = r.Object("replica_gains", Need::kRequired);
@@ -92,11 +97,10 @@ std::vector<std::string> NamedFiles(const RunConfig& c, const std::vector<std::s
 
 nlohmann::json RunConfigToJson(const RunConfig& c) {
   nlohmann::json j{{"record", c.record_source == "inline" ? record::RecordConfigToJson(c.record)
-                                                          : nlohmann::json(c.record_source)},
-                   {"duration_margin_s", c.duration_margin_s},
-                   {"chunk_ensemble_m", c.chunk_ensemble_m}};
-  SafetyConfig safety = c.safety;
-  FieldWriter(j).Object("safety", [&](Fields& f) { DescribeSafetyConfig(f, safety); });
+                                                          : nlohmann::json(c.record_source)}};
+  FieldWriter fields(j);
+  RunConfig copy = c;
+  DescribeRunConfig(fields, copy);
   if (const auto& g = c.replica_gains) j["replica_gains"] = {{"kp", g->kp}, {"kd", g->kd}, {"kf", g->kf}};
   if (c.device) j["device"] = device::LinkToJson(*c.device);
   return j;

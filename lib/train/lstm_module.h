@@ -10,12 +10,9 @@
 #include "model/artifact.h"
 #include "model/model_spec.h"
 #include "train/fused_lstm.h"
+#include "train/train_config.h"
 
 namespace tempo::train {
-
-// Which implementation runs the LSTM stacks: tempo's fused layers (train/fused_lstm.h, the default) or
-// torch::nn::LSTM (the reference, for benchmarks and checks). Same parameters, names and initial weights.
-enum class LstmBackend { kFused, kLibtorch };
 
 class VariantLstmImpl : public torch::nn::Module {
  public:

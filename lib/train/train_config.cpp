@@ -9,8 +9,9 @@ void DescribeTrainConfig(Fields& f, TrainConfig& c) {
   f.Integer("batch_size", c.batch_size, Range::Closed(1, 100000));
   f.Number("learning_rate", c.learning_rate, Range{0.0, 1.0, true});
   f.Integer("window_steps", c.window_steps, Range::Closed(0, 1000000));
-  f.Choice("window_start", c.window_start, {"beginning", "random"});
-  f.Choice("pad", c.pad, {"hold", "mask"});
+  EnumChoice(f, "window_start", c.window_start,
+             {{"beginning", WindowStart::kBeginning}, {"random", WindowStart::kRandom}});
+  EnumChoice(f, "pad", c.pad, {{"hold", Pad::kHold}, {"mask", Pad::kMask}});
   f.Integer("validation_every", c.validation_every, Range::Closed(1, 10000000));
   f.Integer("checkpoint_every", c.checkpoint_every, Range::Closed(1, 10000000));
   f.Integer("snapshot_every", c.snapshot_every, Range::Closed(0, 10000000));
@@ -18,7 +19,7 @@ void DescribeTrainConfig(Fields& f, TrainConfig& c) {
   f.Integer("seed", seed, Range::Closed(0, 2147483647));
   c.seed = seed;
   f.Integer("threads", c.threads, Range::Closed(0, 256));
-  f.Choice("lstm", c.lstm, {"fused", "libtorch"});
+  EnumChoice(f, "lstm", c.lstm, {{"fused", LstmBackend::kFused}, {"libtorch", LstmBackend::kLibtorch}});
   f.Number("first_window_fraction", c.first_window_fraction, Range::Closed(0.0, 1.0));
   f.Number("input_noise", c.input_noise, Range::Closed(0.0, 1.0));
   f.Number("ema_decay", c.ema_decay, Range::Closed(0.0, 0.99999));
@@ -46,9 +47,9 @@ TrainConfig ReadTrainConfig(JsonReader r, std::optional<model::Variant> variant_
   if (const std::string problem = spec.Problem(); !problem.empty())
     r.Fail("layers",
            problem + (variant_override ? " (with --variant " + model::VariantName(c.variant) + ")" : ""));
-  if (c.window_start == "random" && c.window_steps == 0)
+  if (c.window_start == WindowStart::kRandom && c.window_steps == 0)
     r.Fail("window_start", "random windows need window_steps > 0 (0 means whole sequences)");
-  if (c.first_window_fraction > 0.0 && c.window_start != "random")
+  if (c.first_window_fraction > 0.0 && c.window_start != WindowStart::kRandom)
     r.Fail("first_window_fraction", "is a share of random windows (window_start \"random\")");
   r.Finish();
   return c;

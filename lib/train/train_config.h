@@ -47,6 +47,14 @@
 
 namespace tempo::train {
 
+// Where a training window starts: a sequence's first step, or anywhere in it.
+enum class WindowStart { kBeginning, kRandom };
+// A batch's sequences past their end: their last sample held, or left out of the loss.
+enum class Pad { kHold, kMask };
+// Which implementation runs the LSTM stacks: tempo's fused layers (train/fused_lstm.h, the default) or
+// torch::nn::LSTM (the reference, for benchmarks and checks). Same parameters, names and initial weights.
+enum class LstmBackend { kFused, kLibtorch };
+
 struct TrainConfig {
   model::Variant variant = model::Variant::kSITL;
   int layers = 8;
@@ -55,8 +63,8 @@ struct TrainConfig {
   int batch_size = 100;
   double learning_rate = 1e-3;
   int window_steps = 0;
-  std::string window_start = "beginning";  // or "random"
-  std::string pad = "hold";                // or "mask"
+  WindowStart window_start = WindowStart::kBeginning;
+  Pad pad = Pad::kHold;
   int validation_every = 200;
   int checkpoint_every = 500;
   // Every this many iterations a model of the weights then, snapshots/model_<iteration>.h5, so that the
@@ -65,7 +73,7 @@ struct TrainConfig {
   int snapshot_every = 0;
   int64_t seed = 1;
   int threads = 0;                     // torch intra-op threads; 0 = torch's default
-  std::string lstm = "fused";          // or "libtorch"
+  LstmBackend lstm = LstmBackend::kFused;
   double first_window_fraction = 0.0;  // of random windows, those from the sequence's first step
   double input_noise = 0.0;  // std of the noise on the response inputs, fraction of the normalised range
   // Per quantity (angles, velocities, torques of the three joints), in place of input_noise; < 0 =

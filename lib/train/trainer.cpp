@@ -252,8 +252,7 @@ class Trainer {
     TuneForTraining();
     if (c.threads > 0) torch::set_num_threads(c.threads);
     torch::manual_seed(static_cast<uint64_t>(c.seed));
-    const LstmBackend backend = c.lstm == "libtorch" ? LstmBackend::kLibtorch : LstmBackend::kFused;
-    module_ = VariantLstm(spec_, backend);
+    module_ = VariantLstm(spec_, c.lstm);
     for (const auto& p : module_->named_parameters()) {
       names_.push_back(p.key());
       params_.push_back(p.value());
@@ -262,7 +261,7 @@ class Trainer {
     }
     if (c.ema_decay > 0.0) {
       // The average lives in a module of its own, so that it is evaluated and exported as a model is.
-      ema_module_ = VariantLstm(spec_, backend);
+      ema_module_ = VariantLstm(spec_, c.lstm);
       torch::NoGradGuard no_grad;
       const auto ema_params = ema_module_->named_parameters();
       for (size_t i = 0; i < names_.size(); ++i) {
@@ -438,7 +437,7 @@ class Trainer {
     for (size_t b = 0; b < B; ++b) {
       which[b] = static_cast<size_t>(SplitMixNext(state_.rng) % train_.size());
       const Normalised& s = train_[which[b]];
-      if (config_.window_start == "random") {
+      if (config_.window_start == WindowStart::kRandom) {
         const int64_t span = std::max<int64_t>(1, s.length - config_.window_steps + 1);
         starts[b] = static_cast<int64_t>(SplitMixNext(state_.rng) % static_cast<uint64_t>(span));
         if (config_.first_window_fraction > 0.0 &&
@@ -447,7 +446,7 @@ class Trainer {
       }
       if (config_.window_steps == 0) steps = std::max(steps, s.length);
     }
-    Batch batch = MakeBatch(train_, which, starts, steps, config_.pad == "hold", spec_);
+    Batch batch = MakeBatch(train_, which, starts, steps, config_.pad == Pad::kHold, spec_);
     if (!noise_sd_.empty()) AddInputNoise(batch.x, noise_sd_, config_.seed, state_.step);
     const torch::Tensor out = module_->forward(batch.x, batch.time, batch.task);
     const torch::Tensor loss = MaskedMse(out, batch.y, batch.mask);

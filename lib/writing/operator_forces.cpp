@@ -4,6 +4,7 @@
 #include <random>
 #include <vector>
 
+#include "core/config_fields.h"
 #include "core/random.h"
 #include "sim/pair.h"
 
@@ -79,7 +80,7 @@ nlohmann::json PlanToJson(const WritingPlan& p) {
         {{"t0_s", s.t0_s}, {"t1_s", s.t1_s}, {"pen_down", s.pen_down}, {"path", path}, {"arc_m", s.arc_m}});
   }
   return {{"segments", segments},
-          {"time_law", p.time_law_ == TimeLaw::kSteady ? "steady" : "minimum_jerk"},
+          {"time_law", TimeLawName(p.time_law_)},
           {"start_stop_s", p.start_stop_s_},
           {"start_tip_m", Vec(p.start_tip_)},
           {"onset_s", p.onset_s_},
@@ -110,9 +111,8 @@ WritingPlan PlanFromJson(JsonReader r) {
     s.Finish();
     p.segments_.push_back(std::move(seg));
   }
-  std::string law;
-  r.ReadChoice("time_law", law, Need::kRequired, {"minimum_jerk", "steady"});
-  p.time_law_ = law == "steady" ? TimeLaw::kSteady : TimeLaw::kMinimumJerk;
+  FieldReader fields(r, Need::kRequired);
+  EnumChoice(fields, "time_law", p.time_law_, TimeLawNames());
   r.Read("start_stop_s", p.start_stop_s_, Need::kRequired);
   p.start_tip_ = VecFrom(r, "start_tip_m");
   r.Read("onset_s", p.onset_s_, Need::kRequired);

@@ -33,6 +33,18 @@ Vec3 PointAtArc(const PlanSegment& s, double arc) {
 
 }  // namespace
 
+const std::vector<std::pair<const char*, TimeLaw>>& TimeLawNames() {
+  static const std::vector<std::pair<const char*, TimeLaw>> names{{"minimum_jerk", TimeLaw::kMinimumJerk},
+                                                                  {"steady", TimeLaw::kSteady}};
+  return names;
+}
+
+const char* TimeLawName(TimeLaw law) {
+  for (const auto& [name, value] : TimeLawNames())
+    if (value == law) return name;
+  return "?";
+}
+
 double SteadyProgress(double t, double duration, double start_stop) {
   assert(duration > 0.0 && start_stop > 0.0);
   if (t <= 0.0) return 0.0;

@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "core/json_reader.h"
@@ -49,6 +50,9 @@ struct Disturbance {
 // stretching the bell (Nagasaki 1989, Exp Brain Res 74:319), and a person writing slowly keeps the pen
 // moving (the paper: at low speeds "it is necessary to apply force to prevent the stroke from stopping").
 enum class TimeLaw { kMinimumJerk, kSteady };
+// Their names in configs and plans: "minimum_jerk", "steady" (for EnumChoice, core/config_fields.h).
+const std::vector<std::pair<const char*, TimeLaw>>& TimeLawNames();
+const char* TimeLawName(TimeLaw law);
 
 // The fraction of a segment's path done at time t of its duration_s under the steady law: the speed rises
 // from rest to V in ramp = min(start_stop_s, duration_s / 2) along the minimum-jerk polynomial

@@ -1,0 +1,103 @@
+#!/usr/bin/env bash
+# The paper-scale `make reproduce-paper` (8 x 50 on whole sequences, 12,000 iterations, four variants: about
+# 3.6 hours a training on one core) as a detached batch job that outlives the shell and resumes where it
+# stopped, also on a fresh machine that kept only the repository.
+#
+#   scripts/paper_job.sh start     record, prepare, restore saved checkpoints, then train and judge in the
+#                                  background at the lowest priority (make -j JOBS, log in results/paper/make.log)
+#   scripts/paper_job.sh status    what the trainings and the grid have reached
+#   scripts/paper_job.sh save      copy each training's last and best checkpoints to models/paper/progress/,
+#                                  to commit before a session ends (a few MB; removed when the models land)
+#   scripts/paper_job.sh stop      SIGTERM the job (each training writes a checkpoint first)
+#
+# The job runs copies of build/apps (results/paper/bin), so that rebuilding the tree beside it changes nothing
+# it runs. The recording and the dataset are deterministic: a fresh machine makes the same dataset.h5, bit for
+# bit, so the saved checkpoints (which name the dataset's sha256) continue on it.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+RESULTS=results/paper
+BIN=$RESULTS/bin
+PROGRESS=models/paper/progress
+JOBS=${JOBS:-2}
+VARIANTS=(SI-TI SL-TL SI-TL SL-TI)
+VARS=(RESULTS=$RESULTS BIN=$BIN RECORD_CONFIG=data/configs/record-paper.json
+      PREPARE_CONFIG=data/configs/prepare-paper.json TRAIN_CONFIG=data/configs/train-paper.json
+      EVALUATE_CONFIG=data/configs/evaluate-paper.json SEEDS=1 TIME_MAP_VARIANTS=)
+
+running() { pgrep -f "make.*RESULTS=$RESULTS " > /dev/null; }
+
+case "${1:-}" in
+  start)
+    if running; then echo "paper_job: already running (scripts/paper_job.sh status)" >&2; exit 1; fi
+    [ -x build/apps/tempo-train ] || { echo "paper_job: build first (make build)" >&2; exit 1; }
+    mkdir -p "$BIN"
+    for tool in build/apps/tempo-*; do cmp -s "$tool" "$BIN/$(basename "$tool")" || cp "$tool" "$BIN/"; done
+    make --no-print-directory -s "${VARS[@]}" "$RESULTS/dataset.h5"
+    # Saved checkpoints go back where the trainings look for them, newer than the dataset (make resumes a
+    # training from a checkpoint newer than its dataset), unless the job already has later ones. They name
+    # the dataset they were trained on: a tree whose recorder or preparation writes other bytes (a new
+    # config key in the recorded config, say) cannot continue them; it says so and trains afresh.
+    restore=1
+    if [ -f "$PROGRESS/dataset.sha256" ] && ! sha256sum --status -c "$PROGRESS/dataset.sha256"; then
+      echo "paper_job: $RESULTS/dataset.h5 is not the dataset the saved checkpoints were trained on" \
+           "($PROGRESS/dataset.sha256, made at commit $(cat "$PROGRESS/commit" 2>/dev/null)); not restoring them" >&2
+      restore=0
+    fi
+    for v in "${VARIANTS[@]}"; do
+      [ "$restore" = 1 ] || break
+      saved=$PROGRESS/$v
+      here=$RESULTS/models/$v/s1
+      [ -f "$saved/checkpoint_last.h5" ] || continue
+      [ -f "$here/model.h5" ] && continue
+      if [ -f "$here/checkpoint_last.h5" ] && [ "$here/checkpoint_last.h5" -nt "$saved/checkpoint_last.h5" ]; then
+        continue
+      fi
+      mkdir -p "$here"
+      cp "$saved"/checkpoint_*.h5 "$here/"
+      touch "$here"/checkpoint_*.h5
+      echo "paper_job: $v continues from the saved checkpoint" >&2
+    done
+    echo "$(date -u +%FT%TZ) start" >> "$RESULTS/wall.log"
+    setsid nohup nice -n 19 make --no-print-directory -j "$JOBS" "${VARS[@]}" \
+      "$RESULTS/evaluate/summary.json" >> "$RESULTS/make.log" 2>&1 < /dev/null &
+    pid=$!
+    # Under the kernel's autogroups a nice value counts only inside its session: the job's session is set to
+    # the lowest priority as a whole, so that the machine's other work goes first.
+    sleep 1
+    echo 19 > "/proc/$pid/autogroup" 2>/dev/null || true
+    echo "paper_job: started (pid $pid), log $RESULTS/make.log" >&2
+    ;;
+  status)
+    if running; then echo "running"; else echo "not running"; fi
+    for v in "${VARIANTS[@]}"; do
+      d=$RESULTS/models/$v/s1
+      if [ -f "$d/model.h5" ]; then echo "$v: trained"
+      elif [ -f "$d/log.csv" ]; then echo "$v: iteration $(tail -1 "$d/log.csv" | cut -d, -f1) of 12000"
+      else echo "$v: not started"; fi
+    done
+    [ -f "$RESULTS/evaluate/summary.json" ] && echo "grid: done ($RESULTS/evaluate/table.md)"
+    true
+    ;;
+  save)
+    for v in "${VARIANTS[@]}"; do
+      d=$RESULTS/models/$v/s1
+      [ -f "$d/checkpoint_last.h5" ] || continue
+      mkdir -p "$PROGRESS/$v"
+      cp "$d"/checkpoint_last.h5 "$PROGRESS/$v/"
+      [ -f "$d/checkpoint_best.h5" ] && cp "$d/checkpoint_best.h5" "$PROGRESS/$v/"
+      echo "paper_job: saved $v" >&2
+    done
+    mkdir -p "$PROGRESS"
+    sha256sum "$RESULTS/dataset.h5" > "$PROGRESS/dataset.sha256"
+    git rev-parse HEAD > "$PROGRESS/commit"
+    ;;
+  stop)
+    pkill -TERM -f "$BIN/tempo-" || true
+    pkill -TERM -f "make.*RESULTS=$RESULTS " || true
+    ;;
+  *)
+    sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'
+    exit 2
+    ;;
+esac
