@@ -68,6 +68,8 @@ int main(int argc, char** argv) {
                                     {"best_iteration", r.best_iteration},
                                     {"seconds_per_iteration", r.seconds_per_iteration},
                                     {"first_iteration_seconds", r.first_iteration_seconds},
+                                    {"resumed_from", r.resumed_from},
+                                    {"max_rss_mb", r.max_rss_mb},
                                     {"model", r.model_file}}
                          .dump(2)
                   << "\n";

@@ -234,10 +234,14 @@ def plan(study, out, bin_dir):
                      json.dumps({k: v for k, v in study.items()}, indent=1, sort_keys=True) + "\n")
     rules, targets = [], []
     demos, datasets = set(), set()
+    # The same jobs for a scheduler (scripts/slurm.py): each group's targets, made by one make each.
+    groups = {name: [] for name in ("record", "prepare", "train", "offline", "grid", "baseline")}
+    trainings = []
     for r in study["recipes"].values():
         d = os.path.join(out, "data", data_key(r["record"]))
         if d not in demos:
             demos.add(d)
+            groups["record"].append(f"{d}/demos.h5")
             rules.append(f"{d}/demos.h5: {r['record']}\n\t@mkdir -p {d}\n"
                          f"\t$(BIN)/tempo-record --config {r['record']} --out $@ --quiet > {d}/record.json\n")
         ds = os.path.join(d, dataset_key(r))
@@ -267,6 +271,7 @@ def plan(study, out, bin_dir):
             prepare = os.path.join(out, "configs", dataset_key(r) + "-prepare.json")
             write_if_changed(prepare, json.dumps({**load_json(study["prepare"], "prepare config"), **r["prepare"]},
                                                  indent=1, sort_keys=True) + "\n")
+        groups["prepare"].append(f"{ds}/dataset.h5")
         rules.append(f"{ds}/dataset.h5: {inputs} {prepare}\n\t@mkdir -p {ds}\n"
                      f"\t$(BIN)/tempo-prepare --config {prepare} --in {inputs} --out $@ > {ds}/prepare.json\n")
     for recipe, variant, seed, run in runs(study, out):
@@ -282,6 +287,9 @@ def plan(study, out, bin_dir):
             f"--out {run} --quiet $$([ {ckpt} -nt {config} ] && [ {ckpt} -nt {d}/dataset.h5 ] && echo --resume)"
             f" > {run}/train.json.tmp && mv {run}/train.json.tmp {run}/train.json\n")
         model = f"{run}/model.h5"
+        groups["train"].append(model)
+        trainings.append({"config": config, "variant": variant, "data": f"{d}/dataset.h5", "threads": 1,
+                          "iterations": r["train"].get("iterations", 12000)})
         if r["select"]:
             # Each snapshot on the held-out grid (its own perturbation seed), then the best of them by its
             # successes is the run's model, judged on the study's grid like any other.
@@ -299,6 +307,8 @@ def plan(study, out, bin_dir):
                      f"> $@.tmp && mv $@.tmp $@\n")
         rules.append(grid_rule(f"{run}/grid", f"--model {model}", model, study))
         targets += [f"{run}/offline.json", f"{run}/grid/complete"]
+        groups["offline"].append(f"{run}/offline.json")
+        groups["grid"].append(f"{run}/grid/complete")
     if study["baseline"]:
         d = os.path.join(out, "data", data_key(study["record"]))
         rules.append(grid_rule(os.path.join(out, "baseline", "grid"), f"--baseline {d}/demos.h5",
@@ -309,10 +319,37 @@ def plan(study, out, bin_dir):
                      f"\t$(BIN)/tempo-evaluate judge $< --config {study['record']} > $@.tmp 2> /dev/null "
                      f"&& mv $@.tmp $@\n")
         targets.append(f"{out}/baseline/demos_judged.jsonl")
+        groups["baseline"] += [os.path.join(out, "baseline", "grid", "complete"), f"{out}/baseline/demos_judged.jsonl"]
     mk = (f"# Made by scripts/study.py plan from {study['file']}; run with make -f THIS -j N.\n"
           f"BIN ?= {bin_dir}\nPYTHON ?= {sys.executable}\n.SECONDARY:\n.PHONY: all\nall: {' '.join(targets)}\n\n" + "\n".join(rules))
     write_if_changed(os.path.join(out, "study.mk"), mk)
+    write_jobs(study, out, bin_dir, groups, trainings)
     return os.path.join(out, "study.mk")
+
+
+def write_jobs(study, out, bin_dir, groups, trainings):
+    """DIR/jobs.json: study.mk's jobs as groups for a scheduler (scripts/slurm.py, docs/cluster.md): each
+    target made by `make -f study.mk TARGET`, a group after the groups it needs (task i of a group marked
+    `corresponds` needs only task i of that group), the table last. make -j runs the same file's rules."""
+    after_train = {"after": ["train"], "corresponds": "train"}
+    spec = [("record", {}), ("prepare", {"after": ["record"]}), ("train", {"after": ["prepare"]}),
+            ("offline", after_train), ("grid", {**after_train, "evaluate": study["evaluate"]}),
+            ("baseline", {"after": ["record"], "evaluate": study["evaluate"]})]
+    jobs = {
+        "tempo_kind": "jobs",
+        "name": os.path.splitext(os.path.basename(study["file"]))[0],
+        "makefile": os.path.join(out, "study.mk"),
+        "directory": out,
+        "bin": bin_dir,
+        "groups": [{"name": n, "targets": groups[n], **extra,
+                    **({"trainings": trainings} if n == "train" else {})}
+                   for n, extra in spec if groups[n]],
+        "finish": {"name": "table", "after": [n for n in ("offline", "grid", "baseline") if groups[n]],
+                   "command": [sys.executable, os.path.abspath(__file__), "table", os.path.abspath(study["file"]),
+                               "--out", out],
+                   "output": os.path.join(out, "table.md")},
+    }
+    write_if_changed(os.path.join(out, "jobs.json"), json.dumps(jobs, indent=1) + "\n")
 
 
 def grid_rule(grid, what, dep, study, evaluate=None):

@@ -109,3 +109,7 @@ add_test(NAME ToolsKilledAtAnyMomentLeaveNothingOrWholeFilesAndEvaluationResumes
 add_test(NAME TheCommittedModelsRunAndReproduceTheirDocumentedGrids
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_committed_models.sh $<TARGET_FILE_DIR:tempo-run> ${TEMPO_PYTHON} ${CMAKE_SOURCE_DIR}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+add_test(NAME AStudyRunsAsSlurmJobArraysWithTheSameTablesAndResumesACancelledTraining
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/tools/test_slurm.sh $<TARGET_FILE_DIR:tempo-train> ${TEMPO_PYTHON} ${CMAKE_SOURCE_DIR}
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(AStudyRunsAsSlurmJobArraysWithTheSameTablesAndResumesACancelledTraining PROPERTIES SKIP_RETURN_CODE 77)

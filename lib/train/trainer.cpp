@@ -1,6 +1,7 @@
 #include "train/trainer.h"
 
 #include <dlfcn.h>
+#include <sys/resource.h>
 
 #include <chrono>
 #include <cmath>
@@ -336,6 +337,7 @@ class Trainer {
       WriteCheckpoint(Path(kCheckpointLast), Elapsed());
     }
     progress.Finish(static_cast<long>(state_.step));
+    r.resumed_from = first_step;
     Summarise(r, state_.step - first_step, first_iteration_seconds, iteration_seconds);
     if (r.finished) WriteModels(r);
     return r;
@@ -409,6 +411,8 @@ class Trainer {
     r.best_validation_loss = state_.best_validation;
     r.best_iteration = state_.best_iteration;
     r.first_iteration_seconds = first_iteration_seconds;
+    struct rusage usage {};
+    if (getrusage(RUSAGE_SELF, &usage) == 0) r.max_rss_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
     r.seconds_per_iteration =
         timed > 1 ? iteration_seconds / static_cast<double>(timed - 1) : first_iteration_seconds;
   }
