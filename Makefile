@@ -8,7 +8,7 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 OUT ?= out
 BIN = $(BUILD)/apps
 
-.PHONY: all setup build test test-sanitize lint fuzz demo reproduce reproduce-paper study study-status bench bench-train clean
+.PHONY: all setup build test test-sanitize lint fuzz demo reproduce reproduce-paper reproduce-jobs reproduce-slurm study study-slurm study-status bench bench-train clean
 
 all: build
 
@@ -168,6 +168,40 @@ $(RESULTS)/evaluate/shard_%/complete: $(MODELS) $(EVALUATE_CONFIG) $(wildcard da
 $(RESULTS)/evaluate/summary.json: $(SHARD_STAMPS)
 	$(BIN)/tempo-evaluate merge --out $(@D) $(^D) > /dev/null
 
+# The same chain as jobs for a scheduler (scripts/slurm.py, docs/cluster.md): `make reproduce-jobs` writes
+# $(RESULTS)/jobs.json (each group's targets of this Makefile, made by `make TARGET` with these variables),
+# `make reproduce-slurm` submits it (SLURM_ARGS: --account, --partition, --qos, --set).
+json_list = $(subst $(space),$(comma),$(foreach x,$(1),"$(x)"))
+REPRODUCE_VARS = RESULTS RECORD_CONFIG PREPARE_CONFIG TRAIN_CONFIG EVALUATE_CONFIG CALIBRATE_CONFIG SEEDS \
+  VARIANTS TIME_MAP_VARIANTS JOBS TRAIN_THREADS BIN PYTHON
+TRAINED = $(foreach v,$(VARIANTS),$(foreach s,$(SEEDS),$(RESULTS)/models/$(v)/s$(s)/model.h5))
+define MAPS_GROUP
+
+  {"name": "maps", "targets": [$(call json_list,$(foreach v,$(TIME_MAP_VARIANTS),$(RESULTS)/models/$(v)/timed.json))], "after": ["train"], "evaluate": "$(abspath $(CALIBRATE_CONFIG))"},
+endef
+define REPRODUCE_JOBS
+{"tempo_kind": "jobs", "name": "reproduce-$(notdir $(RESULTS))", "makefile": "$(CURDIR)/Makefile",
+ "cwd": "$(CURDIR)", "directory": "$(abspath $(RESULTS))", "bin": "$(abspath $(BIN))",
+ "make_vars": {$(foreach v,$(filter-out PYTHON,$(REPRODUCE_VARS)),"$(v)": "$($(v))",) "PYTHON": "$(PYTHON)"},
+ "groups": [
+  {"name": "record", "targets": ["$(RESULTS)/demos.h5"]},
+  {"name": "prepare", "targets": ["$(RESULTS)/dataset.h5"], "after": ["record"]},
+  {"name": "train", "targets": [$(call json_list,$(TRAINED))], "after": ["prepare"],
+   "trainings": [$(subst } {,}$(comma) {,$(foreach v,$(VARIANTS),$(foreach s,$(SEEDS),{"config": "$(abspath $(TRAIN_CONFIG))", "variant": "$(v)", "data": "$(abspath $(RESULTS))/dataset.h5", "threads": $(TRAIN_THREADS)})))]},$(if $(TIME_MAP_VARIANTS),$(MAPS_GROUP))
+  {"name": "grid", "targets": [$(call json_list,$(SHARD_STAMPS))], "after": ["train"$(if $(TIME_MAP_VARIANTS),$(comma) "maps")], "evaluate": "$(abspath $(EVALUATE_CONFIG))",
+   "grids_per_task": $(shell echo $$(( ($(words $(VARIANTS)) + $(JOBS)) / $(JOBS) )))}
+ ],
+ "finish": {"name": "merge", "after": ["grid"], "output": "$(abspath $(RESULTS))/evaluate/summary.json",
+  "command": ["make", "--no-print-directory", "-C", "$(CURDIR)", $(foreach v,$(REPRODUCE_VARS),"$(v)=$($(v))",) "$(RESULTS)/evaluate/summary.json"]}}
+endef
+reproduce-jobs:
+	$(shell mkdir -p $(RESULTS))$(file >$(RESULTS)/jobs.json.tmp,$(REPRODUCE_JOBS))
+	@$(PYTHON) -c "import json, sys; json.load(open(sys.argv[1]))" $(RESULTS)/jobs.json.tmp
+	@mv $(RESULTS)/jobs.json.tmp $(RESULTS)/jobs.json
+	@echo $(RESULTS)/jobs.json
+reproduce-slurm: build reproduce-jobs
+	$(PYTHON) scripts/slurm.py submit $(RESULTS)/jobs.json $(SLURM_ARGS)
+
 # A study (scripts/study.py, docs/autonomy.md): the trainings of a study file (recipe x variant x seed), each
 # judged offline and on the study's grid, as independent make jobs (-j JOBS, a stopped one resumes), then one
 # table with Wilson intervals in $(STUDY_OUT)/table.md. The default is the quick study (under 45 minutes on
@@ -180,6 +214,11 @@ study: build
 	$(PYTHON) scripts/study.py table $(STUDY) --out $(STUDY_OUT)
 study-status:
 	@$(PYTHON) scripts/study.py status $(STUDY) --out $(STUDY_OUT)
+# The same study as Slurm job arrays (scripts/slurm.py, docs/cluster.md): SLURM_ARGS passes --account,
+# --partition, --qos and --set; `scripts/slurm.py status $(STUDY_OUT)/jobs.json` says where it stands.
+study-slurm: build
+	$(PYTHON) scripts/study.py plan $(STUDY) --out $(STUDY_OUT) --bin $(BIN)
+	$(PYTHON) scripts/slurm.py submit $(STUDY_OUT)/jobs.json $(SLURM_ARGS)
 
 # Every benchmark in one table (scripts/bench_table.py): tempo's figure, the reference's measured in the same
 # run, the ratio. Google Benchmark binaries (simulation, the plant against MuJoCo, the engine against

@@ -140,22 +140,22 @@ def probe(jobs, trainings, margin):
         if key in seen:
             continue
         seen.add(key)
-        steps = max(1, min(int(t["iterations"]), 20))
+        steps = max(1, min(int(t.get("iterations") or config.get("iterations", 12000)), 20))
         with tempfile.TemporaryDirectory(prefix="tempo-probe-") as tmp:
             probe_config = os.path.join(tmp, "train.json")
             with open(probe_config, "w") as f:
                 json.dump({**config, "iterations": steps, "validation_every": steps, "checkpoint_every": steps,
                            "snapshot_every": 0}, f)
-            wall, _, out = run_measured([os.path.join(bin_dir, "tempo-train"), "--config", probe_config,
+            wall, rss, out = run_measured([os.path.join(bin_dir, "tempo-train"), "--config", probe_config,
                                          "--variant", t["variant"], "--threads", str(t["threads"]), "--data",
                                          t["data"], "--out", os.path.join(tmp, "run"), "--quiet"])
             summary = json.loads(out)
             spi = summary["seconds_per_iteration"]
             validation_s = max(0.0, wall - steps * spi)  # one validation, the data's loading with it
-            iterations = int(t["iterations"])
+            iterations = int(t.get("iterations") or config.get("iterations", 12000))
             every = int(config.get("validation_every", 200))
             seconds = iterations * spi + (iterations / every + 1) * validation_s
-            add(need, "train", {"cpus": int(t["threads"]), "mem": summary["max_rss_mb"],
+            add(need, "train", {"cpus": int(t["threads"]), "mem": summary.get("max_rss_mb", rss),
                                 "time": seconds * margin / 60 + 10})
             model = os.path.join(tmp, "run", "model.h5")
             task = next((json.load(open(g["evaluate"])).get("tasks", ["A"])[0] for g in jobs["groups"]
@@ -164,9 +164,10 @@ def probe(jobs, trainings, margin):
                                          "--time", "10", "--out", os.path.join(tmp, "rollout.h5")])
             per_sim_s = wall / 13.0
             for g in jobs["groups"]:
-                if g["name"] in ("grid", "baseline") and "evaluate" in g:
-                    add(need, g["name"], {"cpus": 1, "mem": rss,
-                                          "time": grid_sim_seconds(g["evaluate"]) * per_sim_s * margin / 60 + 10})
+                if "evaluate" in g:  # grids: a study's, the baseline's, a reproduction's shards and maps
+                    # A shard of a reproduction's grid holds part of every model's and the baseline's trials.
+                    seconds = grid_sim_seconds(g["evaluate"]) * g.get("grids_per_task", 1) * per_sim_s
+                    add(need, g["name"], {"cpus": 1, "mem": rss, "time": seconds * margin / 60 + 10})
             wall, rss, _ = run_measured([os.path.join(bin_dir, "tempo-evaluate"), "offline", "--model", model,
                                          "--data", t["data"], "--out", os.path.join(tmp, "offline.h5")])
             add(need, "offline", {"cpus": 1, "mem": rss, "time": wall * margin / 60 + 10})

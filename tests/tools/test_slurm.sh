@@ -57,6 +57,19 @@ assert "--dependency" not in jobs["baseline"], jobs["baseline"]  # its demonstra
 assert opt("table", "dependency") == "afterok:DRY2:DRY3:DRY4", jobs["table"]
 assert all("--requeue" in l for l in lines)
 PY
+# make reproduce's chain as jobs: the same groups, its Makefile's targets made from the repository.
+make -s -C "$src" reproduce-jobs RESULTS="$tmp/rep" > /dev/null || fail "make reproduce-jobs"
+"$py" - "$tmp/rep/jobs.json" <<'PY' || fail "reproduce-jobs: $(cat "$tmp/rep/jobs.json")"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert [(g["name"], len(g["targets"]), g.get("after")) for g in j["groups"]] == [
+    ("record", 1, None), ("prepare", 1, ["record"]), ("train", 8, ["prepare"]), ("maps", 3, ["train"]),
+    ("grid", 2, ["train", "maps"])], j["groups"]
+assert len(j["groups"][2]["trainings"]) == 8 and j["make_vars"]["SEEDS"] == "1 2", j["make_vars"]
+assert j["finish"]["command"][-1].endswith("evaluate/summary.json")
+PY
+"$py" "$slurm" submit "$tmp/rep/jobs.json" --dry-run > "$tmp/dry3" || fail "dry run of the reproduction"
+[ "$(grep -c -- "--chdir=$src " "$tmp/dry3")" -eq 3 ] || fail "the reproduction's jobs: $(cat "$tmp/dry3")"
 expect_error 2 "tempo_kind" "$tmp/none" -- "$py" "$slurm" submit "$tmp/$name.json" --dry-run
 expect_error 2 "GROUP.cpus|mem|time" "$tmp/none" -- "$py" "$slurm" submit "$dry/jobs.json" --dry-run --set train.gpus=1
 expect_error 2 "cannot read the jobs file" "$tmp/none" -- "$py" "$slurm" status "$tmp/missing.json"
