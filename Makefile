@@ -8,7 +8,7 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 OUT ?= out
 BIN = $(BUILD)/apps
 
-.PHONY: all setup build test test-sanitize lint fuzz demo reproduce reproduce-paper reproduce-jobs reproduce-slurm study study-slurm study-status bench bench-train clean
+.PHONY: all setup build test test-sanitize lint fuzz demo reproduce reproduce-figures reproduce-paper reproduce-jobs reproduce-slurm study study-slurm study-status bench bench-train clean
 
 all: build
 
@@ -126,6 +126,9 @@ space := $(empty) $(empty)
 
 reproduce: build
 	$(MAKE) -j $(JOBS) $(RESULTS)/evaluate/summary.json
+	$(MAKE) --no-print-directory reproduce-figures
+# The figures and the table of a finished grid (also the last job of `make reproduce-slurm`).
+reproduce-figures: $(RESULTS)/evaluate/summary.json
 	$(PYTHON) scripts/plot_evaluation.py $(RESULTS)/evaluate
 	$(PYTHON) scripts/plot_training.py $(RESULTS)/training.png $(foreach v,$(VARIANTS),$(foreach s,$(SEEDS),$(RESULTS)/models/$(v)/s$(s)))
 	@cat $(RESULTS)/evaluate/table.md
@@ -146,10 +149,11 @@ $(RESULTS)/models/%/model.h5: $(RESULTS)/dataset.h5 $(TRAIN_CONFIG)
 	$(BIN)/tempo-train --config $(TRAIN_CONFIG) --variant $(patsubst %/,%,$(dir $*)) \
 	  --seed $(patsubst s%,%,$(notdir $*)) --threads $(TRAIN_THREADS) --data $< --out $(@D) \
 	  $$([ $(@D)/checkpoint_last.h5 -nt $< ] && echo --resume) > $(@D)/train.json.tmp && mv $(@D)/train.json.tmp $(@D)/train.json
-# An ensemble manifest (schemas/model.md, "Ensembles"): the variant's trained seeds, relative to it.
+# An ensemble manifest (schemas/model.md, "Ensembles"): the variant's trained seeds, relative to it. Its
+# temporary file is the process's own: under a scheduler each grid shard's make may write it at once.
 $(RESULTS)/models/%/ensemble.json: $(foreach s,$(SEEDS),$(RESULTS)/models/%/s$(s)/model.h5)
-	@echo '{"tempo_kind": "ensemble", "members": [$(subst $(space),$(comma),$(foreach s,$(SEEDS),"s$(s)/model.h5"))]}' > $@.tmp
-	@mv $@.tmp $@
+	@echo '{"tempo_kind": "ensemble", "members": [$(subst $(space),$(comma),$(foreach s,$(SEEDS),"s$(s)/model.h5"))]}' > $@.$$$$.tmp \
+	  && mv $@.$$$$.tmp $@
 # The calibration grid of a variant's model, then its time map (members relative to the map).
 define time_map_rules
 $(RESULTS)/models/$(1)/calibrate/trials.json: $(call trained,$(1)) $(CALIBRATE_CONFIG) $(wildcard data/configs/run*.json)
@@ -192,7 +196,7 @@ define REPRODUCE_JOBS
    "grids_per_task": $(shell echo $$(( ($(words $(VARIANTS)) + $(JOBS)) / $(JOBS) )))}
  ],
  "finish": {"name": "merge", "after": ["grid"], "output": "$(abspath $(RESULTS))/evaluate/summary.json",
-  "command": ["make", "--no-print-directory", "-C", "$(CURDIR)", $(foreach v,$(REPRODUCE_VARS),"$(v)=$($(v))",) "$(RESULTS)/evaluate/summary.json"]}}
+  "command": ["make", "--no-print-directory", "-C", "$(CURDIR)", $(foreach v,$(REPRODUCE_VARS),"$(v)=$($(v))",) "reproduce-figures"]}}
 endef
 reproduce-jobs:
 	$(shell mkdir -p $(RESULTS))$(file >$(RESULTS)/jobs.json.tmp,$(REPRODUCE_JOBS))

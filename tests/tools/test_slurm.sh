@@ -66,7 +66,7 @@ assert [(g["name"], len(g["targets"]), g.get("after")) for g in j["groups"]] == 
     ("record", 1, None), ("prepare", 1, ["record"]), ("train", 8, ["prepare"]), ("maps", 3, ["train"]),
     ("grid", 2, ["train", "maps"])], j["groups"]
 assert len(j["groups"][2]["trainings"]) == 8 and j["make_vars"]["SEEDS"] == "1 2", j["make_vars"]
-assert j["finish"]["command"][-1].endswith("evaluate/summary.json")
+assert j["finish"]["command"][-1] == "reproduce-figures", j["finish"]
 PY
 "$py" "$slurm" submit "$tmp/rep/jobs.json" --dry-run > "$tmp/dry3" || fail "dry run of the reproduction"
 [ "$(grep -c -- "--chdir=$src " "$tmp/dry3")" -eq 3 ] || fail "the reproduction's jobs: $(cat "$tmp/dry3")"
@@ -160,5 +160,39 @@ assert not b["missing"] and len(b["rows"]) == 4 and b["baseline"]["grid"]["trial
 ta, tb = (open(f"{d}/table.md").read().replace(d, "DIR").splitlines() for d in (made, sub))
 # The first line names the study file relative to where the table was made.
 assert ta[0].split("/")[-1] == tb[0].split("/")[-1] and ta[1:] == tb[1:], [(x, y) for x, y in zip(ta, tb) if x != y][:2]
+PY
+# make reproduce's chain under Slurm (tiny configs, two variants, one with a time map): the same trials,
+# summary and table as the chain made by make.
+echo '{"layers": 2, "hidden": 8, "iterations": 6, "batch_size": 4, "validation_every": 3, "checkpoint_every": 3}' \
+  > "$tmp/train-tiny.json"
+echo '{"tasks": ["A", "C"], "completion_times_s": [2, 3], "extrapolation_times_s": [], "trials": 1, "keep_rollouts": false}' \
+  > "$tmp/calibrate.json"
+chain() {  # TARGET RESULTS
+  make -C "$src" --no-print-directory "$1" RESULTS="$2" SEEDS="1 2" VARIANTS="SI-TL SL-TI" BIN="$bin" JOBS=2 \
+    RECORD_CONFIG="$tmp/record.json" PREPARE_CONFIG="$tmp/prepare.json" TRAIN_CONFIG="$tmp/train-tiny.json" \
+    EVALUATE_CONFIG="$tmp/evaluate.json" CALIBRATE_CONFIG="$tmp/calibrate.json" TIME_MAP_VARIANTS=SL-TI
+}
+chain "$tmp/rmade/evaluate/summary.json" "$tmp/rmade" -j 2 > "$tmp/rmake.log" 2>&1 || fail "make's chain: $(tail -5 "$tmp/rmake.log")"
+chain reproduce-jobs "$tmp/rslurm" > /dev/null || fail "reproduce-jobs"
+name=reproduce-rslurm
+"$py" "$slurm" submit "$tmp/rslurm/jobs.json" 2> "$tmp/submit3.log" || fail "submit the chain: $(cat "$tmp/submit3.log")"
+settle 300
+[ -z "$(mine)" ] || fail "left in the queue: $(mine); $("$py" "$slurm" status "$tmp/rslurm/jobs.json"; tail -n 5 "$tmp/rslurm/slurm/logs/"*.log)"
+"$py" "$slurm" status "$tmp/rslurm/jobs.json" > "$tmp/status3" || fail "status of the chain: $(cat "$tmp/status3")"
+[ -f "$tmp/rslurm/evaluate/letters_baseline.png" ] || fail "the last job made no figures: $(tail -3 "$tmp/rslurm/slurm/logs/merge.log")"
+"$py" - "$tmp/rmade" "$tmp/rslurm" <<'PY' || fail "the chain under Slurm differs from make's"
+import json, sys
+made, sub = sys.argv[1], sys.argv[2]
+# The same verdicts and tables; the model files' hashes differ with the folder their provenance names.
+def bare(x):
+    if isinstance(x, dict):
+        return {k: bare(v) for k, v in x.items() if k != "sha256"}
+    return [bare(v) for v in x] if isinstance(x, list) else x
+for name in ("trials.json", "summary.json"):
+    a, b = (bare(json.loads(open(f"{d}/evaluate/{name}").read().replace(d, "DIR"))) for d in (made, sub))
+    assert a == b, name
+a, b = (open(f"{d}/evaluate/table.md").read().replace(d, "DIR") for d in (made, sub))
+assert a == b, "table.md"
+assert len(json.load(open(f"{sub}/evaluate/trials.json"))["trials"]) == 18
 PY
 echo "PASS"
