@@ -36,7 +36,7 @@ ensure_packages() {
   # Package lists may be absent or stale on a fresh machine: update only when a plain install fails.
   apt-get install -y --no-install-recommends "${missing[@]}" >&2 ||
     { apt-get update >&2 && apt-get install -y --no-install-recommends "${missing[@]}" >&2; } ||
-    die "apt-get install ${missing[*]} failed"
+    skip "apt-get install ${missing[*]} failed (no package mirror?)"
 }
 
 munge_works() { munge -n 2>/dev/null | unmunge >/dev/null 2>&1; }
