@@ -4,7 +4,7 @@
 # in parallel only where the caller is compiled with OpenMP.
 find_package(BLAS REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
-tempo_library(tempo_train SOURCES train_config.cpp fused_lstm.cpp lstm_module.cpp trainer.cpp
+tempo_library(tempo_train SOURCES train_config.cpp fused_lstm.cpp lstm_module.cpp trainer.cpp stage.cpp
               DEPS tempo_model ${TORCH_LIBRARIES} ${BLAS_LIBRARIES} OpenMP::OpenMP_CXX)
 # No floating-point traps are used, and without them the gate loops (exp, sigmoid, tanh) vectorise.
 set_source_files_properties(fused_lstm.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;${OpenMP_CXX_FLAGS}")
