@@ -220,7 +220,8 @@ struct SchemaAt {
 SchemaAt SchemaNode(const nlohmann::json& node, const nlohmann::json& file) {
   if (node.contains("$ref")) {
     const std::string ref = node["$ref"].get<std::string>();
-    if (ref.rfind("#/", 0) == 0) return SchemaNode(file.at(nlohmann::json::json_pointer(ref.substr(1))), file);
+    if (ref.rfind("#/", 0) == 0)
+      return SchemaNode(file.at(nlohmann::json::json_pointer(ref.substr(1))), file);
     const nlohmann::json other = JsonReader::ParseFile(std::string(TEMPO_SOURCE_DIR) + "/schemas/" + ref);
     return SchemaNode(other, other);
   }
@@ -264,7 +265,8 @@ void ExpectFieldsAsSchema(const FieldList& fields, const nlohmann::json& schema,
     std::string rest = f.path.substr(1);
     for (size_t slash; (slash = rest.find('/')) != std::string::npos; rest = rest.substr(slash + 1))
       at = SchemaNode(at.node["properties"][rest.substr(0, slash)], at.file);
-    ASSERT_TRUE(at.node["properties"].contains(rest)) << where << f.path << ": described but not in the schema";
+    ASSERT_TRUE(at.node["properties"].contains(rest))
+        << where << f.path << ": described but not in the schema";
     nlohmann::json key = at.node["properties"][rest];
     if (key.contains("$ref") && key["$ref"].get<std::string>().rfind("#/", 0) == 0)  // within the schema
       key = at.file.at(nlohmann::json::json_pointer(key["$ref"].get<std::string>().substr(1)));

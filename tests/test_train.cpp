@@ -122,7 +122,8 @@ TEST(Train, SnapshotsAreTheWeightsOfTheirIterationsAndSurviveAResume) {
   train::TrainConfig c = TinyConfig();
   c.iterations = 60;
   c.snapshot_every = 20;
-  const std::string plain = FreshDir("snap_plain"), whole = FreshDir("snap_whole"), parts = FreshDir("snap_parts");
+  const std::string plain = FreshDir("snap_plain"), whole = FreshDir("snap_whole"),
+                    parts = FreshDir("snap_parts");
   train::TrainConfig without = c;
   without.snapshot_every = 0;
   train::Train(without, d, Options(plain));

@@ -73,8 +73,12 @@ class FieldReader : public Fields {
   void Numbers(const char* key, std::vector<double>& f, Range range, size_t min_size) override {
     r_.Read(key, f, need_, range, min_size);
   }
-  void Triple(const char* key, std::array<double, 3>& f, Range range) override { r_.Read(key, f, need_, range); }
-  void Pair(const char* key, std::array<double, 2>& f, Range range) override { r_.Read(key, f, need_, range); }
+  void Triple(const char* key, std::array<double, 3>& f, Range range) override {
+    r_.Read(key, f, need_, range);
+  }
+  void Pair(const char* key, std::array<double, 2>& f, Range range) override {
+    r_.Read(key, f, need_, range);
+  }
   void Require(bool ok, const char* key, const std::string& what) override {
     if (!ok) r_.Fail(key, what);
   }
@@ -150,7 +154,8 @@ class FieldList : public Fields {
 // A choice held as an enum: `names` spells each value as its JSON string. The field's value must be one of
 // them (the default is).
 template <class Enum>
-void EnumChoice(Fields& f, const char* key, Enum& field, const std::vector<std::pair<const char*, Enum>>& names) {
+void EnumChoice(Fields& f, const char* key, Enum& field,
+                const std::vector<std::pair<const char*, Enum>>& names) {
   std::vector<std::string> choices;
   std::string text;
   for (const auto& [name, value] : names) {

@@ -92,8 +92,8 @@ void ReplaceRecordConfig(RunConfig& c, record::RecordConfig record, const std::s
 const control::BilateralGains& ReplicaGains(const RunConfig& c);
 
 // The run config's own keys described once (core/config_fields.h): duration_margin_s, chunk_ensemble_m and
-// safety. `record` (a file or inline), `replica_gains` (defaults from the simulator's, written only where set)
-// and `device` are read and written beside them.
+// safety. `record` (a file or inline), `replica_gains` (defaults from the simulator's, written only where
+// set) and `device` are read and written beside them.
 void DescribeRunConfig(Fields& fields, RunConfig& c);
 RunConfig ReadRunConfig(JsonReader reader);
 RunConfig LoadRunConfig(const std::string& file);

@@ -72,7 +72,7 @@ struct TrainConfig {
   // 0 (the default) writes none.
   int snapshot_every = 0;
   int64_t seed = 1;
-  int threads = 0;                     // torch intra-op threads; 0 = torch's default
+  int threads = 0;  // torch intra-op threads; 0 = torch's default
   LstmBackend lstm = LstmBackend::kFused;
   double first_window_fraction = 0.0;  // of random windows, those from the sequence's first step
   double input_noise = 0.0;  // std of the noise on the response inputs, fraction of the normalised range

@@ -49,8 +49,10 @@ struct TrainResult {
   // after its first (which also grows the heap to the working set), and the first apart.
   double seconds_per_iteration = 0.0;
   double first_iteration_seconds = 0.0;
-  int64_t resumed_from = 0;  // the checkpoint's iteration this run continued from (--resume); 0: from the start
-  double max_rss_mb = 0.0;   // the process's peak resident memory so far (getrusage), what a batch job requests
+  // The checkpoint's iteration this run continued from (--resume); 0: from the start.
+  int64_t resumed_from = 0;
+  // The process's peak resident memory so far (getrusage): what a batch job asks for.
+  double max_rss_mb = 0.0;
   std::string model_file;
 };
 
