@@ -154,6 +154,8 @@ struct LayerFunction : public torch::autograd::Function<LayerFunction> {
     return h;
   }
 
+  // One function, as forward is: backpropagation through time is one loop over the saved gates, its
+  // buffers shared by every step; split, the pieces would pass a dozen tensors and pointers between them.
   static variable_list backward(AutogradContext* ctx, variable_list grad_out) {
     const variable_list saved = ctx->get_saved_variables();
     const torch::Tensor &x = saved[0], &w_ih = saved[1], &w_hh = saved[2], &gates = saved[3], &c = saved[4],
