@@ -91,7 +91,7 @@ def queued(jobs):
         return {}
     r = subprocess.run(["squeue", "-h", "-r", "-o", "%j|%A|%K|%T|%r|%i"], capture_output=True, text=True)
     if r.returncode != 0:
-        raise SlurmError(f"squeue failed: {r.stderr.strip()}")
+        raise SlurmError(f"squeue failed: {(r.stderr.strip().splitlines() or ['?'])[-1]}")
     prefix = f"tempo-{jobs['name']}-"
     found = {}
     own = os.environ.get("SLURM_JOB_ID")
@@ -227,7 +227,7 @@ class Submitter:
             return f"DRY{self.counter}"
         r = subprocess.run(cmd, capture_output=True, text=True)
         if r.returncode != 0:
-            raise SlurmError(f"sbatch for {group} failed: {r.stderr.strip()}")
+            raise SlurmError(f"sbatch for {group} failed: {(r.stderr.strip().splitlines() or ['?'])[-1]}")
         job = r.stdout.strip().split(";")[0]
         print(f"slurm.py: {group}: job {job}" + (f", {len(tasks)} task(s)" if tasks is not None else ""),
               file=sys.stderr)
@@ -364,7 +364,11 @@ def last_error(log):
 
 
 def status(jobs):
-    in_queue = queued(jobs)
+    try:
+        in_queue = queued(jobs)
+    except SlurmError as e:  # off the cluster, say: what the files say still holds
+        print(f"slurm.py: {e}; queued and running tasks not shown", file=sys.stderr)
+        in_queue = {}
     left = 0
     for g in jobs["groups"]:
         counts = {"done": 0, "queued": 0, "running": 0, "failed": 0, "left": 0}
