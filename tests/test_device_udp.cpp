@@ -186,7 +186,8 @@ TEST(ReplicaOverUdp, IsTheInProcessRolloutBitForBitAlsoWhenEveryFiftiethAnswerIs
   run::RolloutOptions o;
   o.perturbation = run::DrawPerturbation({}, 17);
   const run::RolloutResult a = run::Rollout(m, "sl-ti.json", in_process, "A", 3.0, o);
-  ASSERT_TRUE(a.verdict.success) << a.verdict.reason;  // it writes: the pen is on the paper
+  ASSERT_TRUE(a.verdict.success) << judge::ReasonName(
+      a.verdict.reason);  // it writes: the pen is on the paper
   EXPECT_GT(a.log.contact_force_N.cwiseAbs().maxCoeff(), 0.1);
   {
     Served device;

@@ -293,7 +293,8 @@ TEST(TableMarkdown, MarksTrainedCellsInBoldAndCountsSuccesses) {
   const eval::EvaluateConfig c = SmallConfig();
   for (const eval::Trial& t : AllTrials()) {
     EXPECT_FALSE(t.success) << eval::TrialToJson(t).dump();
-    EXPECT_EQ(t.reason, "unfinished") << eval::TrialToJson(t).dump();  // holding still, it never writes
+    EXPECT_EQ(t.reason, judge::Reason::kUnfinished)
+        << eval::TrialToJson(t).dump();  // holding still, it never writes
   }
   const nlohmann::json a = eval::Aggregate(c, ModelsJson(Models(c)), AllTrials(), "all");
   const std::string md = eval::TableMarkdown(a);
@@ -403,6 +404,13 @@ TEST(Trial, ReadsBackWhatItWritesAndRefusesFieldsTheSummaryCannotRead) {
   nlohmann::json hold = j;
   hold["safe_hold"] = {{"reason", 3}, {"at_s", 1.0}};
   refused(hold, "/trials/3/safe_hold/reason: expected a string, got 3");
+  nlohmann::json reason = j;  // the judge's reasons are an enum, read by name
+  reason["reason"] = "smudged";
+  refused(reason, "/trials/3/reason: expected one of the judge's reasons");
+  for (const char* name : {"ok", "unfinished", "not recognisable", "wrong letter", "wrong order", "stall"}) {
+    reason["reason"] = name;
+    EXPECT_EQ(judge::ReasonName(eval::ReadTrial(reason, "t.json", "/trials/3").reason), std::string(name));
+  }
   refused(nlohmann::json::array(), "/trials/3: expected a trial with its index");
   nlohmann::json old = j;  // a trials.json of an older tempo, without the time map's field
   old.erase("model_command_s");

@@ -8,8 +8,8 @@
 
 #include "core/version.h"
 #include "judge/judge.h"
-#include "writing/plan.h"
 #include "record/recorder.h"
+#include "writing/plan.h"
 
 namespace tempo::judge {
 namespace {
@@ -60,7 +60,8 @@ TEST_F(JudgeOnDemonstrations, PassesTheFastDemonstrationsAndFailsTheOthersOnlyFo
                              << v.detail;
     }
     if (!v.success) {
-      EXPECT_EQ(v.reason, "stall") << d.task << " " << d.commanded_time_s << " s trial " << d.trial;
+      EXPECT_EQ(v.reason, judge::Reason::kStall)
+          << d.task << " " << d.commanded_time_s << " s trial " << d.trial;
       EXPECT_GE(d.commanded_time_s, 5.0);
     }
   }
@@ -96,7 +97,7 @@ TEST_F(JudgeOnDemonstrations, FailsATraceWithItsStrokesSwapped) {
     }
     const Verdict v = Check(swapped, task, time);
     EXPECT_FALSE(v.success);
-    EXPECT_EQ(v.reason, "wrong order") << task << ": " << v.detail;
+    EXPECT_EQ(v.reason, judge::Reason::kWrongOrder) << task << ": " << v.detail;
   }
 }
 
@@ -113,7 +114,7 @@ TEST_F(JudgeOnDemonstrations, FailsATraceWithAStrokeWrittenBackwardsAsTheWrongOr
     EXPECT_FALSE(v.success) << task;
     EXPECT_FALSE(v.in_order) << task;
     EXPECT_TRUE(v.recognisable) << task << ": the letter still looks the same (" << v.shape_distance << ")";
-    EXPECT_EQ(v.reason, "wrong order") << task << ": " << v.detail;
+    EXPECT_EQ(v.reason, judge::Reason::kWrongOrder) << task << ": " << v.detail;
   }
 }
 
@@ -147,7 +148,8 @@ TEST_F(JudgeOnDemonstrations, FailsTheTraceOfAnotherLetterAsTheWrongLetter) {
                                                                               : 5.0)),
                             commanded, 6.0);
     EXPECT_FALSE(v.success);
-    EXPECT_EQ(v.reason, "wrong letter") << written << " judged as " << commanded << ": " << v.detail;
+    EXPECT_EQ(v.reason, judge::Reason::kWrongLetter)
+        << written << " judged as " << commanded << ": " << v.detail;
     EXPECT_EQ(v.nearest_letter, written);
   }
 }
@@ -168,7 +170,7 @@ TEST_F(JudgeOnDemonstrations, FailsATraceFrozenForASecondInMidStrokeAsAStall) {
     }
     EXPECT_TRUE(Check(t, task, time).success) << task << " " << time << ": " << Check(t, task, time).detail;
     const Verdict v = Check(frozen, task, time);
-    EXPECT_EQ(v.reason, "stall") << task << " " << time << ": " << v.detail;
+    EXPECT_EQ(v.reason, judge::Reason::kStall) << task << " " << time << ": " << v.detail;
   }
 }
 
@@ -194,8 +196,8 @@ TEST_F(JudgeOnDemonstrations, MeasuresAStallTheSameAtALowerLogRate) {
     slow.normal_force_N.push_back(frozen.normal_force_N[k]);
   }
   const Verdict at_1k = Check(frozen, "C", 5.0), at_100 = Check(slow, "C", 5.0);
-  EXPECT_EQ(at_1k.reason, "stall") << at_1k.detail;
-  EXPECT_EQ(at_100.reason, "stall") << at_100.detail;
+  EXPECT_EQ(at_1k.reason, judge::Reason::kStall) << at_1k.detail;
+  EXPECT_EQ(at_100.reason, judge::Reason::kStall) << at_100.detail;
   EXPECT_NEAR(at_100.longest_slow_s, at_1k.longest_slow_s, 0.021);  // a 100 Hz sample at either end
 }
 
@@ -212,13 +214,14 @@ TEST_F(JudgeOnDemonstrations, FailsATraceWhoseLastStrokeIsCutOffAsUnfinished) {
     const Verdict v = Check(t, task, time);
     EXPECT_FALSE(v.success) << task;
     // A letter of several strokes is unfinished; a C cut short is a fragment, as people see it.
-    EXPECT_EQ(v.reason, task == "C" ? "not recognisable" : "unfinished") << task << ": " << v.detail;
+    EXPECT_EQ(v.reason, task == "C" ? judge::Reason::kNotRecognisable : judge::Reason::kUnfinished)
+        << task << ": " << v.detail;
   }
   // A letter with its last stroke missing entirely.
   PenTrace t = record::PenTraceOf(Demo("A", 6.0));
   const auto strokes = SegmentStrokes(t, config_->judge);
   for (size_t k = strokes.back().begin; k < t.t_s.size(); ++k) t.normal_force_N[k] = 0.0;
-  EXPECT_EQ(Check(t, "A", 6.0).reason, "unfinished");
+  EXPECT_EQ(Check(t, "A", 6.0).reason, judge::Reason::kUnfinished);
 }
 
 TEST_F(JudgeOnDemonstrations, FailsATraceScaledIntoAScribbleAsNotRecognisable) {
@@ -227,20 +230,20 @@ TEST_F(JudgeOnDemonstrations, FailsATraceScaledIntoAScribbleAsNotRecognisable) {
     const Eigen::Vector3d c = t.tip_m[t.tip_m.size() / 2];
     for (auto& p : t.tip_m) p.head<2>() = c.head<2>() + 0.2 * (p - c).head<2>();  // a 6 mm scrawl
     const Verdict v = Check(t, task, time);
-    EXPECT_EQ(v.reason, "not recognisable") << task << ": " << v.detail;
+    EXPECT_EQ(v.reason, judge::Reason::kNotRecognisable) << task << ": " << v.detail;
   }
   // Full size but with the shape destroyed: each pen-down sample thrown a few millimetres about.
   PenTrace t = record::PenTraceOf(Demo("C", 5.0));
   std::mt19937 rng(3);
   std::normal_distribution<double> n(0.0, 0.004);
   for (auto& p : t.tip_m) p += Eigen::Vector3d(n(rng), n(rng), 0.0);
-  EXPECT_EQ(Check(t, "C", 5.0).reason, "not recognisable");
+  EXPECT_EQ(Check(t, "C", 5.0).reason, judge::Reason::kNotRecognisable);
 }
 
 TEST_F(JudgeOnDemonstrations, FailsATraceThatNeverTouchesThePaper) {
   PenTrace t = record::PenTraceOf(Demo("B", 4.0));
   std::fill(t.normal_force_N.begin(), t.normal_force_N.end(), 0.0);
-  EXPECT_EQ(Check(t, "B", 4.0).reason, "unfinished");
+  EXPECT_EQ(Check(t, "B", 4.0).reason, judge::Reason::kUnfinished);
 }
 
 // The steady time law: from 0 to 1, never backwards, smooth; a long segment is one steady speed between a

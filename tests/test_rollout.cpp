@@ -27,7 +27,7 @@ TEST(Rollout, AModelCommandingTheStartPoseHoldsStillWithoutSafetyHold) {
   EXPECT_EQ(r.model_steps, 225);  // every 20 ticks
   EXPECT_LT((r.log.replica.q_rad.bottomRows(1).transpose() - q0).norm(), 2e-3);
   EXPECT_FALSE(r.verdict.success);
-  EXPECT_EQ(r.verdict.reason, "unfinished");  // it never writes
+  EXPECT_EQ(r.verdict.reason, judge::Reason::kUnfinished);  // it never writes
 }
 
 // A model trained at a rate scaled with the command is stepped at that rate: every 20 T / rate_reference_s
@@ -78,7 +78,8 @@ TEST(Rollout, ThroughTheSimulatedDeviceLibraryIsTheInProcessRolloutBitForBit) {
   o.perturbation = run::DrawPerturbation({}, 17);
   const run::RolloutResult a = run::Rollout(m, "sl-ti.json", in_process, "A", 3.0, o);
   const run::RolloutResult b = run::Rollout(m, "sl-ti.json", plugin, "A", 3.0, o);
-  EXPECT_TRUE(a.verdict.success) << a.verdict.reason;  // it writes: the pen is on the paper
+  EXPECT_TRUE(a.verdict.success) << judge::ReasonName(
+      a.verdict.reason);  // it writes: the pen is on the paper
   EXPECT_GT(a.log.contact_force_N.cwiseAbs().maxCoeff(), 0.1);
   EXPECT_EQ(a.log.replica.q_rad, b.log.replica.q_rad);
   EXPECT_EQ(a.log.replica.tau_res_Nm, b.log.replica.tau_res_Nm);

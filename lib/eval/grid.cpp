@@ -158,7 +158,7 @@ nlohmann::json TrialToJson(const Trial& t) {
       {"trial", t.trial},
       {"kind", KindName(t.kind)},
       {"success", t.success},
-      {"reason", t.reason},
+      {"reason", judge::ReasonName(t.reason)},
       {"detail", t.detail},
       {"completion_time_s", Optional(t.completion_time_s)},
       {"relative_error", Optional(t.relative_error)},
@@ -237,7 +237,15 @@ Trial ReadTrial(const nlohmann::json& j, const std::string& file, const std::str
     if (!v->is_number_integer()) bad(*v, "/trial", "an integer");
     t.trial = v->get<int>();
   }
-  text("/reason", false, t.reason);
+  std::string reason = judge::ReasonName(t.reason);
+  text("/reason", false, reason);
+  if (const auto parsed = judge::ParseReason(reason)) {
+    t.reason = *parsed;
+  } else {
+    bad(j["reason"], "/reason",
+        "one of the judge's reasons (ok, unfinished, not recognisable, wrong letter, wrong "
+        "order, stall)");
+  }
   text("/detail", false, t.detail);
   number_or_null("/completion_time_s", false, t.completion_time_s);
   number_or_null("/model_command_s", false, t.model_command_s);

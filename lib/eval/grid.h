@@ -19,10 +19,11 @@
 #include <string>
 #include <vector>
 
+#include "core/config_fields.h"
 #include "core/json_reader.h"
 #include "data/recording.h"
+#include "judge/judge.h"
 #include "model/artifact.h"
-#include "core/config_fields.h"
 #include "run/rollout.h"
 
 namespace tempo::eval {
@@ -74,7 +75,8 @@ struct Trial {
   int trial = 0;
   CommandKind kind = CommandKind::kUntrained;
   bool success = false;
-  std::string reason, detail;
+  judge::Reason reason = judge::Reason::kUnfinished;
+  std::string detail;
   std::optional<double> completion_time_s;  // none without a stroke
   std::optional<double> relative_error;     // of the completion time against the command
   std::optional<double> model_command_s;    // what the model was told (its time map's); none: the baseline

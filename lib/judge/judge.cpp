@@ -119,9 +119,30 @@ nlohmann::json JudgeConfigToJson(const JudgeConfig& c) {
   return j;
 }
 
+namespace {
+constexpr std::pair<Reason, const char*> kReasonNames[] = {{Reason::kOk, "ok"},
+                                                           {Reason::kUnfinished, "unfinished"},
+                                                           {Reason::kNotRecognisable, "not recognisable"},
+                                                           {Reason::kWrongLetter, "wrong letter"},
+                                                           {Reason::kWrongOrder, "wrong order"},
+                                                           {Reason::kStall, "stall"}};
+}  // namespace
+
+const char* ReasonName(Reason r) {
+  for (const auto& [value, name] : kReasonNames)
+    if (value == r) return name;
+  return "?";
+}
+
+std::optional<Reason> ParseReason(const std::string& name) {
+  for (const auto& [value, n] : kReasonNames)
+    if (name == n) return value;
+  return std::nullopt;
+}
+
 nlohmann::json VerdictToJson(const Verdict& v) {
   return {{"success", v.success},
-          {"reason", v.reason},
+          {"reason", ReasonName(v.reason)},
           {"detail", v.detail},
           {"completion_time_s",
            std::isfinite(v.completion_time_s) ? nlohmann::json(v.completion_time_s) : nlohmann::json()},
@@ -396,7 +417,7 @@ Verdict Judge::Evaluate(const PenTrace& trace, const std::string& task, double c
   Verdict v;
   const auto it = letters_.find(task);
   if (it == letters_.end()) {
-    v.reason = "not recognisable";
+    v.reason = Reason::kNotRecognisable;
     v.detail = "no template for task " + task;
     return v;
   }
@@ -408,7 +429,7 @@ Verdict Judge::Evaluate(const PenTrace& trace, const std::string& task, double c
   v.completion_time_s = MeasureCompletionTime(trace, strokes, c);
   Diagnose(trace, strokes, tmpl, T, v);
   if (strokes.empty()) {
-    v.reason = "unfinished";
+    v.reason = Reason::kUnfinished;
     v.detail = "no pen-down stroke";
     return v;
   }
@@ -437,7 +458,7 @@ Verdict Judge::Evaluate(const PenTrace& trace, const std::string& task, double c
 
 Verdict Judge::FirstFailure(Verdict v, const Evidence& e) const {
   const JudgeConfig& c = config_;
-  const auto fail = [&](const char* reason, const std::string& detail) {
+  const auto fail = [&](Reason reason, const std::string& detail) {
     v.success = false;
     v.reason = reason;
     v.detail = detail;
@@ -445,34 +466,37 @@ Verdict Judge::FirstFailure(Verdict v, const Evidence& e) const {
   };
   const size_t n = e.strokes, m = e.template_strokes;
   if (v.completion_time_s > e.limit_s)
-    return fail("unfinished", "the last stroke ends " + Fmt(v.completion_time_s) +
-                                  " s after onset, past the limit of " + Fmt(e.limit_s) + " s");
+    return fail(Reason::kUnfinished, "the last stroke ends " + Fmt(v.completion_time_s) +
+                                         " s after onset, past the limit of " + Fmt(e.limit_s) + " s");
   if (!e.size_ok)
-    return fail("not recognisable", "the letter is " + Fmt(e.size_mm) + " mm, the template " +
-                                        Fmt(e.template_mm) + " mm (ratio " + Fmt(v.size_ratio) + ")");
+    return fail(Reason::kNotRecognisable, "the letter is " + Fmt(e.size_mm) + " mm, the template " +
+                                              Fmt(e.template_mm) + " mm (ratio " + Fmt(v.size_ratio) + ")");
   if (e.other_letter)
-    return fail("wrong letter", "the trace is nearest to " + v.nearest_letter + " (" +
-                                    Fmt(v.nearest_distance) + " vs " + Fmt(v.shape_distance) + " to " +
-                                    e.task + ")");
-  if (n == m && !e.order.in_order && e.order.recognisable_strokes) return fail("wrong order", e.order.detail);
-  if (n > m) return fail("wrong order", std::to_string(n) + " strokes, the letter has " + std::to_string(m));
+    return fail(Reason::kWrongLetter, "the trace is nearest to " + v.nearest_letter + " (" +
+                                          Fmt(v.nearest_distance) + " vs " + Fmt(v.shape_distance) + " to " +
+                                          e.task + ")");
+  if (n == m && !e.order.in_order && e.order.recognisable_strokes)
+    return fail(Reason::kWrongOrder, e.order.detail);
+  if (n > m)
+    return fail(Reason::kWrongOrder, std::to_string(n) + " strokes, the letter has " + std::to_string(m));
   if (n < m && e.order.prefix)
-    return fail("unfinished", std::to_string(n) + " of " + std::to_string(m) + " strokes written");
+    return fail(Reason::kUnfinished, std::to_string(n) + " of " + std::to_string(m) + " strokes written");
   if (n < m)
-    return fail("not recognisable",
+    return fail(Reason::kNotRecognisable,
                 std::to_string(n) + " strokes that do not match the letter's first strokes");
   if (e.last_mm < c.last_stroke_min_fraction * e.last_template_mm)
-    return fail("unfinished",
+    return fail(Reason::kUnfinished,
                 "the last stroke is " + Fmt(e.last_mm) + " mm of " + Fmt(e.last_template_mm) + " mm");
   if (v.stopped)
-    return fail("stall", "inside a stroke the tip moved slower than " + Fmt(e.slow_mm_per_s) + " mm/s for " +
-                             Fmt(v.longest_slow_s) + " s (allowed " + Fmt(e.allowed_slow_s) + " s)");
+    return fail(Reason::kStall, "inside a stroke the tip moved slower than " + Fmt(e.slow_mm_per_s) +
+                                    " mm/s for " + Fmt(v.longest_slow_s) + " s (allowed " +
+                                    Fmt(e.allowed_slow_s) + " s)");
   if (v.shape_distance > c.shape_tolerance)
-    return fail("not recognisable", "distance to " + e.task + " is " + Fmt(v.shape_distance) +
-                                        " letter sizes (" + c.shape_measure + ", tolerance " +
-                                        Fmt(c.shape_tolerance) + ")");
+    return fail(Reason::kNotRecognisable, "distance to " + e.task + " is " + Fmt(v.shape_distance) +
+                                              " letter sizes (" + c.shape_measure + ", tolerance " +
+                                              Fmt(c.shape_tolerance) + ")");
   v.success = true;
-  v.reason = "ok";
+  v.reason = Reason::kOk;
   return v;
 }
 

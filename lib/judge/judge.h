@@ -27,6 +27,7 @@
 #include <Eigen/Core>
 #include <map>
 #include <nlohmann/json_fwd.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -77,9 +78,15 @@ struct Stroke {
   double t_begin_s = 0.0, t_end_s = 0.0;
 };
 
+// Why a verdict is what it is: success, or the first failing check in the judge's order (docs/judge.md).
+enum class Reason { kOk, kUnfinished, kNotRecognisable, kWrongLetter, kWrongOrder, kStall };
+// Its name in every output: "ok", "unfinished", "not recognisable", "wrong letter", "wrong order", "stall".
+const char* ReasonName(Reason r);
+std::optional<Reason> ParseReason(const std::string& name);
+
 struct Verdict {
   bool success = false;
-  std::string reason;  // "ok", "unfinished", "not recognisable", "wrong letter", "wrong order", "stall"
+  Reason reason = Reason::kUnfinished;
   std::string detail;
   double completion_time_s = 0.0;
   int strokes = 0;

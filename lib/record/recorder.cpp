@@ -153,7 +153,7 @@ nlohmann::json ConditionSummary(const data::Recording& rec, const judge::Judge& 
     for (const auto* d : demos) {
       const judge::Verdict v = judge.Evaluate(PenTraceOf(*d), d->task, d->commanded_time_s);
       judged_ok += v.success;
-      if (!v.success) failed[v.reason] = failed.value(v.reason, 0) + 1;
+      if (!v.success) failed[judge::ReasonName(v.reason)] = failed.value(judge::ReasonName(v.reason), 0) + 1;
       sat += d->saturation_ticks;
       lost += d->contact_lost_ticks;
       if (d->measured_time_s < 0.0) continue;

@@ -49,7 +49,8 @@ PlaybackResult PlayBack(const data::Recording& demos, const std::string& demos_f
         }
         r.passed += p.verdict.success ? 1 : 0;
         if (!p.verdict.success)
-          r.failed.push_back({{"task", task}, {"time_s", T}, {"trial", k}, {"reason", p.verdict.reason}});
+          r.failed.push_back(
+              {{"task", task}, {"time_s", T}, {"trial", k}, {"reason", judge::ReasonName(p.verdict.reason)}});
         if (on_done) on_done(r.played, total);
       }
       if (static_cast<int>(kept.size()) < o.min_per_time) {

@@ -416,7 +416,7 @@ nlohmann::json RolloutSummary(const RolloutResult& r) {
       {"commanded_time_s", r.log.commanded_time_s},
       {"verdict", judge::VerdictToJson(r.verdict)},
       {"success", r.verdict.success},
-      {"reason", r.verdict.reason},
+      {"reason", judge::ReasonName(r.verdict.reason)},
       {"completion_time_s", std::isfinite(r.verdict.completion_time_s)
                                 ? nlohmann::json(r.verdict.completion_time_s)
                                 : nlohmann::json()},
