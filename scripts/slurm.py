@@ -104,21 +104,20 @@ def queued(jobs):
     return found
 
 
-def run_measured(cmd, **kw):
-    """Runs cmd; returns (wall seconds, peak resident MB, stdout)."""
-    t0 = time.monotonic()
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
-    out, err = p.communicate()
-    wall = time.monotonic() - t0
-    rss_mb = 0.0
-    try:
-        import resource
-        rss_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0  # the largest child so far
-    except ImportError:
-        pass
-    if p.returncode != 0:
-        raise SlurmError(f"the probe `{shlex.join(cmd)}` failed: {(err.strip().splitlines() or ['?'])[-1]}")
-    return wall, rss_mb, out
+def run_measured(cmd):
+    """Runs cmd; returns (wall seconds, its own peak resident MB, stdout)."""
+    with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
+        t0 = time.monotonic()
+        p = subprocess.Popen(cmd, stdout=out, stderr=err, text=True)
+        _, status, usage = os.wait4(p.pid, 0)  # the child's own rusage, not the largest child's so far
+        p.returncode = os.waitstatus_to_exitcode(status)
+        wall = time.monotonic() - t0
+        out.seek(0)
+        err.seek(0)
+        if p.returncode != 0:
+            last = (err.read().strip().splitlines() or ["?"])[-1]
+            raise SlurmError(f"the probe `{shlex.join(cmd)}` failed: {last}")
+        return wall, usage.ru_maxrss / 1024.0, out.read()
 
 
 def grid_sim_seconds(evaluate_file):
