@@ -34,6 +34,7 @@ import time
 
 MARKER = "tempo-slurm: exit "
 DATA_GROUPS = ("record", "prepare")
+ACTIVE = {"PENDING", "CONFIGURING", "RUNNING", "SUSPENDED", "REQUEUED", "REQUEUE_HOLD", "RESIZING"}
 DEFAULTS = {"cpus": 1, "mem": 4000, "time": 60}  # data jobs and the finish job: minutes, MB
 
 
@@ -98,6 +99,8 @@ def queued(jobs):
     for line in r.stdout.splitlines():
         name, job, task, state, reason, job_id = line.split("|")
         if not name.startswith(prefix) or job == own or job_id.split("_")[0] == os.environ.get("SLURM_ARRAY_JOB_ID"):
+            continue
+        if state not in ACTIVE:  # a job that finished and is still completing waits for nothing
             continue
         group = name[len(prefix):]
         found[(group, int(task) if task.isdigit() else -1)] = (job_id, state, reason)
