@@ -68,7 +68,8 @@ def make_command(jobs, target):
 
 def up_to_date(jobs, target):
     """make -q: the target exists and is newer than everything it is made from."""
-    r = subprocess.run(make_command(jobs, target)[:1] + ["-q"] + make_command(jobs, target)[1:],
+    cmd = make_command(jobs, target)
+    r = subprocess.run(cmd[:1] + ["-q"] + cmd[1:],
                        cwd=jobs.get("cwd", jobs["directory"]), stdout=subprocess.DEVNULL,
                        stderr=subprocess.DEVNULL)
     return r.returncode == 0
@@ -157,7 +158,7 @@ def probe(jobs, trainings, margin):
             iterations = int(t.get("iterations") or config.get("iterations", 12000))
             every = int(config.get("validation_every", 200))
             seconds = iterations * spi + (iterations / every + 1) * validation_s
-            add(need, "train", {"cpus": int(t["threads"]), "mem": summary.get("max_rss_mb", rss),
+            add(need, "train", {"cpus": int(t["threads"]), "mem": rss,
                                 "time": seconds * margin / 60 + 10})
             model = os.path.join(tmp, "run", "model.h5")
             task = next((json.load(open(g["evaluate"])).get("tasks", ["A"])[0] for g in jobs["groups"]
