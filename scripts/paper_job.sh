@@ -9,6 +9,11 @@
 #   scripts/paper_job.sh save      copy each training's last and best checkpoints to models/paper/progress/,
 #                                  to commit before a session ends (a few MB; removed when the models land)
 #   scripts/paper_job.sh stop      SIGTERM the job (each training writes a checkpoint first)
+#   scripts/paper_job.sh land      when it has finished: the four models to models/paper/ (with the train config,
+#                                  the inputs' sha256 and each model's grid successes), the same grid under
+#                                  the first judge (data/configs/judge-v1/evaluate.json), both summaries and
+#                                  Table II under the two judges to docs/results/table2-paper/, the
+#                                  saved checkpoints removed
 #
 # The job runs copies of build/apps (results/paper/bin), so that rebuilding the tree beside it changes nothing
 # it runs. The recording and the dataset are deterministic: a fresh machine makes the same dataset.h5, bit for
@@ -25,7 +30,13 @@ VARS=(RESULTS=$RESULTS BIN=$BIN RECORD_CONFIG=data/configs/record-paper.json
       PREPARE_CONFIG=data/configs/prepare-paper.json TRAIN_CONFIG=data/configs/train-paper.json
       EVALUATE_CONFIG=data/configs/evaluate-paper.json SEEDS=1 TIME_MAP_VARIANTS=)
 
-running() { pgrep -f "make.*RESULTS=$RESULTS " > /dev/null; }
+PIDFILE=$RESULTS/job.pid
+# The job is the session of the make whose pid start wrote (this tree's job, not another checkout's).
+running() {
+  local pid
+  pid=$(cat "$PIDFILE" 2>/dev/null) || return 1
+  tr '\0' ' ' < "/proc/$pid/cmdline" 2>/dev/null | grep -q "^make .*RESULTS=$RESULTS "
+}
 
 case "${1:-}" in
   start)
@@ -62,6 +73,7 @@ case "${1:-}" in
     setsid nohup nice -n 19 make --no-print-directory -j "$JOBS" "${VARS[@]}" \
       "$RESULTS/evaluate/summary.json" >> "$RESULTS/make.log" 2>&1 < /dev/null &
     pid=$!
+    echo "$pid" > "$PIDFILE"
     # Under the kernel's autogroups a nice value counts only inside its session: the job's session is set to
     # the lowest priority as a whole, so that the machine's other work goes first.
     sleep 1
@@ -92,9 +104,47 @@ case "${1:-}" in
     sha256sum "$RESULTS/dataset.h5" > "$PROGRESS/dataset.sha256"
     git rev-parse HEAD > "$PROGRESS/commit"
     ;;
+  land)
+    if running; then echo "paper_job: still running (scripts/paper_job.sh status)" >&2; exit 1; fi
+    for v in "${VARIANTS[@]}"; do
+      [ -f "$RESULTS/models/$v/s1/model.h5" ] || { echo "paper_job: $v is not trained (start the job again)" >&2; exit 1; }
+    done
+    [ -f "$RESULTS/evaluate/summary.json" ] || { echo "paper_job: the grid has not finished (start the job again)" >&2; exit 1; }
+    # The same models, trials and baseline under the first judge (the paper's grid: evaluate-paper.json with
+    # data/configs/judge-v1/record.json's judge). Rerunning is deterministic and takes minutes.
+    models=()
+    for v in "${VARIANTS[@]}"; do models+=("$RESULTS/models/$v/s1/model.h5"); done
+    if [ ! -f "$RESULTS/evaluate-v1/summary.json" ]; then
+      "$BIN/tempo-evaluate" --config data/configs/judge-v1/evaluate.json --model "${models[@]}" \
+        --baseline "$RESULTS/demos.h5" --out "$RESULTS/evaluate-v1" --quiet > /dev/null
+    fi
+    out=docs/results/table2-paper
+    mkdir -p "$out"
+    cp "$RESULTS/evaluate-v1/summary.json" "$out/first-judge-summary.json"
+    cp "$RESULTS/evaluate/summary.json" "$out/calibrated-judge-summary.json"
+    python3 scripts/compare_judges.py "$RESULTS/evaluate-v1" "$RESULTS/evaluate" > "$out/table.md.tmp"
+    mv "$out/table.md.tmp" "$out/table.md"
+    for v in "${VARIANTS[@]}"; do
+      mkdir -p "models/paper/$v"
+      cp "$RESULTS/models/$v/s1/model.h5" "$RESULTS/models/$v/s1/train.json" "$RESULTS/models/$v/s1/log.csv" "models/paper/$v/"
+    done
+    cp data/configs/train-paper.json models/paper/
+    (cd "$RESULTS" && sha256sum demos.h5 dataset.h5) > models/paper/inputs.sha256
+    # Each model's successes of the grid's 135 (2 to 10 s) under the calibrated judge, as the other folders'
+    # grid.json (named by variant: one seed), which tests/tools/test_committed_models.sh reruns.
+    python3 - "$RESULTS/evaluate/summary.json" > models/paper/grid.json <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+print(json.dumps({m["variant"]: m["grid_successes"] for m in s["models"] if m["variant"] != "baseline"}, indent=1))
+PY
+    git rm -rq --ignore-unmatch "$PROGRESS" && rm -rf "$PROGRESS"
+    echo "paper_job: landed models/paper/ and $out/ (write docs/results/table2-paper.md from $out/table.md)" >&2
+    ;;
   stop)
-    pkill -TERM -f "$BIN/tempo-" || true
-    pkill -TERM -f "make.*RESULTS=$RESULTS " || true
+    if ! running; then echo "paper_job: not running" >&2; exit 0; fi
+    pid=$(cat "$PIDFILE")
+    pkill -TERM -s "$pid" -f "$BIN/tempo-" || true
+    kill -TERM "$pid" 2>/dev/null || true
     ;;
   *)
     sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'
