@@ -43,10 +43,10 @@ record::RecordConfig* JudgeOnDemonstrations::config_ = nullptr;
 data::Recording* JudgeOnDemonstrations::recording_ = nullptr;
 Judge* JudgeOnDemonstrations::judge_ = nullptr;
 
-// The calibrated judge, like the people it was fitted to (docs/judge.md), sees the default demonstrations
-// at slow commands stop inside strokes (stick-slip): people failed 11 of the 54 labelled demonstrations, all
-// for stopping. Every demonstration is recognisable and in order; every one at the trained commands up to
-// 7 s passes; those that fail, fail as stalls, at 5 s and slower.
+// The calibrated judge, like the people it was fitted to (docs/judge.md), sees the minimum-jerk operator's
+// demonstrations at slow commands stop inside strokes (stick-slip): people failed 11 of the 54 labelled
+// demonstrations, all for stopping. Every demonstration is recognisable and in order; every one at the
+// trained commands up to 7 s passes; those that fail, fail as stalls, at 5 s and slower.
 TEST_F(JudgeOnDemonstrations, PassesTheFastDemonstrationsAndFailsTheOthersOnlyForStalls) {
   ASSERT_EQ(recording_->demos.size(), 90u);
   int passed = 0;
@@ -66,7 +66,21 @@ TEST_F(JudgeOnDemonstrations, PassesTheFastDemonstrationsAndFailsTheOthersOnlyFo
     }
   }
   RecordProperty("passed", passed);
-  std::cout << passed << " of 90 default demonstrations pass\n";
+  std::cout << passed << " of 90 minimum-jerk demonstrations pass\n";
+}
+
+// The default demonstrations (data/configs/record.json: the steady operator, who pushes through the stick
+// phases, docs/results/study-steady.md) all pass, at every command.
+TEST(JudgeOnTheDefaultDemonstrations, PassesEveryOne) {
+  const record::RecordConfig config = record::LoadRecordConfig(DataDir() + "/configs/record.json");
+  const data::Recording recording = record::RecordGrid(config, nullptr);
+  ASSERT_EQ(recording.demos.size(), 90u);
+  const Judge judge(config.judge);
+  for (const auto& d : recording.demos) {
+    const Verdict v = judge.Evaluate(record::PenTraceOf(d), d.task, d.commanded_time_s);
+    EXPECT_TRUE(v.success) << d.task << " " << d.commanded_time_s << " s trial " << d.trial << ": "
+                           << ReasonName(v.reason) << ", " << v.detail;
+  }
 }
 
 TEST_F(JudgeOnDemonstrations, MeasuresTheCompletionTimeWithinFifteenPercentOfTheCommand) {
