@@ -19,6 +19,15 @@ usage:
       people against the judge: agreement per question and on success, false accepts and rejects
   judge_labels.py calibrate TRACES.h5 LABELS.json [--config record.json] [--binary tempo-evaluate]
       the judge's thresholds fitted on the calibration half (coordinate descent), reported on the held-out
+  judge_labels.py ceiling TRACES.h5 LABELS.json VERDICTS.jsonl
+      how far agreement with people can go: per split, each labeller against the majority of the others
+      (leave one out) beside the judge against the same majorities, and the judge on the traces whose
+      labels are unanimous on success and on the others
+  judge_labels.py stops TRACES.h5 LABELS.json VERDICTS.jsonl
+      another measure of "stopped" tried against the labels: rests at a stroke's ends (inside its first and
+      last fraction of arc length, which the judge leaves out) counted when longer than their own time; the
+      grid of speed floor, edge fraction and the two times fitted on the calibration half (success agreement,
+      a false accept counting twice), the best reported on both halves beside the shipped judge
 Run with Debian's /usr/bin/python3 (h5py, numpy, matplotlib)."""
 import argparse
 import json
@@ -835,6 +844,108 @@ def calibrate(a):
     print(json.dumps(report_, indent=2))
 
 
+def final_and_single(labels, name, question="success"):
+    return labels[name]["final"][question], [r[question] for k, r in labels[name].items() if k != "final"]
+
+
+def ceiling(a):
+    with open(a.labels) as f:
+        labels = json.load(f)["labels"]
+    verdicts = read_verdicts(a.verdicts)
+    out = {}
+    for sp in ("calibration", "held-out", "all"):
+        rows = [n for n in sorted(labels) if sp == "all" or split_of(n) == sp]
+        person, judge = [], []
+        unanimous, contested = [0, 0, 0], [0, 0, 0]  # traces, judge agrees with the final answer, false accepts
+        for n in rows:
+            final, single = final_and_single(labels, n)
+            j = verdicts[n]["success"]
+            for i, r in enumerate(single):
+                others = single[:i] + single[i + 1:]
+                yes = sum(others)
+                if 2 * yes == len(others):
+                    continue  # the others tie: no majority to agree with
+                person.append(r == (2 * yes > len(others)))
+                judge.append(j == (2 * yes > len(others)))
+            c = unanimous if len(set(single)) == 1 else contested
+            c[0] += 1
+            c[1] += j == final
+            c[2] += j and not final
+        out[sp] = {"traces": len(rows), "leave_one_out_pairs": len(person),
+                   "person_vs_others": float(np.mean(person)), "judge_vs_same_majorities": float(np.mean(judge)),
+                   "unanimous": {"traces": unanimous[0], "judge_agrees": unanimous[1], "false_accepts": unanimous[2]},
+                   "contested": {"traces": contested[0], "judge_agrees": contested[1], "false_accepts": contested[2]}}
+    print(json.dumps(out, indent=2))
+
+
+def longest_run_s(mask, dt):
+    best = run = 0
+    for m in mask:
+        run = run + 1 if m else 0
+        best = max(best, run)
+    return best * dt
+
+
+def rests(tip, force, floor_mm_s, edge_fraction):
+    """The longest time slower than the floor inside the strokes' middles and inside their ends (by arc
+    length), s; the speed a 20 ms central difference, as the judge's."""
+    dt, w = 1.0 / RATE_HZ, 2
+    speed = np.full(len(tip), np.inf)
+    speed[w:-w] = np.linalg.norm(tip[2 * w:, :2] - tip[:-2 * w, :2], axis=1) * 1e3 / (2 * w * dt)
+    middle = ends = 0.0
+    for b, e in contact_runs(force):
+        arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(tip[b:e, :2], axis=0), axis=1))])
+        inside = (arc >= edge_fraction * arc[-1]) & (arc <= (1 - edge_fraction) * arc[-1])
+        slow = speed[b:e] < floor_mm_s
+        middle = max(middle, longest_run_s(slow & inside, dt))
+        ends = max(ends, longest_run_s(slow & ~inside, dt))
+    return middle, ends
+
+
+def stops(a):
+    with open(a.labels) as f:
+        labels = json.load(f)["labels"]
+    verdicts = read_verdicts(a.verdicts)
+    traces = read_traces(a.traces)
+    rows = sorted(labels)
+    # Every other check of the judge passed: the verdict succeeded, or failed as a stall (every check before
+    # it in the judge's order passed) and is recognisable (the one check after it: the shape's tolerance).
+    others_ok = {n: verdicts[n]["success"] or (verdicts[n]["reason"] == "stall" and verdicts[n]["recognisable"])
+                 for n in rows}
+
+    def score(names, stopped):
+        ok = {n: others_ok[n] and not stopped[n] for n in names}
+        people = {n: labels[n]["final"]["success"] for n in names}
+        return {"traces": len(names), "success_agreement": sum(ok[n] == people[n] for n in names),
+                "false_accepts": sum(ok[n] and not people[n] for n in names),
+                "false_rejects": sum(not ok[n] and people[n] for n in names),
+                "stopped_agreement": sum(stopped[n] == labels[n]["final"]["stopped"] for n in names)}
+
+    halves = {sp: [n for n in rows if split_of(n) == sp] for sp in ("calibration", "held-out")}
+    shipped = {n: verdicts[n]["stopped"] for n in rows}
+    tried = []
+    for floor in (2.0, 3.0, 4.0, 5.0):
+        for edge in (0.0, 0.02, 0.05, 0.1):
+            measured = {n: rests(traces[n][1], traces[n][2], floor, edge) for n in rows}
+            for middle_s in (0.4, 0.5, 0.6, 0.7, 0.8, 1.0, 1.2):
+                for ends_s in (0.5, 0.75, 1.0, 1.25, 1.5, 2.0, math.inf):
+                    stopped = {n: measured[n][0] > middle_s or measured[n][1] > ends_s for n in rows}
+                    cal = score(halves["calibration"], stopped)
+                    tried.append((cal["success_agreement"] - cal["false_accepts"], -len(tried),
+                                  {"floor_mm_s": floor, "edge_fraction": edge, "middle_s": middle_s,
+                                   "ends_s": ends_s if ends_s != math.inf else None, "calibration": cal,
+                                   "held_out": score(halves["held-out"], stopped)}))
+    tried.sort(key=lambda t: t[:2], reverse=True)
+    # This measure with the shipped judge's values (3 mm/s, 2 %, 0.5 s, no rest at the ends counted): how
+    # closely it reproduces the judge's own "stopped", and its scores, the fair comparison for the others.
+    replica = {n: rests(traces[n][1], traces[n][2], 3.0, 0.02)[0] > 0.5 for n in rows}
+    print(json.dumps({"shipped": {sp: score(names, shipped) for sp, names in halves.items()},
+                      "replica_of_shipped": {sp: score(names, replica) for sp, names in halves.items()},
+                      "replica_equals_judge_where_others_ok": [
+                          sum(replica[n] == shipped[n] for n in rows if others_ok[n]), sum(others_ok.values())],
+                      "tried": len(tried), "best_on_calibration": [t[2] for t in tried[:5]]}, indent=2))
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
@@ -877,10 +988,15 @@ def main():
     k.add_argument("--config", default="data/configs/record.json", help="record config whose judge is the start")
     k.add_argument("--binary", default="build/apps/tempo-evaluate")
     k.add_argument("--sweeps", type=int, default=3)
+    for name in ("ceiling", "stops"):
+        x = sub.add_parser(name)
+        x.add_argument("traces")
+        x.add_argument("labels")
+        x.add_argument("verdicts", help="JSON lines of `tempo-evaluate judge` on the to-recording file")
     a = p.parse_args()
     {"collect": collect, "render": render, "to-recording": to_recording, "merge-labels": merge_labels,
      "add-labels": add_labels,
-     "report": report, "calibrate": calibrate}[a.command](a)
+     "report": report, "calibrate": calibrate, "ceiling": ceiling, "stops": stops}[a.command](a)
 
 
 if __name__ == "__main__":
