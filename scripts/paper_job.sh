@@ -9,6 +9,9 @@
 #   scripts/paper_job.sh save      copy each training's last and best checkpoints to models/paper/progress/,
 #                                  to commit before a session ends (a few MB; removed when the models land)
 #   scripts/paper_job.sh stop      SIGTERM the job (each training writes a checkpoint first)
+#   scripts/paper_job.sh preview   while it runs: each training's model at its last checkpoint (a copy resumed
+#                                  to that step writes it) judged on the paper's grid, in seconds, beside the
+#                                  job; results/paper/preview/<variant>-<step>/, one line each on stdout
 #   scripts/paper_job.sh land      when it has finished: the four models to models/paper/ (with the train config,
 #                                  the inputs' sha256 and each model's grid successes), the same grid under
 #                                  the first judge (data/configs/judge-v1/evaluate.json), both summaries and
@@ -104,6 +107,41 @@ case "${1:-}" in
     sha256sum "$RESULTS/dataset.h5" > "$PROGRESS/dataset.sha256"
     git rev-parse HEAD > "$PROGRESS/commit"
     ;;
+  preview)
+    for v in "${VARIANTS[@]}"; do
+      d=$RESULTS/models/$v/s1
+      [ -f "$d/checkpoint_last.h5" ] || continue
+      tmp=$(mktemp -d)
+      # The last checkpoint's weights; the copy stands as its own best too (a training's best checkpoint may
+      # be newer than its last one while it runs, and the preview judges the last weights only).
+      cp "$d/checkpoint_last.h5" "$tmp/checkpoint_last.h5"
+      step=$(/usr/bin/python3 -c "
+import h5py, sys
+with h5py.File(sys.argv[1], 'r+') as f:
+    f.attrs['best_iteration'] = f.attrs['step']
+    print(int(f.attrs['step']))" "$tmp/checkpoint_last.h5")
+      cp "$tmp/checkpoint_last.h5" "$tmp/checkpoint_best.h5"
+      out=$RESULTS/preview/$v-$step
+      if [ ! -f "$out/summary.json" ]; then
+        # The paper's recipe stopped at this step: tempo-train resumed with as many iterations as it has done
+        # trains none and writes the model.
+        python3 -c "import json, sys; c = json.load(open(sys.argv[1])); c['iterations'] = int(sys.argv[2]); \
+print(json.dumps(c))" data/configs/train-paper.json "$step" > "$tmp/train.json"
+        nice "$BIN/tempo-train" --config "$tmp/train.json" --variant "$v" --seed 1 --threads 1 \
+          --data "$RESULTS/dataset.h5" --out "$tmp" --resume > /dev/null 2> "$tmp/err" ||
+          { echo "paper_job: preview of $v: $(tail -1 "$tmp/err")" >&2; rm -rf "$tmp"; continue; }
+        rm -rf "$out" && mkdir -p "$out"
+        cp "$tmp/model.h5" "$out/"
+        nice "$BIN/tempo-evaluate" --config data/configs/evaluate-paper.json --model "$out/model.h5" \
+          --out "$out" --jobs 1 --quiet > /dev/null
+      fi
+      rm -rf "$tmp"
+      python3 -c "import json, sys; m = json.load(open(sys.argv[1]))['models'][0]; lo, hi = m['grid_success_wilson95']; \
+print(f\"{sys.argv[2]} at {sys.argv[3]}: {m['grid_successes']}/{m['grid_trials']} of the grid \
+({100 * m['grid_successes'] / m['grid_trials']:.1f} % [{100 * lo:.1f}-{100 * hi:.1f}]), $out\")" \
+        "$out/summary.json" "$v" "$step"
+    done
+    ;;
   land)
     if running; then echo "paper_job: still running (scripts/paper_job.sh status)" >&2; exit 1; fi
     for v in "${VARIANTS[@]}"; do
@@ -147,7 +185,7 @@ PY
     kill -TERM "$pid" 2>/dev/null || true
     ;;
   *)
-    sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'
+    sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//'
     exit 2
     ;;
 esac
