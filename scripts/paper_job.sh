@@ -12,6 +12,7 @@
 #   scripts/paper_job.sh preview   while it runs: each training's model at its last checkpoint (a copy resumed
 #                                  to that step writes it) judged on the paper's grid, in seconds, beside the
 #                                  job; results/paper/preview/<variant>-<step>/, one line each on stdout
+#                                  (start runs it every few minutes beside the job: results/paper/preview.log)
 #   scripts/paper_job.sh land      when it has finished: the four models to models/paper/ (with the train config,
 #                                  the inputs' sha256 and each model's grid successes), the same grid under
 #                                  the first judge (data/configs/judge-v1/evaluate.json), both summaries and
@@ -81,7 +82,12 @@ case "${1:-}" in
     # the lowest priority as a whole, so that the machine's other work goes first.
     sleep 1
     echo 19 > "/proc/$pid/autogroup" 2>/dev/null || true
-    echo "paper_job: started (pid $pid), log $RESULTS/make.log" >&2
+    # Beside it, every new checkpoint judged in closed loop (preview), for the success-by-iteration curve.
+    setsid nohup nice -n 19 "$0" watch >> "$RESULTS/preview.log" 2>&1 < /dev/null &
+    echo $! > "$RESULTS/watch.pid"
+    sleep 1
+    echo 19 > "/proc/$!/autogroup" 2>/dev/null || true
+    echo "paper_job: started (pid $pid), log $RESULTS/make.log; previews in $RESULTS/preview.log" >&2
     ;;
   status)
     if running; then echo "running"; else echo "not running"; fi
@@ -142,6 +148,12 @@ print(f\"{sys.argv[2]} at {sys.argv[3]}: {m['grid_successes']}/{m['grid_trials']
         "$out/summary.json" "$v" "$step"
     done
     ;;
+  watch)
+    while running; do
+      "$0" preview || true
+      sleep 240
+    done
+    ;;
   land)
     if running; then echo "paper_job: still running (scripts/paper_job.sh status)" >&2; exit 1; fi
     for v in "${VARIANTS[@]}"; do
@@ -183,9 +195,10 @@ PY
     pid=$(cat "$PIDFILE")
     pkill -TERM -s "$pid" -f "$BIN/tempo-" || true
     kill -TERM "$pid" 2>/dev/null || true
+    kill -TERM "$(cat "$RESULTS/watch.pid" 2>/dev/null)" 2>/dev/null || true
     ;;
   *)
-    sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//'
+    sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'
     exit 2
     ;;
 esac
