@@ -6,8 +6,9 @@
 #   scripts/paper_job.sh start     record, prepare, restore saved checkpoints, then train and judge in the
 #                                  background at the lowest priority (make -j JOBS, log in results/paper/make.log)
 #   scripts/paper_job.sh status    what the trainings and the grid have reached
-#   scripts/paper_job.sh save      copy each training's last and best checkpoints to models/paper/progress/,
-#                                  to commit before a session ends (a few MB; removed when the models land)
+#   scripts/paper_job.sh save      copy each training's last and best checkpoints (and the previews' lines) to
+#                                  models/paper/progress/, to commit before a session ends (a few MB; removed
+#                                  when the models land)
 #   scripts/paper_job.sh stop      SIGTERM the job (each training writes a checkpoint first)
 #   scripts/paper_job.sh preview   while it runs: each training's model at its last checkpoint (a copy resumed
 #                                  to that step writes it) judged on the paper's grid, in seconds, beside the
@@ -16,8 +17,8 @@
 #   scripts/paper_job.sh land      when it has finished: the four models to models/paper/ (with the train config,
 #                                  the inputs' sha256 and each model's grid successes), the same grid under
 #                                  the first judge (data/configs/judge-v1/evaluate.json), both summaries and
-#                                  Table II under the two judges to docs/results/table2-paper/, the
-#                                  saved checkpoints removed
+#                                  Table II under the two judges and the previews' curve to
+#                                  docs/results/table2-paper/, the saved checkpoints removed
 #
 # The job runs copies of build/apps (results/paper/bin), so that rebuilding the tree beside it changes nothing
 # it runs. The recording and the dataset are deterministic: a fresh machine makes the same dataset.h5, bit for
@@ -40,6 +41,11 @@ running() {
   local pid
   pid=$(cat "$PIDFILE" 2>/dev/null) || return 1
   tr '\0' ' ' < "/proc/$pid/cmdline" 2>/dev/null | grep -q "^make .*RESULTS=$RESULTS "
+}
+
+# Every preview line so far, this machine's and those saved on earlier ones, by variant and step.
+previews() {
+  cat "$PROGRESS/preview.log" "$RESULTS/preview.log" 2>/dev/null | grep ' at [0-9]*: ' | sort -u -t' ' -k1,1 -k3,3n
 }
 
 case "${1:-}" in
@@ -83,7 +89,9 @@ case "${1:-}" in
     sleep 1
     echo 19 > "/proc/$pid/autogroup" 2>/dev/null || true
     # Beside it, every new checkpoint judged in closed loop (preview), for the success-by-iteration curve.
-    setsid nohup nice -n 19 "$0" watch >> "$RESULTS/preview.log" 2>&1 < /dev/null &
+    # The loop is bash -c's own text, not this file's: a file bash is running must not change under it.
+    setsid nohup nice -n 19 bash -c 'while kill -0 "$1" 2> /dev/null; do "$2" preview || true; sleep 240; done' \
+      watch "$pid" "$0" >> "$RESULTS/preview.log" 2>&1 < /dev/null &
     echo $! > "$RESULTS/watch.pid"
     sleep 1
     echo 19 > "/proc/$!/autogroup" 2>/dev/null || true
@@ -110,6 +118,7 @@ case "${1:-}" in
       echo "paper_job: saved $v" >&2
     done
     mkdir -p "$PROGRESS"
+    previews > "$PROGRESS/preview.log.tmp" && mv "$PROGRESS/preview.log.tmp" "$PROGRESS/preview.log"
     sha256sum "$RESULTS/dataset.h5" > "$PROGRESS/dataset.sha256"
     git rev-parse HEAD > "$PROGRESS/commit"
     ;;
@@ -148,12 +157,6 @@ print(f\"{sys.argv[2]} at {sys.argv[3]}: {m['grid_successes']}/{m['grid_trials']
         "$out/summary.json" "$v" "$step"
     done
     ;;
-  watch)
-    while running; do
-      "$0" preview || true
-      sleep 240
-    done
-    ;;
   land)
     if running; then echo "paper_job: still running (scripts/paper_job.sh status)" >&2; exit 1; fi
     for v in "${VARIANTS[@]}"; do
@@ -187,6 +190,7 @@ import json, sys
 s = json.load(open(sys.argv[1]))
 print(json.dumps({m["variant"]: m["grid_successes"] for m in s["models"] if m["variant"] != "baseline"}, indent=1))
 PY
+    previews > "$out/preview.log"
     git rm -rq --ignore-unmatch "$PROGRESS" && rm -rf "$PROGRESS"
     echo "paper_job: landed models/paper/ and $out/ (write docs/results/table2-paper.md from $out/table.md)" >&2
     ;;
@@ -198,7 +202,7 @@ PY
     kill -TERM "$(cat "$RESULTS/watch.pid" 2>/dev/null)" 2>/dev/null || true
     ;;
   *)
-    sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'
+    sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'
     exit 2
     ;;
 esac
