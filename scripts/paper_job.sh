@@ -149,6 +149,7 @@ print(json.dumps(c))" data/configs/train-paper.json "$step" > "$tmp/train.json"
         cp "$tmp/model.h5" "$out/"
         nice "$BIN/tempo-evaluate" --config data/configs/evaluate-paper.json --model "$out/model.h5" \
           --out "$out" --jobs 1 --quiet > /dev/null
+        rm -rf "$out/rollouts"  # 40 MB a grid; tempo-run on $out/model.h5 writes any of them again
       fi
       rm -rf "$tmp"
       python3 -c "import json, sys; m = json.load(open(sys.argv[1]))['models'][0]; lo, hi = m['grid_success_wilson95']; \
@@ -199,7 +200,8 @@ PY
     pid=$(cat "$PIDFILE")
     pkill -TERM -s "$pid" -f "$BIN/tempo-" || true
     kill -TERM "$pid" 2>/dev/null || true
-    kill -TERM "$(cat "$RESULTS/watch.pid" 2>/dev/null)" 2>/dev/null || true
+    watch=$(cat "$RESULTS/watch.pid" 2>/dev/null) &&
+      tr '\0' ' ' < "/proc/$watch/cmdline" 2>/dev/null | grep -q " preview " && kill -TERM "$watch" || true
     ;;
   *)
     sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'
