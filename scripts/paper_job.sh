@@ -192,6 +192,8 @@ s = json.load(open(sys.argv[1]))
 print(json.dumps({m["variant"]: m["grid_successes"] for m in s["models"] if m["variant"] != "baseline"}, indent=1))
 PY
     previews > "$out/preview.log"
+    /usr/bin/python3 scripts/plot_preview.py "$out/preview.png" "$out/preview.log" \
+      $(for v in "${VARIANTS[@]}"; do echo "$v=models/paper/$v"; done) > /dev/null
     git rm -rq --ignore-unmatch "$PROGRESS" && rm -rf "$PROGRESS"
     echo "paper_job: landed models/paper/ and $out/ (write docs/results/table2-paper.md from $out/table.md)" >&2
     ;;
