@@ -20,9 +20,9 @@ usage:
   judge_labels.py calibrate TRACES.h5 LABELS.json [--config record.json] [--binary tempo-evaluate]
       the judge's thresholds fitted on the calibration half (coordinate descent), reported on the held-out
   judge_labels.py ceiling TRACES.h5 LABELS.json VERDICTS.jsonl
-      how far agreement with people can go: per split, each labeller against the majority of the others
-      (leave one out) beside the judge against the same majorities, and the judge on the traces whose
-      labels are unanimous on success and on the others
+      how far agreement with people can go: per split and question, each labeller against the majority of
+      the others (leave one out) beside the judge against the same majorities, and the judge on the traces
+      whose labels are unanimous on the question and on the others
   judge_labels.py stops TRACES.h5 LABELS.json VERDICTS.jsonl
       another measure of "stopped" tried against the labels: rests at a stroke's ends (inside its first and
       last fraction of arc length, which the judge leaves out) counted when longer than their own time; the
@@ -855,26 +855,28 @@ def ceiling(a):
     out = {}
     for sp in ("calibration", "held-out", "all"):
         rows = [n for n in sorted(labels) if sp == "all" or split_of(n) == sp]
-        person, judge = [], []
-        unanimous, contested = [0, 0, 0], [0, 0, 0]  # traces, judge agrees with the final answer, false accepts
-        for n in rows:
-            final, single = final_and_single(labels, n)
-            j = verdicts[n]["success"]
-            for i, r in enumerate(single):
-                others = single[:i] + single[i + 1:]
-                yes = sum(others)
-                if 2 * yes == len(others):
-                    continue  # the others tie: no majority to agree with
-                person.append(r == (2 * yes > len(others)))
-                judge.append(j == (2 * yes > len(others)))
-            c = unanimous if len(set(single)) == 1 else contested
-            c[0] += 1
-            c[1] += j == final
-            c[2] += j and not final
-        out[sp] = {"traces": len(rows), "leave_one_out_pairs": len(person),
-                   "person_vs_others": float(np.mean(person)), "judge_vs_same_majorities": float(np.mean(judge)),
-                   "unanimous": {"traces": unanimous[0], "judge_agrees": unanimous[1], "false_accepts": unanimous[2]},
-                   "contested": {"traces": contested[0], "judge_agrees": contested[1], "false_accepts": contested[2]}}
+        out[sp] = {"traces": len(rows)}
+        for q in QUESTIONS:
+            person, judge = [], []
+            unanimous, contested = [0, 0, 0], [0, 0, 0]  # traces, judge agrees with the final answer, judge yes where people no
+            for n in rows:
+                final, single = final_and_single(labels, n, q)
+                j = verdicts[n][JUDGE_ANSWER[q]]
+                for i, r in enumerate(single):
+                    others = single[:i] + single[i + 1:]
+                    yes = sum(others)
+                    if 2 * yes == len(others):
+                        continue  # the others tie: no majority to agree with
+                    person.append(r == (2 * yes > len(others)))
+                    judge.append(j == (2 * yes > len(others)))
+                c = unanimous if len(set(single)) == 1 else contested
+                c[0] += 1
+                c[1] += j == final
+                c[2] += j and not final
+            out[sp][q] = {"leave_one_out_pairs": len(person), "person_vs_others": float(np.mean(person)),
+                          "judge_vs_same_majorities": float(np.mean(judge)),
+                          "unanimous": {"traces": unanimous[0], "judge_agrees": unanimous[1], "judge_yes_people_no": unanimous[2]},
+                          "contested": {"traces": contested[0], "judge_agrees": contested[1], "judge_yes_people_no": contested[2]}}
     print(json.dumps(out, indent=2))
 
 
