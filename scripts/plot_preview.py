@@ -4,7 +4,6 @@ the model at each saved checkpoint (scripts/paper_job.sh preview's lines, with t
 above its validation loss (tempo-train's log.csv). Run with Debian's /usr/bin/python3.
 
 usage: plot_preview.py OUT.png PREVIEW.log [VARIANT=RUN_DIR_OR_LOG_CSV ...]"""
-import csv
 import os
 import re
 import sys
@@ -13,6 +12,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+import plot_training  # noqa: E402  (its reader of tempo-train's log.csv)
 
 LINE = re.compile(r"^(\S+) at (\d+): (\d+)/(\d+) of the grid \(([\d.]+) % \[([\d.]+)-([\d.]+)\]\)")
 
@@ -35,15 +36,7 @@ def read_previews(path):
 
 
 def read_log(path):
-    if os.path.isdir(path):
-        path = os.path.join(path, "log.csv")
-    try:
-        with open(path) as f:
-            rows = list(csv.DictReader(f))
-    except OSError as e:
-        sys.exit(f"plot_preview.py: {path}: {e.strerror}")
-    if not rows or "validation_loss" not in rows[0]:
-        sys.exit(f"plot_preview.py: {path}: not a tempo-train log (expected iteration,train_loss,validation_loss,...)")
+    _, rows = plot_training.read_log(path)
     return [int(r["iteration"]) for r in rows], [float(r["validation_loss"]) for r in rows]
 
 
