@@ -103,6 +103,7 @@ case "${1:-}" in
       d=$RESULTS/models/$v/s1
       if [ -f "$d/model.h5" ]; then echo "$v: trained"
       elif [ -f "$d/log.csv" ]; then echo "$v: iteration $(tail -1 "$d/log.csv" | cut -d, -f1) of 12000"
+      elif [ -d "$d" ]; then echo "$v: started (its first validation, at iteration 200, not yet)"
       else echo "$v: not started"; fi
     done
     [ -f "$RESULTS/evaluate/summary.json" ] && echo "grid: done ($RESULTS/evaluate/table.md)"
