@@ -8,7 +8,7 @@
 #   scripts/paper_job.sh status    what the trainings and the grid have reached
 #   scripts/paper_job.sh save      copy each training's last and best checkpoints (and the previews' lines) to
 #                                  models/paper/progress/, to commit before a session ends (a few MB; removed
-#                                  when the models land)
+#                                  when the models land); while the job runs too, so that it can go on after
 #   scripts/paper_job.sh stop      SIGTERM the job (each training writes a checkpoint first)
 #   scripts/paper_job.sh preview   while it runs: each training's model at its last checkpoint (a copy resumed
 #                                  to that step writes it) judged on the paper's grid, in seconds, beside the
@@ -45,7 +45,10 @@ running() {
 
 # Every preview line so far, this machine's and those saved on earlier ones, by variant and step.
 previews() {
-  cat "$PROGRESS/preview.log" "$RESULTS/preview.log" 2>/dev/null | grep ' at [0-9]*: ' | sort -u -t' ' -k1,1 -k3,3n
+  local f
+  for f in "$PROGRESS/preview.log" "$RESULTS/preview.log"; do { [ -f "$f" ] && grep ' at [0-9]*: ' "$f"; } || true; done |
+    sort -u -t' ' -k1,1 -k3,3n
+  return 0
 }
 
 case "${1:-}" in
@@ -114,9 +117,21 @@ case "${1:-}" in
       d=$RESULTS/models/$v/s1
       [ -f "$d/checkpoint_last.h5" ] || continue
       mkdir -p "$PROGRESS/$v"
-      cp "$d"/checkpoint_last.h5 "$PROGRESS/$v/"
-      [ -f "$d/checkpoint_best.h5" ] && cp "$d/checkpoint_best.h5" "$PROGRESS/$v/"
-      echo "paper_job: saved $v" >&2
+      # While the job runs, a training's best checkpoint can be newer than the best its last checkpoint
+      # records (until its next last checkpoint, at most checkpoint_every iterations later), and a resumed
+      # training refuses such a pair: copy both until they agree (each file is written whole by rename).
+      for try in $(seq 1 120); do
+        cp "$d"/checkpoint_last.h5 "$PROGRESS/$v/"
+        [ -f "$d/checkpoint_best.h5" ] && cp "$d/checkpoint_best.h5" "$PROGRESS/$v/"
+        /usr/bin/python3 -c "
+import h5py, sys
+last, best = (h5py.File(f'{sys.argv[1]}/checkpoint_{k}.h5', 'r') for k in ('last', 'best'))
+sys.exit(int(last.attrs['best_iteration']) != int(best.attrs['step']))" "$PROGRESS/$v" && break
+        [ "$try" = 1 ] && echo "paper_job: $v's last and best checkpoints disagree, waiting for its next one" >&2
+        sleep 10
+      done
+      echo "paper_job: saved $v at $(/usr/bin/python3 -c "import h5py, sys; print(h5py.File(sys.argv[1], 'r').attrs['step'])" \
+        "$PROGRESS/$v/checkpoint_last.h5")" >&2
     done
     mkdir -p "$PROGRESS"
     previews > "$PROGRESS/preview.log.tmp" && mv "$PROGRESS/preview.log.tmp" "$PROGRESS/preview.log"
