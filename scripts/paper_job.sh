@@ -40,7 +40,7 @@ PIDFILE=$RESULTS/job.pid
 running() {
   local pid
   pid=$(cat "$PIDFILE" 2>/dev/null) || return 1
-  tr '\0' ' ' < "/proc/$pid/cmdline" 2>/dev/null | grep -q "^make .*RESULTS=$RESULTS "
+  { tr '\0' ' ' < "/proc/$pid/cmdline"; } 2> /dev/null | grep -q "^make .*RESULTS=$RESULTS "
 }
 
 # Every preview line so far, this machine's and those saved on earlier ones, by variant and step.
@@ -106,6 +106,9 @@ case "${1:-}" in
       d=$RESULTS/models/$v/s1
       if [ -f "$d/model.h5" ]; then echo "$v: trained"
       elif [ -f "$d/log.csv" ]; then echo "$v: iteration $(tail -1 "$d/log.csv" | cut -d, -f1) of 12000"
+      elif [ -f "$d/checkpoint_last.h5" ]; then
+        echo "$v: iteration $(/usr/bin/python3 -c "import h5py, sys; print(h5py.File(sys.argv[1], 'r').attrs['step'])" \
+          "$d/checkpoint_last.h5") of 12000 (its last checkpoint)"
       elif [ -d "$d" ]; then echo "$v: started (its first validation, at iteration 200, not yet)"
       else echo "$v: not started"; fi
     done
@@ -219,7 +222,7 @@ PY
     pkill -TERM -s "$pid" -f "$BIN/tempo-" || true
     kill -TERM "$pid" 2>/dev/null || true
     watch=$(cat "$RESULTS/watch.pid" 2>/dev/null) &&
-      tr '\0' ' ' < "/proc/$watch/cmdline" 2>/dev/null | grep -q " preview " && kill -TERM "$watch" || true
+      { tr '\0' ' ' < "/proc/$watch/cmdline"; } 2> /dev/null | grep -q " preview " && kill -TERM "$watch" || true
     ;;
   *)
     sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'
