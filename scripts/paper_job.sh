@@ -43,6 +43,11 @@ running() {
   { tr '\0' ' ' < "/proc/$pid/cmdline"; } 2> /dev/null | grep -q "^make .*RESULTS=$RESULTS "
 }
 
+# The training iteration a checkpoint was written at.
+checkpoint_step() {
+  /usr/bin/python3 -c "import h5py, sys; print(h5py.File(sys.argv[1], 'r').attrs['step'])" "$1"
+}
+
 # Every preview line so far, this machine's and those saved on earlier ones, by variant and step.
 previews() {
   local f
@@ -107,8 +112,7 @@ case "${1:-}" in
       if [ -f "$d/model.h5" ]; then echo "$v: trained"
       elif [ -f "$d/log.csv" ]; then echo "$v: iteration $(tail -1 "$d/log.csv" | cut -d, -f1) of 12000"
       elif [ -f "$d/checkpoint_last.h5" ]; then
-        echo "$v: iteration $(/usr/bin/python3 -c "import h5py, sys; print(h5py.File(sys.argv[1], 'r').attrs['step'])" \
-          "$d/checkpoint_last.h5") of 12000 (its last checkpoint)"
+        echo "$v: iteration $(checkpoint_step "$d/checkpoint_last.h5") of 12000 (its last checkpoint)"
       elif [ -d "$d" ]; then echo "$v: started (its first validation, at iteration 200, not yet)"
       else echo "$v: not started"; fi
     done
@@ -133,8 +137,7 @@ sys.exit(int(last.attrs['best_iteration']) != int(best.attrs['step']))" "$PROGRE
         [ "$try" = 1 ] && echo "paper_job: $v's last and best checkpoints disagree, waiting for its next one" >&2
         sleep 10
       done
-      echo "paper_job: saved $v at $(/usr/bin/python3 -c "import h5py, sys; print(h5py.File(sys.argv[1], 'r').attrs['step'])" \
-        "$PROGRESS/$v/checkpoint_last.h5")" >&2
+      echo "paper_job: saved $v at $(checkpoint_step "$PROGRESS/$v/checkpoint_last.h5")" >&2
     done
     mkdir -p "$PROGRESS"
     previews > "$PROGRESS/preview.log.tmp" && mv "$PROGRESS/preview.log.tmp" "$PROGRESS/preview.log"
